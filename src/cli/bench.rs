@@ -1,0 +1,170 @@
+//! `repose bench [--quick] [--csv]`: cell updates per second of the solver on the paper's
+//! grids (Test 1 in 1D, Test 5 in 2D at 480 × 320), first and second order.
+//!
+//! Each case builds the scene, takes a few warm-up steps, then times batches of steps;
+//! it reports the median and the spread (min–max) over the batches.
+
+use std::time::Instant;
+
+use super::CliError;
+use crate::scene::{LoadedScene, overrides};
+
+/// A benchmark case: a scene shipped with Repose and overrides.
+pub struct Case {
+    pub name: &'static str,
+    pub model: &'static str,
+    pub scene: &'static str,
+    pub set: &'static [&'static str],
+    pub order: u8,
+}
+
+/// The cases, embedded so that `repose bench` runs from anywhere.
+pub fn cases() -> Vec<Case> {
+    const TEST1: &str = include_str!("../../scenes/test1-parabola-45.ron");
+    const TEST5: &str = include_str!("../../scenes/test5-parabola-45-2d.ron");
+    vec![
+        Case {
+            name: "test1-1d",
+            model: "RP45",
+            scene: TEST1,
+            set: &["order=1"],
+            order: 1,
+        },
+        Case {
+            name: "test1-1d",
+            model: "RP45",
+            scene: TEST1,
+            set: &["order=2"],
+            order: 2,
+        },
+        Case {
+            name: "test5-2d-480x320",
+            model: "RP45",
+            scene: TEST5,
+            set: &["order=1"],
+            order: 1,
+        },
+        Case {
+            name: "test5-2d-480x320",
+            model: "RP45",
+            scene: TEST5,
+            set: &["order=2"],
+            order: 2,
+        },
+    ]
+}
+
+/// One measured case.
+#[derive(Clone, Debug)]
+pub struct Measurement {
+    pub case: String,
+    pub model: String,
+    pub order: u8,
+    pub threads: usize,
+    pub cells: usize,
+    pub steps: u64,
+    pub wall_s: f64,
+    pub median: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+/// Measures one case with `batches` batches of about `batch_s` seconds each.
+pub fn measure(case: &Case, batches: usize, batch_s: f64) -> Result<Measurement, CliError> {
+    let mut loaded =
+        LoadedScene::parse(case.scene, case.name).map_err(|e| CliError::failure(e.to_string()))?;
+    for s in case.set {
+        overrides::apply(&mut loaded.scene, s).map_err(CliError::failure)?;
+    }
+    let mut solver = loaded
+        .build()
+        .map_err(|e| CliError::failure(e.to_string()))?;
+    let cells = solver.grid.cells();
+    let step = |solver: &mut crate::solver::Solver| {
+        solver
+            .step(f64::INFINITY)
+            .map(|_| ())
+            .map_err(|e| CliError::failure(e.to_string()))
+    };
+    // Warm up and size a batch.
+    let t0 = Instant::now();
+    let mut warm = 0u64;
+    while warm < 3 || t0.elapsed().as_secs_f64() < 0.2 * batch_s {
+        step(&mut solver)?;
+        warm += 1;
+    }
+    let per_step = t0.elapsed().as_secs_f64() / warm as f64;
+    let n = ((batch_s / per_step).ceil() as u64).max(1);
+    let mut rates = Vec::new();
+    let (mut steps, mut wall) = (0u64, 0.0);
+    for _ in 0..batches {
+        let t = Instant::now();
+        for _ in 0..n {
+            step(&mut solver)?;
+        }
+        let w = t.elapsed().as_secs_f64();
+        rates.push(cells as f64 * n as f64 / w);
+        steps += n;
+        wall += w;
+    }
+    rates.sort_by(|a, b| a.total_cmp(b));
+    Ok(Measurement {
+        case: case.name.into(),
+        model: case.model.into(),
+        order: case.order,
+        threads: rayon::current_num_threads(),
+        cells,
+        steps,
+        wall_s: wall,
+        median: rates[rates.len() / 2],
+        min: rates[0],
+        max: rates[rates.len() - 1],
+    })
+}
+
+/// Runs all cases and prints the table (or CSV).
+pub fn bench(quick: bool, csv: bool) -> Result<Vec<Measurement>, CliError> {
+    let (batches, batch_s) = if quick { (3, 0.33) } else { (7, 1.0) };
+    if csv {
+        println!("case,model,order,threads,cells,steps,median_cell_updates_per_s");
+    } else {
+        println!(
+            "{:<18} {:<6} {:>5} {:>7} {:>8} {:>7} {:>8} {:>12} {:>25}",
+            "case",
+            "model",
+            "order",
+            "threads",
+            "cells",
+            "steps",
+            "wall_s",
+            "median_cu/s",
+            "spread (min-max)"
+        );
+    }
+    let mut all = Vec::new();
+    for case in cases() {
+        let m = measure(&case, batches, batch_s)?;
+        if csv {
+            println!(
+                "{},{},{},{},{},{},{:.4e}",
+                m.case, m.model, m.order, m.threads, m.cells, m.steps, m.median
+            );
+        } else {
+            println!(
+                "{:<18} {:<6} {:>5} {:>7} {:>8} {:>7} {:>8.2} {:>12.3e} {:>12.3e}-{:<12.3e}",
+                m.case,
+                m.model,
+                m.order,
+                m.threads,
+                m.cells,
+                m.steps,
+                m.wall_s,
+                m.median,
+                m.min,
+                m.max
+            );
+        }
+        all.push(m);
+    }
+    Ok(all)
+}

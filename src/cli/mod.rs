@@ -1,0 +1,35 @@
+//! The `repose` command's subcommands, as library functions so that tests can call them:
+//! [`run`] (headless simulation of a scene) and [`bench`] (cell updates per second).
+
+pub mod bench;
+pub mod run;
+
+/// An error that ends a command, with the exit code it should give.
+#[derive(Debug)]
+pub struct CliError {
+    pub code: i32,
+    pub message: String,
+}
+
+impl CliError {
+    /// Bad input (exit code 2).
+    pub fn input(message: impl Into<String>) -> Self {
+        CliError {
+            code: 2,
+            message: message.into(),
+        }
+    }
+    /// A failure while running (exit code 1).
+    pub fn failure(message: impl Into<String>) -> Self {
+        CliError {
+            code: 1,
+            message: message.into(),
+        }
+    }
+}
+
+impl std::fmt::Display for CliError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}

@@ -1,0 +1,25 @@
+//! # Repose
+//!
+//! Depth-averaged granular avalanche flows with the bed-pressure correction of the friction
+//! term of Bouchut, Delgado-Sánchez, Fernández-Nieto, Mangeney & Narbona-Reina: Savage–Hutter
+//! type models over a reference plane of slope θ (RPθ, eqs. 7, 21, 37), the corrections of
+//! Table 1 and Coulomb or Pouliquen–Forterre friction. The point is the threshold of motion:
+//! a pile whose free surface is below the repose angle stays exactly at rest.
+//!
+//! Module map (data flows one way: scene → solver → outputs):
+//!
+//! - [`physics`]: the paper's equations without numerics: [`physics::friction`] (eqs. 3, 4),
+//!   [`physics::correction`] (Table 1, eqs. 13, 15), [`physics::reference_plane`]
+//!   (eqs. 5, 6, 12, 34–36).
+//! - [`solver`]: the finite-volume scheme, [`solver::scheme`] states its discrete equations.
+//! - [`scene`]: RON scene files, validation, formulas, `--set` overrides.
+//! - [`output`]: CSV files written atomically.
+//! - [`cli`]: the `repose` command's subcommands (`run`, `bench`).
+//!
+//! Nothing here depends on Bevy: the solver builds and is tested without any GUI.
+
+pub mod cli;
+pub mod output;
+pub mod physics;
+pub mod scene;
+pub mod solver;

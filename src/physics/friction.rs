@@ -1,0 +1,124 @@
+//! Basal friction coefficient μ_b (section 1 of the paper).
+//!
+//! - Coulomb, eq. (4): μ_b = tan δ0, the same at rest and in motion.
+//! - Pouliquen–Forterre, eq. (3), with Fr = |u| / √(g h):
+//!   μ_stop(h) = tan δ1 + (tan δ2 − tan δ1) / (1 + h/L),
+//!   μ_start(h) = tan δ3 + (tan δ2 − tan δ1) / (1 + h/L),
+//!   μ = μ_stop(h β / Fr) for Fr > β, and
+//!   μ = μ_start(h) + (Fr/β)^γ (μ_stop(h) − μ_start(h)) for 0 ≤ Fr ≤ β.
+//!   At rest (Fr = 0) the threshold is μ_start(h).
+//!
+//! Friction is a threshold, not a drag: how it is applied (a projection that stops material
+//! exactly and never reverses a velocity) is the scheme's business, see `solver::scheme`.
+
+/// Parameters of the Pouliquen–Forterre law, angles in radians, lengths in metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pouliquen {
+    pub beta: f64,
+    pub l: f64,
+    pub gamma: f64,
+    pub delta1: f64,
+    pub delta2: f64,
+    pub delta3: f64,
+}
+
+impl Pouliquen {
+    /// The glass-bead values of the paper's section 1 (Pouliquen & Forterre 2002).
+    pub fn glass_beads() -> Self {
+        Pouliquen {
+            beta: 0.136,
+            l: 0.65e-3,
+            gamma: 1e-3,
+            delta1: 21f64.to_radians(),
+            delta2: 30.7f64.to_radians(),
+            delta3: 22.2f64.to_radians(),
+        }
+    }
+
+    fn thickness_term(&self, h: f64) -> f64 {
+        (self.delta2.tan() - self.delta1.tan()) / (1.0 + h / self.l)
+    }
+
+    /// μ_stop(h).
+    pub fn mu_stop(&self, h: f64) -> f64 {
+        self.delta1.tan() + self.thickness_term(h)
+    }
+
+    /// μ_start(h).
+    pub fn mu_start(&self, h: f64) -> f64 {
+        self.delta3.tan() + self.thickness_term(h)
+    }
+
+    /// μ_P(h, Fr), eq. (3).
+    pub fn mu(&self, h: f64, froude: f64) -> f64 {
+        if froude > self.beta {
+            self.mu_stop(h * self.beta / froude)
+        } else {
+            let start = self.mu_start(h);
+            start + (froude / self.beta).powf(self.gamma) * (self.mu_stop(h) - start)
+        }
+    }
+}
+
+/// A friction law with its parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FrictionLaw {
+    /// Constant μ = tan δ0 (eq. 4), δ0 in radians.
+    Coulomb { delta0: f64 },
+    /// μ(h, Fr) of eq. (3).
+    Pouliquen(Pouliquen),
+}
+
+impl FrictionLaw {
+    /// μ_b for a layer of thickness `h` moving at `speed`, with gravity `g` in Fr = |u|/√(g h).
+    pub fn mu(&self, h: f64, speed: f64, g: f64) -> f64 {
+        match self {
+            FrictionLaw::Coulomb { delta0 } => delta0.tan(),
+            FrictionLaw::Pouliquen(p) => {
+                if h <= 0.0 || speed == 0.0 {
+                    p.mu_start(h.max(0.0))
+                } else {
+                    p.mu(h, speed / (g * h).sqrt())
+                }
+            }
+        }
+    }
+
+    /// The static threshold: μ at rest.
+    pub fn mu_start(&self, h: f64) -> f64 {
+        match self {
+            FrictionLaw::Coulomb { delta0 } => delta0.tan(),
+            FrictionLaw::Pouliquen(p) => p.mu_start(h.max(0.0)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pouliquen_is_continuous_at_beta_and_starts_at_mu_start() {
+        let p = Pouliquen::glass_beads();
+        let h = 2e-3;
+        let below = p.mu(h, p.beta * (1.0 - 1e-12));
+        let above = p.mu(h, p.beta * (1.0 + 1e-12));
+        assert!((below - above).abs() < 1e-9, "{below} vs {above}");
+        assert!((below - p.mu_stop(h)).abs() < 1e-9);
+        assert_eq!(p.mu(h, 0.0), p.mu_start(h));
+        // Thick layers: the thresholds tend to tan δ1 and tan δ3.
+        assert!((p.mu_stop(1e3) - 21f64.to_radians().tan()).abs() < 1e-5);
+        assert!((p.mu_start(1e3) - 22.2f64.to_radians().tan()).abs() < 1e-5);
+        // Thin layers are harder to set in motion.
+        assert!(p.mu_start(1e-4) > p.mu_start(1e-2));
+    }
+
+    #[test]
+    fn coulomb_is_constant() {
+        let f = FrictionLaw::Coulomb {
+            delta0: 30f64.to_radians(),
+        };
+        assert_eq!(f.mu(0.1, 3.0, 9.81), 30f64.to_radians().tan());
+        assert_eq!(f.mu_start(0.0), 30f64.to_radians().tan());
+    }
+}

@@ -1,0 +1,13 @@
+//! The paper's equations, free of any numerics.
+//!
+//! - [`friction`]: the basal friction coefficient μ_b, Coulomb (eq. 4) and
+//!   Pouliquen–Forterre (eq. 3).
+//! - [`correction`]: the bed-pressure correction factor C of Table 1, P_b = C · g H cosθ
+//!   (eqs. 13, 15, 21, 37).
+//! - [`reference_plane`]: the geometry of the reference plane of slope θ (eqs. 5, 6, 12, 34–36):
+//!   model coordinates (X, Z) ↔ Cartesian (x, z), and the conversion of a Cartesian bed and
+//!   free surface into B̃ and H.
+
+pub mod correction;
+pub mod friction;
+pub mod reference_plane;

@@ -1,0 +1,202 @@
+//! Geometry of a reference plane of slope θ (eqs. 5, 6, 12, 34–36).
+//!
+//! The reference plane is z = B̄(X) = X tanθ (eq. 6 with x̄ = z̄ = 0): it rises with X, so
+//! downslope is −X. A point at distance Z above the plane, over the plane point of abscissa
+//! X, has Cartesian coordinates (eq. 5)
+//!
+//!   x = X − Z sinθ,  z = X tanθ + Z cosθ.
+//!
+//! The bed lies at Z = B̃(X, Y) and the free surface at Z = B̃ + H, so the free-surface
+//! elevation over the plane point X is η = B̄(X) + cosθ (B̃ + H), and the Jacobian of
+//! X ↦ x along the free surface is J = 1 − sinθ ∂X(B̃ + H) (eq. 12, 13). In 2D, y = Y.
+//!
+//! Scenes given in Cartesian terms (a bed b(x, y) and a free surface η(x, y), as the paper's
+//! Tests 2 and 6) are converted by geometry: B̃ is where the normal through (X, B̄(X)) meets
+//! the bed, H the length of that normal inside the material.
+
+use std::fmt;
+
+/// A reference plane of slope θ.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReferencePlane {
+    pub theta: f64,
+    pub sin: f64,
+    pub cos: f64,
+    pub tan: f64,
+}
+
+/// A conversion from Cartesian terms that has no answer.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeometryError {
+    pub x: f64,
+    pub what: String,
+}
+
+impl fmt::Display for GeometryError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "at X = {}: {}", self.x, self.what)
+    }
+}
+
+impl ReferencePlane {
+    /// A plane of slope `theta` (radians).
+    pub fn new(theta: f64) -> Self {
+        ReferencePlane {
+            theta,
+            sin: theta.sin(),
+            cos: theta.cos(),
+            tan: theta.tan(),
+        }
+    }
+
+    /// Cartesian (x, z) of the point at distance `z_normal` above plane abscissa `x_model` (eq. 5).
+    pub fn to_cartesian(&self, x_model: f64, z_normal: f64) -> (f64, f64) {
+        (
+            x_model - z_normal * self.sin,
+            x_model * self.tan + z_normal * self.cos,
+        )
+    }
+
+    /// Elevation B̄(X) + cosθ · w of the point at distance `w` above the plane at `x_model`:
+    /// the bed elevation for w = B̃, the free-surface elevation η for w = B̃ + H.
+    pub fn elevation(&self, x_model: f64, w: f64) -> f64 {
+        x_model * self.tan + w * self.cos
+    }
+
+    /// B̃ at `x_model` for a Cartesian bed z = b(x): the root of X tanθ + Z cosθ = b(X − Z sinθ).
+    pub fn offset_of_bed(
+        &self,
+        x_model: f64,
+        bed: &dyn Fn(f64) -> f64,
+    ) -> Result<f64, GeometryError> {
+        let f = |z: f64| {
+            let (x, zc) = self.to_cartesian(x_model, z);
+            zc - bed(x)
+        };
+        let err = |what: &str| GeometryError {
+            x: x_model,
+            what: what.to_string(),
+        };
+        let f0 = f(0.0);
+        if !f0.is_finite() {
+            return Err(err("the bed formula is not finite there"));
+        }
+        if f0 == 0.0 {
+            return Ok(0.0);
+        }
+        // Bracket the root by doubling steps away from the plane.
+        let dir = if f0 < 0.0 { 1.0 } else { -1.0 };
+        let (mut near, mut far) = (0.0, dir * 1e-3);
+        loop {
+            let v = f(far);
+            if !v.is_finite() {
+                return Err(err("the bed formula is not finite there"));
+            }
+            if (v > 0.0) != (f0 > 0.0) || v == 0.0 {
+                break;
+            }
+            near = far;
+            far *= 2.0;
+            if far.abs() > 1e9 {
+                return Err(err("the normal to the reference plane never meets the bed"));
+            }
+        }
+        Ok(bisect(near, far, |z| {
+            (f(z) > 0.0) == (f0 > 0.0) && f(z) != 0.0
+        }))
+    }
+
+    /// H at `x_model` over the bed offset `offset` (B̃), for a material that fills
+    /// b(x) ≤ z ≤ η(x): the length of the normal segment from the bed that stays inside.
+    pub fn normal_thickness(
+        &self,
+        x_model: f64,
+        offset: f64,
+        surface: &dyn Fn(f64) -> f64,
+    ) -> Result<f64, GeometryError> {
+        let inside = |d: f64| {
+            let (x, z) = self.to_cartesian(x_model, offset + d);
+            z <= surface(x)
+        };
+        let (x0, z0) = self.to_cartesian(x_model, offset);
+        if !surface(x0).is_finite() {
+            return Err(GeometryError {
+                x: x_model,
+                what: "the free-surface formula is not finite there".into(),
+            });
+        }
+        // Below this the thickness cannot be told from round-off in the elevations.
+        let tiny = 1e-10 * (1.0 + x0.abs() + z0.abs());
+        if !inside(tiny) {
+            return Ok(0.0);
+        }
+        let (mut near, mut far) = (tiny, 2.0 * tiny);
+        while inside(far) {
+            near = far;
+            far *= 2.0;
+            if far > 1e9 {
+                return Err(GeometryError {
+                    x: x_model,
+                    what: "the material has no upper free surface".into(),
+                });
+            }
+        }
+        Ok(bisect(near, far, inside))
+    }
+}
+
+/// Bisection between `inside` (predicate true) and `outside` (false), to round-off.
+fn bisect(mut inside: f64, mut outside: f64, pred: impl Fn(f64) -> bool) -> f64 {
+    for _ in 0..200 {
+        let mid = 0.5 * (inside + outside);
+        if mid == inside || mid == outside {
+            break;
+        }
+        if pred(mid) {
+            inside = mid;
+        } else {
+            outside = mid;
+        }
+    }
+    inside
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_worked_check_test1_rear() {
+        // ../shared/notes/paper-tests.md: X = 61, ∂X H = −10, θ = 45° gives 36.95°.
+        let p = ReferencePlane::new(45f64.to_radians());
+        let dxh = -10.0;
+        let dx_eta = p.tan + p.cos * dxh;
+        let j = 1.0 - p.sin * dxh;
+        let angle = (dx_eta / j).abs().atan().to_degrees();
+        assert!((angle - 36.95).abs() < 0.01, "{angle}");
+    }
+
+    #[test]
+    fn horizontal_bed_under_45_degree_plane() {
+        // Test 2: b = 0 below a 45° plane: B̃ = −√2 X for X < 0, and zero on the slope.
+        let p = ReferencePlane::new(45f64.to_radians());
+        let bed = |x: f64| x.max(0.0);
+        let b = p.offset_of_bed(-2.0, &bed).unwrap();
+        assert!((b + 2.0 * 2f64.sqrt()).abs() < 1e-12, "{b}");
+        assert_eq!(p.offset_of_bed(3.0, &bed).unwrap(), 0.0);
+        // A layer of vertical depth 1 over the horizontal bed has normal thickness √2 there.
+        let h = p.normal_thickness(-2.0, b, &|_x| 1.0).unwrap();
+        assert!((h - 2f64.sqrt()).abs() < 1e-9, "{h}");
+        // Dry where the surface is the bed.
+        assert_eq!(p.normal_thickness(3.0, 0.0, &bed).unwrap(), 0.0);
+    }
+
+    #[test]
+    fn uniform_layer_on_the_plane() {
+        let p = ReferencePlane::new(30f64.to_radians());
+        let depth = 0.4; // normal thickness
+        let surface = |x: f64| x * p.tan + depth / p.cos;
+        let h = p.normal_thickness(1.0, 0.0, &surface).unwrap();
+        assert!((h - depth).abs() < 1e-9, "{h}");
+    }
+}

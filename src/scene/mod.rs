@@ -1,0 +1,609 @@
+//! Scene files: the RON schema, its validation, and building a [`Solver`] from it.
+//!
+//! A scene names the model (a reference plane of slope θ), the domain and its cells, the
+//! boundaries, the bed, the initial mass, the friction law, the correction of Table 1, the
+//! CFL number, the order, the end time and the output times. Angles are in degrees,
+//! lengths in metres, times in seconds. Unknown fields are errors. Every error names the
+//! file, the line and column, and what was expected.
+//!
+//! Beds and masses are given either in model terms (B̃ or H as formulas in `X`, `Y`, or the
+//! paper's analytic shapes) or in Cartesian terms (a bed b(x, y) and a free surface η(x, y),
+//! as in the paper's Tests 2 and 6), converted by geometry
+//! ([`crate::physics::reference_plane`]).
+
+pub mod expr;
+pub mod overrides;
+
+use std::fmt;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::physics::correction::Correction;
+use crate::physics::friction::{FrictionLaw, Pouliquen};
+use crate::physics::reference_plane::ReferencePlane;
+use crate::solver::{Boundaries, Grid, Numerics, Order, Physics, Solver, State};
+use expr::Expr;
+
+/// A scene as written in a `.ron` file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// A short title.
+    pub name: String,
+    /// What the scene shows, and any reading of the paper it relies on.
+    #[serde(default)]
+    pub description: String,
+    pub model: Model,
+    pub domain: Domain,
+    #[serde(default)]
+    pub boundaries: Boundaries,
+    #[serde(default)]
+    pub bed: Bed,
+    pub mass: Mass,
+    /// Initial velocity (U, V) of the wet cells, m/s (default at rest).
+    #[serde(default)]
+    pub initial_velocity: (f64, f64),
+    pub friction: Friction,
+    pub correction: Correction,
+    /// CFL number in (0, 1].
+    pub cfl: f64,
+    /// 1 or 2.
+    #[serde(default = "default_order")]
+    pub order: u8,
+    /// End time, s.
+    pub t_end: f64,
+    /// Times at which snapshots are written, s.
+    #[serde(default)]
+    pub outputs: Vec<f64>,
+    /// Gravity, m/s².
+    #[serde(default = "default_gravity")]
+    pub gravity: f64,
+    /// Thickness above which a cell counts as wet in the diagnostics, m.
+    #[serde(default = "default_wet")]
+    pub wet_threshold: f64,
+}
+
+fn default_order() -> u8 {
+    1
+}
+fn default_gravity() -> f64 {
+    9.81
+}
+fn default_wet() -> f64 {
+    1e-6
+}
+
+/// The depth-averaged model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Model {
+    /// RPθ: thickness normal to a reference plane z = X tanθ (θ in degrees).
+    ReferencePlane { theta: f64 },
+}
+
+/// The domain in model coordinates and its cells.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Domain {
+    /// 1D: X in [x.0, x.1] with `cells` cells.
+    Line { x: (f64, f64), cells: usize },
+    /// 2D: (X, Y) in [x.0, x.1] × [y.0, y.1] with `cells` = (nx, ny).
+    Plane {
+        x: (f64, f64),
+        y: (f64, f64),
+        cells: (usize, usize),
+    },
+}
+
+/// The bed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub enum Bed {
+    /// The reference plane itself: B̃ = 0.
+    #[default]
+    Plane,
+    /// B̃(X, Y), the signed distance from the reference plane, as a formula in `X`, `Y`.
+    Offset(String),
+    /// A Cartesian bed elevation b(x, y), converted to B̃ by geometry.
+    Cartesian(String),
+}
+
+/// The initial mass.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Mass {
+    /// H = max(amplitude · (radius² − (X − X0)² − (Y − Y0)²), 0) in model coordinates: the
+    /// paper's parabolas (Tests 1, 3, 5): −5(X − 59)(X − 61) is amplitude 5, radius 1, centre 60.
+    Paraboloid {
+        center: (f64, f64),
+        amplitude: f64,
+        radius: f64,
+    },
+    /// A spherical cap resting on the plane: footprint radius `radius`, height `height`, both
+    /// measured in the plane (along-slope distance X / cosθ), centre in model coordinates.
+    Cap {
+        center: (f64, f64),
+        radius: f64,
+        height: f64,
+    },
+    /// H(X, Y) normal to the reference plane, as a formula in `X`, `Y`.
+    Thickness(String),
+    /// A Cartesian free-surface elevation η(x, y) over the bed, converted by geometry.
+    Surface(String),
+}
+
+/// The friction law, angles in degrees.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Friction {
+    /// μ = tan δ0 (eq. 4).
+    Coulomb { delta0: f64 },
+    /// Pouliquen–Forterre (eq. 3); `L` in metres.
+    Pouliquen {
+        beta: f64,
+        #[serde(rename = "L")]
+        l: f64,
+        gamma: f64,
+        delta1: f64,
+        delta2: f64,
+        delta3: f64,
+    },
+}
+
+impl Friction {
+    /// The glass-bead parameters of the paper's section 1.
+    pub fn glass_beads() -> Friction {
+        Friction::Pouliquen {
+            beta: 0.136,
+            l: 0.65e-3,
+            gamma: 1e-3,
+            delta1: 21.0,
+            delta2: 30.7,
+            delta3: 22.2,
+        }
+    }
+
+    /// The physics form, in radians.
+    pub fn law(&self) -> FrictionLaw {
+        match *self {
+            Friction::Coulomb { delta0 } => FrictionLaw::Coulomb {
+                delta0: delta0.to_radians(),
+            },
+            Friction::Pouliquen {
+                beta,
+                l,
+                gamma,
+                delta1,
+                delta2,
+                delta3,
+            } => FrictionLaw::Pouliquen(Pouliquen {
+                beta,
+                l,
+                gamma,
+                delta1: delta1.to_radians(),
+                delta2: delta2.to_radians(),
+                delta3: delta3.to_radians(),
+            }),
+        }
+    }
+}
+
+/// An error in a scene, located in its file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneError {
+    pub file: String,
+    /// 1-based; 0 when the error is not tied to a place in the file.
+    pub line: usize,
+    pub column: usize,
+    pub message: String,
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.line > 0 {
+            write!(
+                f,
+                "{}:{}:{}: {}",
+                self.file, self.line, self.column, self.message
+            )
+        } else {
+            write!(f, "{}: {}", self.file, self.message)
+        }
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+/// A scene together with the text it came from, for locating errors.
+#[derive(Clone, Debug)]
+pub struct LoadedScene {
+    pub scene: Scene,
+    pub file: String,
+    pub text: String,
+}
+
+impl LoadedScene {
+    /// Reads and parses a scene file.
+    pub fn load(path: &Path) -> Result<LoadedScene, SceneError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+            file: file.clone(),
+            line: 0,
+            column: 0,
+            message: format!("cannot read the scene: {e}"),
+        })?;
+        Self::parse(&text, &file)
+    }
+
+    /// Parses scene text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<LoadedScene, SceneError> {
+        let scene: Scene = ron::Options::default()
+            .from_str(text)
+            .map_err(|e| SceneError {
+                file: file.to_string(),
+                line: e.span.start.line,
+                column: e.span.start.col,
+                message: describe_ron(&e.code),
+            })?;
+        let loaded = LoadedScene {
+            scene,
+            file: file.to_string(),
+            text: text.to_string(),
+        };
+        loaded.validate()?;
+        Ok(loaded)
+    }
+
+    /// An error at the first place `needle` appears in the file (outside comments).
+    pub fn error_at(&self, needle: &str, message: impl Into<String>) -> SceneError {
+        let (line, column) = locate(&self.text, needle).unwrap_or((0, 0));
+        SceneError {
+            file: self.file.clone(),
+            line,
+            column,
+            message: message.into(),
+        }
+    }
+
+    /// Checks values that parse but make no sense.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        let s = &self.scene;
+        let Model::ReferencePlane { theta } = s.model;
+        if !(theta.is_finite() && theta.abs() < 90.0) {
+            return Err(self.error_at(
+                "theta",
+                format!("expected θ in degrees in (−90, 90), found {theta}"),
+            ));
+        }
+        let interval = |(a, b): (f64, f64), name: &str| {
+            if a.is_finite() && b.is_finite() && a < b {
+                Ok(())
+            } else {
+                Err(self.error_at(
+                    name,
+                    format!("expected an interval (min, max) with min < max, found ({a}, {b})"),
+                ))
+            }
+        };
+        match &s.domain {
+            Domain::Line { x, cells } => {
+                interval(*x, "x:")?;
+                if *cells < 3 {
+                    return Err(
+                        self.error_at("cells", format!("expected at least 3 cells, found {cells}"))
+                    );
+                }
+            }
+            Domain::Plane { x, y, cells } => {
+                interval(*x, "x:")?;
+                interval(*y, "y:")?;
+                if cells.0 < 3 || cells.1 < 3 {
+                    return Err(self.error_at(
+                        "cells",
+                        format!(
+                            "expected at least 3 × 3 cells, found ({}, {})",
+                            cells.0, cells.1
+                        ),
+                    ));
+                }
+            }
+        }
+        if !(s.cfl > 0.0 && s.cfl <= 1.0) {
+            return Err(self.error_at(
+                "cfl",
+                format!("expected a CFL number in (0, 1], found {}", s.cfl),
+            ));
+        }
+        if s.order != 1 && s.order != 2 {
+            return Err(self.error_at("order", format!("expected order 1 or 2, found {}", s.order)));
+        }
+        if !(s.t_end >= 0.0 && s.t_end.is_finite()) {
+            return Err(self.error_at(
+                "t_end",
+                format!("expected an end time ≥ 0, found {}", s.t_end),
+            ));
+        }
+        let mut last = 0.0;
+        for &t in &s.outputs {
+            if !(t > last && t.is_finite()) {
+                return Err(self.error_at(
+                    "outputs",
+                    format!("expected increasing positive output times, found {t} after {last}"),
+                ));
+            }
+            last = t;
+        }
+        if !(s.gravity > 0.0 && s.gravity.is_finite()) {
+            return Err(self.error_at(
+                "gravity",
+                format!("expected gravity > 0, found {}", s.gravity),
+            ));
+        }
+        if !(s.wet_threshold >= 0.0) {
+            return Err(self.error_at(
+                "wet_threshold",
+                format!("expected a threshold ≥ 0, found {}", s.wet_threshold),
+            ));
+        }
+        let angle = |v: f64, name: &str| {
+            if v.is_finite() && (0.0..90.0).contains(&v) {
+                Ok(())
+            } else {
+                Err(self.error_at(
+                    name,
+                    format!("expected {name} in degrees in [0, 90), found {v}"),
+                ))
+            }
+        };
+        match s.friction {
+            Friction::Coulomb { delta0 } => angle(delta0, "delta0")?,
+            Friction::Pouliquen {
+                beta,
+                l,
+                gamma,
+                delta1,
+                delta2,
+                delta3,
+            } => {
+                angle(delta1, "delta1")?;
+                angle(delta2, "delta2")?;
+                angle(delta3, "delta3")?;
+                if delta2 < delta1 {
+                    return Err(self.error_at(
+                        "delta2",
+                        format!("expected δ2 ≥ δ1, found δ1 = {delta1}, δ2 = {delta2}"),
+                    ));
+                }
+                for (v, name) in [(beta, "beta"), (l, "L"), (gamma, "gamma")] {
+                    if !(v > 0.0 && v.is_finite()) {
+                        return Err(self.error_at(name, format!("expected {name} > 0, found {v}")));
+                    }
+                }
+            }
+        }
+        let (u, v) = s.initial_velocity;
+        if !(u.is_finite() && v.is_finite()) {
+            return Err(self.error_at("initial_velocity", "expected finite velocities"));
+        }
+        // Formulas compile now, so that errors come before any work.
+        match &s.bed {
+            Bed::Plane => {}
+            Bed::Offset(f) => {
+                self.formula(f, &["X", "Y"])?;
+            }
+            Bed::Cartesian(f) => {
+                self.formula(f, &["x", "y"])?;
+            }
+        }
+        match &s.mass {
+            Mass::Thickness(f) => {
+                self.formula(f, &["X", "Y"])?;
+            }
+            Mass::Surface(f) => {
+                self.formula(f, &["x", "y"])?;
+            }
+            Mass::Paraboloid {
+                amplitude, radius, ..
+            } => {
+                if !(*amplitude > 0.0 && *radius > 0.0) {
+                    return Err(
+                        self.error_at("Paraboloid", "expected amplitude > 0 and radius > 0")
+                    );
+                }
+            }
+            Mass::Cap { radius, height, .. } => {
+                if !(*radius > 0.0 && *height > 0.0) {
+                    return Err(self.error_at("Cap", "expected radius > 0 and height > 0"));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn formula(&self, source: &str, vars: &[&str]) -> Result<Expr, SceneError> {
+        Expr::parse(source, vars).map_err(|e| {
+            let (line, col) = locate(&self.text, source).unwrap_or((0, 0));
+            SceneError {
+                file: self.file.clone(),
+                line,
+                column: if line > 0 { col + e.column - 1 } else { 0 },
+                message: format!("in formula \"{source}\": {}", e.message),
+            }
+        })
+    }
+
+    /// The physics of the scene.
+    pub fn physics(&self) -> Physics {
+        let s = &self.scene;
+        let Model::ReferencePlane { theta } = s.model;
+        Physics {
+            g: s.gravity,
+            plane: ReferencePlane::new(theta.to_radians()),
+            friction: s.friction.law(),
+            correction: s.correction,
+        }
+    }
+
+    /// The grid of the scene.
+    pub fn grid(&self) -> Grid {
+        match self.scene.domain {
+            Domain::Line { x, cells } => Grid::line(x.0, x.1, cells),
+            Domain::Plane { x, y, cells } => Grid::plane(x, y, cells.0, cells.1),
+        }
+    }
+
+    /// Builds the bed, the initial state and the solver.
+    pub fn build(&self) -> Result<Solver, SceneError> {
+        let s = &self.scene;
+        let grid = self.grid();
+        let physics = self.physics();
+        let plane = physics.plane;
+        let n = grid.cells();
+        let mut bed = vec![0.0; n];
+        match &s.bed {
+            Bed::Plane => {}
+            Bed::Offset(f) => {
+                let e = self.formula(f, &["X", "Y"])?;
+                for j in 0..grid.ny {
+                    for i in 0..grid.nx {
+                        bed[grid.idx(i, j)] = e.eval(&[grid.x(i), grid.y(j)]);
+                    }
+                }
+            }
+            Bed::Cartesian(f) => {
+                let e = self.formula(f, &["x", "y"])?;
+                for j in 0..grid.ny {
+                    let y = grid.y(j);
+                    for i in 0..grid.nx {
+                        bed[grid.idx(i, j)] = plane
+                            .offset_of_bed(grid.x(i), &|x| e.eval(&[x, y]))
+                            .map_err(|g| self.error_at(f, format!("bed at Y = {y}: {g}")))?;
+                    }
+                }
+            }
+        }
+        if let Some(k) = bed.iter().position(|b| !b.is_finite()) {
+            return Err(self.error_at("bed", format!("the bed is not finite at cell {k}")));
+        }
+        let mut h = vec![0.0; n];
+        for j in 0..grid.ny {
+            let y = grid.y(j);
+            for i in 0..grid.nx {
+                let x = grid.x(i);
+                let k = grid.idx(i, j);
+                h[k] = match &s.mass {
+                    Mass::Paraboloid {
+                        center,
+                        amplitude,
+                        radius,
+                    } => {
+                        let cy = if grid.is_2d() { center.1 } else { 0.0 };
+                        let d2 = (x - center.0).powi(2) + (y - cy).powi(2);
+                        (amplitude * (radius * radius - d2)).max(0.0)
+                    }
+                    Mass::Cap {
+                        center,
+                        radius,
+                        height,
+                    } => {
+                        let cy = if grid.is_2d() { center.1 } else { 0.0 };
+                        let d2 = ((x - center.0) / plane.cos).powi(2) + (y - cy).powi(2);
+                        let rho = (radius * radius + height * height) / (2.0 * height);
+                        if d2 < radius * radius {
+                            (rho * rho - d2).sqrt() - (rho - height)
+                        } else {
+                            0.0
+                        }
+                    }
+                    Mass::Thickness(_) | Mass::Surface(_) => 0.0,
+                };
+            }
+        }
+        match &s.mass {
+            Mass::Thickness(f) => {
+                let e = self.formula(f, &["X", "Y"])?;
+                for j in 0..grid.ny {
+                    for i in 0..grid.nx {
+                        let v = e.eval(&[grid.x(i), grid.y(j)]);
+                        if v < 0.0 {
+                            return Err(self.error_at(
+                                f,
+                                format!("expected a thickness ≥ 0, found {v} at X = {}, Y = {} (wrap the formula in max(…, 0))", grid.x(i), grid.y(j)),
+                            ));
+                        }
+                        h[grid.idx(i, j)] = v;
+                    }
+                }
+            }
+            Mass::Surface(f) => {
+                let e = self.formula(f, &["x", "y"])?;
+                for j in 0..grid.ny {
+                    let y = grid.y(j);
+                    for i in 0..grid.nx {
+                        let k = grid.idx(i, j);
+                        h[k] = plane
+                            .normal_thickness(grid.x(i), bed[k], &|x| e.eval(&[x, y]))
+                            .map_err(|g| {
+                                self.error_at(f, format!("free surface at Y = {y}: {g}"))
+                            })?;
+                    }
+                }
+            }
+            _ => {}
+        }
+        if let Some(k) = h.iter().position(|v| !v.is_finite()) {
+            return Err(self.error_at(
+                "mass",
+                format!("the initial thickness is not finite at cell {k}"),
+            ));
+        }
+        let mut state = State::at_rest(h, grid.is_2d());
+        let (u0, v0) = s.initial_velocity;
+        for k in 0..n {
+            if state.h[k] > 0.0 {
+                state.qx[k] = state.h[k] * u0;
+                if grid.is_2d() {
+                    state.qy[k] = state.h[k] * v0;
+                }
+            }
+        }
+        let numerics = Numerics {
+            cfl: s.cfl,
+            order: if s.order == 2 {
+                Order::Second
+            } else {
+                Order::First
+            },
+        };
+        Solver::new(grid, s.boundaries, physics, numerics, bed, state).map_err(|e| SceneError {
+            file: self.file.clone(),
+            line: 0,
+            column: 0,
+            message: e.to_string(),
+        })
+    }
+}
+
+/// 1-based (line, column) of the first occurrence of `needle` outside `//` comments.
+pub fn locate(text: &str, needle: &str) -> Option<(usize, usize)> {
+    for (n, line) in text.lines().enumerate() {
+        let code = match line.find("//") {
+            Some(c) if !line[..c].contains('"') => &line[..c],
+            _ => line,
+        };
+        if let Some(c) = code.find(needle) {
+            return Some((n + 1, line[..c].chars().count() + 1));
+        }
+    }
+    None
+}
+
+fn describe_ron(e: &ron::Error) -> String {
+    let s = e.to_string();
+    match e {
+        ron::Error::NoSuchStructField { .. } | ron::Error::NoSuchEnumVariant { .. } => {
+            format!("{s} (unknown names are errors)")
+        }
+        _ => s,
+    }
+}

@@ -1,0 +1,146 @@
+//! `--set KEY=VALUE` overrides of a scene, applied in the order given.
+//!
+//! | key | value |
+//! |-----|-------|
+//! | `friction` | `coulomb` or `pouliquen` (switching to Pouliquen starts from the glass-bead values of section 1; switching to Coulomb takes δ0 = δ1) |
+//! | `delta0` | Coulomb angle, degrees |
+//! | `delta1`, `delta2`, `delta3` | Pouliquen angles, degrees |
+//! | `beta`, `L`, `gamma` | Pouliquen parameters (L in metres) |
+//! | `correction` | `NC`, `J`, `J_B`, `Velocity`, `Velocity*`, `Slope`, `Slope*`, `Mixed`, `Mixed*` |
+//! | `cells` | `N` (1D) or `NxM` (2D) |
+//! | `cfl` | CFL number in (0, 1] |
+//! | `t_end` | end time, s |
+//! | `order` | 1 or 2 |
+//! | `theta` | slope of the reference plane, degrees |
+//! | `gravity`, `wet_threshold` | m/s², m |
+
+use super::{Domain, Friction, Model, Scene};
+use crate::physics::correction::Correction;
+
+/// The keys `--set` understands.
+pub const KEYS: &[&str] = &[
+    "friction",
+    "delta0",
+    "delta1",
+    "delta2",
+    "delta3",
+    "beta",
+    "L",
+    "gamma",
+    "correction",
+    "cells",
+    "cfl",
+    "t_end",
+    "order",
+    "theta",
+    "gravity",
+    "wet_threshold",
+];
+
+/// Applies one `KEY=VALUE` to `scene`.
+pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
+    let Some((key, value)) = assignment.split_once('=') else {
+        return Err(format!("expected KEY=VALUE, found '{assignment}'"));
+    };
+    let (key, value) = (key.trim(), value.trim());
+    let num = || {
+        value
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("--set {key}: expected a number, found '{value}'"))
+    };
+    match key {
+        "friction" => {
+            scene.friction = match (value.to_ascii_lowercase().as_str(), &scene.friction) {
+                ("coulomb", Friction::Coulomb { delta0 }) => Friction::Coulomb { delta0: *delta0 },
+                ("coulomb", Friction::Pouliquen { delta1, .. }) => {
+                    Friction::Coulomb { delta0: *delta1 }
+                }
+                ("pouliquen", Friction::Pouliquen { .. }) => scene.friction.clone(),
+                ("pouliquen", Friction::Coulomb { .. }) => Friction::glass_beads(),
+                _ => {
+                    return Err(format!(
+                        "--set friction: expected 'coulomb' or 'pouliquen', found '{value}'"
+                    ));
+                }
+            }
+        }
+        "delta0" => match &mut scene.friction {
+            Friction::Coulomb { delta0 } => *delta0 = num()?,
+            _ => {
+                return Err(
+                    "--set delta0 applies to Coulomb friction: set friction=coulomb first".into(),
+                );
+            }
+        },
+        "delta1" | "delta2" | "delta3" | "beta" | "L" | "gamma" => {
+            let v = num()?;
+            match &mut scene.friction {
+                Friction::Pouliquen {
+                    beta,
+                    l,
+                    gamma,
+                    delta1,
+                    delta2,
+                    delta3,
+                } => {
+                    *match key {
+                        "delta1" => delta1,
+                        "delta2" => delta2,
+                        "delta3" => delta3,
+                        "beta" => beta,
+                        "L" => l,
+                        _ => gamma,
+                    } = v
+                }
+                _ => {
+                    return Err(format!(
+                        "--set {key} applies to Pouliquen friction: set friction=pouliquen first"
+                    ));
+                }
+            }
+        }
+        "correction" => {
+            scene.correction = Correction::parse(value).ok_or_else(|| {
+                let names: Vec<_> = Correction::ALL.iter().map(|c| c.label()).collect();
+                format!(
+                    "--set correction: expected one of {}, found '{value}'",
+                    names.join(", ")
+                )
+            })?
+        }
+        "cells" => match &mut scene.domain {
+            Domain::Line { cells, .. } => {
+                *cells = value.parse().map_err(|_| {
+                    format!("--set cells: expected a number of cells, found '{value}'")
+                })?
+            }
+            Domain::Plane { cells, .. } => {
+                let parsed = value
+                    .split_once(['x', 'X', '×'])
+                    .and_then(|(a, b)| Some((a.trim().parse().ok()?, b.trim().parse().ok()?)));
+                *cells = parsed.ok_or_else(|| {
+                    format!("--set cells: expected NxM for a 2D scene, found '{value}'")
+                })?
+            }
+        },
+        "cfl" => scene.cfl = num()?,
+        "t_end" => scene.t_end = num()?,
+        "order" => {
+            scene.order = value
+                .parse()
+                .map_err(|_| format!("--set order: expected 1 or 2, found '{value}'"))?
+        }
+        "theta" => scene.model = Model::ReferencePlane { theta: num()? },
+        "gravity" => scene.gravity = num()?,
+        "wet_threshold" => scene.wet_threshold = num()?,
+        _ => {
+            return Err(format!(
+                "--set: unknown key '{key}'; known keys: {}",
+                KEYS.join(", ")
+            ));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,280 @@
+//! The finite-volume solver for the reference-plane models (RPθ, eqs. 21 and 37).
+//!
+//! - [`grid`]: the uniform grid and its boundary conditions.
+//! - [`state`]: the conserved variables, one contiguous array per field.
+//! - [`flux`]: hydrostatic reconstruction and the HLL interface flux.
+//! - [`scheme`]: the discrete equations, with the friction threshold inside the face
+//!   fluxes (exact rest) and the friction projection; its doc comment states them in full.
+//! - [`diagnostics`]: mass, energy, wet extent and moving cells.
+//!
+//! [`Solver`] owns a run: it chooses the time step from the CFL number, applies first order
+//! (forward Euler) or second order (Heun / SSP-RK2), redoes a step with half the time step if
+//! it would make any thickness negative, and keeps count of the mass leaving the domain.
+
+pub mod diagnostics;
+pub mod flux;
+pub mod grid;
+pub mod scheme;
+pub mod state;
+
+pub use grid::{Boundaries, Boundary, Grid};
+pub use scheme::{Numerics, Order, Physics};
+pub use state::State;
+
+use scheme::{Kernel, Out, Stats};
+
+/// Thickness below which a cell is dry: its velocity is taken as zero.
+pub const H_DRY: f64 = 1e-12;
+
+/// Why a run cannot go on.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SolverError {
+    #[error("the fields have {got} cells, the grid {expected}")]
+    Size { expected: usize, got: usize },
+    #[error("periodic boundaries must be set on both sides of the {0} direction")]
+    Periodic(&'static str),
+    #[error("CFL number {0} is outside (0, 1]")]
+    Cfl(f64),
+    #[error("the thickness would become negative even with a time step of {dt:e} s at t = {t} s")]
+    Positivity { t: f64, dt: f64 },
+    #[error("the state is no longer finite at t = {t} s")]
+    NotFinite { t: f64 },
+}
+
+/// A running simulation.
+#[derive(Clone, Debug)]
+pub struct Solver {
+    pub grid: Grid,
+    pub boundaries: Boundaries,
+    pub physics: Physics,
+    pub numerics: Numerics,
+    /// B̃ per cell.
+    pub bed: Vec<f64>,
+    pub state: State,
+    /// J used in the last step, per cell.
+    pub jacobian: Vec<f64>,
+    /// C used in the last step, per cell.
+    pub correction: Vec<f64>,
+    /// 1 where the cell moved (non-zero velocity) after the last step.
+    pub moving: Vec<u8>,
+    /// Volume that has left through the boundaries so far.
+    pub outflow: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// The last time step.
+    pub last_dt: f64,
+    stage1: State,
+    stage2: State,
+    amax: f64,
+    speed_max: f64,
+}
+
+impl Solver {
+    /// A solver over `grid` with bed offset `bed` (B̃) and initial `state`.
+    pub fn new(
+        grid: Grid,
+        boundaries: Boundaries,
+        physics: Physics,
+        numerics: Numerics,
+        bed: Vec<f64>,
+        state: State,
+    ) -> Result<Self, SolverError> {
+        let n = grid.cells();
+        for len in [bed.len(), state.h.len(), state.qx.len()] {
+            if len != n {
+                return Err(SolverError::Size {
+                    expected: n,
+                    got: len,
+                });
+            }
+        }
+        if grid.is_2d() && state.qy.len() != n {
+            return Err(SolverError::Size {
+                expected: n,
+                got: state.qy.len(),
+            });
+        }
+        if (boundaries.x_min == Boundary::Periodic) != (boundaries.x_max == Boundary::Periodic) {
+            return Err(SolverError::Periodic("X"));
+        }
+        if (boundaries.y_min == Boundary::Periodic) != (boundaries.y_max == Boundary::Periodic) {
+            return Err(SolverError::Periodic("Y"));
+        }
+        if !(numerics.cfl > 0.0 && numerics.cfl <= 1.0) {
+            return Err(SolverError::Cfl(numerics.cfl));
+        }
+        let mut state = state;
+        if !grid.is_2d() {
+            state.qy.clear();
+        }
+        let (amax, speed_max) = scheme::wave_bound(&grid, &physics, &state);
+        Ok(Solver {
+            jacobian: vec![1.0; n],
+            correction: vec![1.0; n],
+            moving: state.qx.iter().map(|&q| (q != 0.0) as u8).collect(),
+            stage1: state.clone(),
+            stage2: state.clone(),
+            grid,
+            boundaries,
+            physics,
+            numerics,
+            bed,
+            state,
+            outflow: 0.0,
+            steps: 0,
+            last_dt: 0.0,
+            amax,
+            speed_max,
+        })
+    }
+
+    /// Simulated time.
+    pub fn time(&self) -> f64 {
+        self.state.t
+    }
+
+    /// The time step the CFL condition allows now (infinite when nothing is wet).
+    pub fn stable_dt(&self) -> f64 {
+        if self.amax > 0.0 {
+            self.numerics.cfl / self.amax
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Maximum speed over the domain.
+    pub fn max_speed(&self) -> f64 {
+        self.speed_max
+    }
+
+    /// Area of one cell in the reference plane (ΔX̂ ΔY).
+    pub fn cell_area(&self) -> f64 {
+        self.grid.dx / self.physics.plane.cos * self.grid.dy
+    }
+
+    /// Volume of material in the domain.
+    pub fn mass(&self) -> f64 {
+        self.state.h.iter().sum::<f64>() * self.cell_area()
+    }
+
+    /// Resets the wave-speed bound after the state or the physics changed from outside.
+    pub fn refresh(&mut self) {
+        let (a, s) = scheme::wave_bound(&self.grid, &self.physics, &self.state);
+        self.amax = a;
+        self.speed_max = s;
+    }
+
+    fn stage(&mut self, from_stage1: bool, dt: f64, speed_max: f64) -> Stats {
+        let (input, output) = if from_stage1 {
+            (&self.stage1, &mut self.stage2)
+        } else {
+            (&self.state, &mut self.stage1)
+        };
+        let kernel = Kernel {
+            grid: &self.grid,
+            bc: self.boundaries,
+            ph: self.physics,
+            second: self.numerics.order == Order::Second,
+            bed: &self.bed,
+            input,
+            speed_max,
+            dt,
+        };
+        let st = kernel.run(Out {
+            state: output,
+            j: &mut self.jacobian,
+            c: &mut self.correction,
+            moving: &mut self.moving,
+        });
+        output.t = input.t + dt;
+        st
+    }
+
+    /// Advances by one time step of at most `dt_cap`; returns the step taken.
+    pub fn step(&mut self, dt_cap: f64) -> Result<f64, SolverError> {
+        let mut dt = self.stable_dt().min(dt_cap);
+        if !dt.is_finite() {
+            // Nothing is wet: time passes and nothing happens.
+            dt = dt_cap;
+            self.state.t += dt;
+            self.last_dt = dt;
+            self.steps += 1;
+            return Ok(dt);
+        }
+        for _ in 0..40 {
+            let s1 = self.stage(false, dt, self.speed_max);
+            if s1.negative {
+                dt *= 0.5;
+                continue;
+            }
+            match self.numerics.order {
+                Order::First => {
+                    std::mem::swap(&mut self.state, &mut self.stage1);
+                    self.finish(dt, s1.outflow_rate, s1.amax, s1.speed_max)?;
+                    return Ok(dt);
+                }
+                Order::Second => {
+                    let s2 = self.stage(true, dt, s1.speed_max);
+                    if s2.negative {
+                        dt *= 0.5;
+                        continue;
+                    }
+                    // Heun: average of the initial state and the second stage.
+                    let two_d = self.grid.is_2d();
+                    let avg = |a: &mut [f64], b: &[f64]| {
+                        for (x, y) in a.iter_mut().zip(b) {
+                            *x = 0.5 * (*x + *y);
+                        }
+                    };
+                    avg(&mut self.state.h, &self.stage2.h);
+                    avg(&mut self.state.qx, &self.stage2.qx);
+                    if two_d {
+                        avg(&mut self.state.qy, &self.stage2.qy);
+                    }
+                    self.state.t = self.stage1.t; // t + Δt: Heun's two stages span one step
+                    for k in 0..self.moving.len() {
+                        let qy = if two_d { self.state.qy[k] } else { 0.0 };
+                        self.moving[k] = (self.state.qx[k] != 0.0 || qy != 0.0) as u8;
+                    }
+                    let (a, s) = scheme::wave_bound(&self.grid, &self.physics, &self.state);
+                    self.finish(dt, 0.5 * (s1.outflow_rate + s2.outflow_rate), a, s)?;
+                    return Ok(dt);
+                }
+            }
+        }
+        Err(SolverError::Positivity {
+            t: self.state.t,
+            dt,
+        })
+    }
+
+    fn finish(
+        &mut self,
+        dt: f64,
+        outflow_rate: f64,
+        amax: f64,
+        speed_max: f64,
+    ) -> Result<(), SolverError> {
+        if !amax.is_finite() {
+            return Err(SolverError::NotFinite { t: self.state.t });
+        }
+        self.outflow += outflow_rate * dt;
+        self.amax = amax;
+        self.speed_max = speed_max;
+        self.last_dt = dt;
+        self.steps += 1;
+        Ok(())
+    }
+
+    /// Steps until time `t` exactly (the last step is shortened to land on it).
+    pub fn advance_to(&mut self, t: f64) -> Result<(), SolverError> {
+        while self.state.t < t {
+            let left = t - self.state.t;
+            self.step(left)?;
+            if t - self.state.t <= 1e-12 * t.abs().max(1.0) {
+                self.state.t = t;
+            }
+        }
+        Ok(())
+    }
+}

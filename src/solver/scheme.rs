@@ -1,0 +1,624 @@
+//! The finite-volume scheme for the RPθ models (eq. 21 in 1D, eq. 37 in 2D), with the
+//! friction threshold built into the interface fluxes so that piles below the repose angle
+//! stay exactly at rest.
+//!
+//! # The continuous system it discretises
+//!
+//! With along-slope distance X̂ = X / cosθ, effective gravity g_n = g cosθ, the relative
+//! surface ζ = H + B̃ and the velocity (U, V) of the material along and across the slope
+//! (U′ = (U, V/cosθ) in eq. 37), the RPθ system is, in conservative form,
+//!
+//! ```text
+//! ∂t H      + ∂X̂(HU)               + ∂Y(HV)               = 0
+//! ∂t(HU)    + ∂X̂(HU² + g_n H²/2)   + ∂Y(HUV)              = −g_n H ∂X̂B̃ − g H sinθ − F_x
+//! ∂t(HV)    + ∂X̂(HUV)              + ∂Y(HV² + g_n H²/2)   = −g_n H ∂Y B̃            − F_y
+//! F = μ_b · C g H cosθ · (U, V)/|(U, V)|      (a threshold when (U, V) = 0)
+//! ```
+//!
+//! This is eq. (37) derived from eq. (32) with s = (sinθ, 0), c = cosθ: the matrix
+//! (𝓘 − ssᵗ)/c = diag(c, 1/c) of (32) makes the cross-slope pressure g_n ∂Y H, the isotropic
+//! Savage–Hutter form (eq. 37 as printed writes g cosθ ∇ for both components; for V = c U′_y
+//! this is the same equation). The driving slope at rest is
+//! S = (tanθ + ∂X̂ζ, ∂Yζ) = (∂Xη, ∂Yη / cosθ), η = B̄ + cosθ ζ, and the model holds a pile at
+//! rest where |S| ≤ μ C (eq. 11, 14, 41). With C = |J|, J = 1 − sinθ ∂X ζ, this is the
+//! physical criterion |∂x η| ≤ μ in 1D (eq. 9, 12).
+//!
+//! # Discrete equations (first order)
+//!
+//! Cells k of size ΔX̂ × ΔY hold H_k, (HU)_k, (HV)_k and B̃_k. For every face f between a
+//! left cell L and a right cell R (in the face's normal direction, of spacing d = ΔX̂ or ΔY):
+//!
+//! 1. **Static hold.** If both cells are at rest (momentum exactly zero), the face is
+//!    *held* when the discrete driving slope across it is inside the friction cone:
+//!    |S_f| ≤ μ_start(h̄_f) · C_f, with, for an X face,
+//!    S_f = (tanθ + (ζ_R − ζ_L)/ΔX̂, ½(∂Yζ_L + ∂Yζ_R)), J_f = 1 − sinθ (ζ_R − ζ_L)/ΔX,
+//!    J_B̃,f = 1 − sinθ (B̃_R − B̃_L)/ΔX, h̄_f = ½(H_L + H_R), C_f from Table 1 with |U| = 0
+//!    (∂Yζ is the centred difference; a Y face swaps the roles). In 1D, |S_f|/|J_f| is
+//!    exactly the slope of the chord between the two free-surface points (x, η) of the cells
+//!    in Cartesian coordinates (eq. 12): the hold is the paper's threshold of motion applied
+//!    to the discrete free surface. A wall face next to a cell at rest is always held: the
+//!    wall supplies the normal reaction.
+//!    A held face exchanges **nothing**: no mass flux, and neither the pressure, bed and
+//!    gravity terms it carries (below) nor the numerical diffusion that makes sloped piles
+//!    creep under a plain hydrostatic-reconstruction scheme. Friction can hold the jump, so
+//!    no wave leaves the face. This is the "waves that friction can hold are suppressed"
+//!    treatment of static Coulomb friction at interfaces.
+//! 2. **Moving faces** (not held) exchange the hydrostatic-reconstruction HLL flux
+//!    (`solver::flux`) on the potential z = B̃: mass flux F_H, and normal momentum
+//!    F_n − p(h*_L) to L and F_n − p(h*_R) to R, p(h) = g_n h²/2, tangential momentum F_t.
+//!    An X face also carries half of each neighbour's tangential gravity, −½ g sinθ H_k.
+//!
+//! The residual of cell k is the sum of what its faces give it:
+//!
+//! ```text
+//! R_H  = Σ_f ±F_H / d
+//! R_qn = Σ_f ∓(F_n − p(h*_k)) / d  − Σ_{X faces, not held} ½ g sinθ H_k
+//! ```
+//!
+//! (upper sign for the face on the cell's low side). When no face is held this is exactly
+//! the hydrostatic reconstruction scheme with the source −g H sinθ. Then
+//!
+//! ```text
+//! H^{n+1}  = H^n + Δt R_H
+//! q*       = q^n + Δt R_q
+//! q^{n+1}  = q* · max(0, 1 − Δt μ_b C_k g_n H^{n+1} / |q*|)
+//! ```
+//!
+//! The last line is the friction projection (an implicit Coulomb step): friction removes at
+//! most what would stop the cell, never reverses it, and stops it exactly. μ_b is evaluated
+//! with H^{n+1} and the speed at time n (so μ_start for material at rest); C_k is Table 1 at
+//! the cell with centred differences J_k = 1 − sinθ (ζ_{k+1} − ζ_{k−1})/(2ΔX) and
+//! |S_k| from centred differences, and |U|max the domain's maximum speed at the start of
+//! the stage.
+//!
+//! **Exact rest.** A cell at rest whose faces are all held has R = 0 exactly, so q* = 0,
+//! q^{n+1} = 0 and H^{n+1} = H^n + 0 bit for bit, for any number of steps. A state at rest
+//! whose every face chord is within the threshold therefore never changes.
+//!
+//! # Second order
+//!
+//! Option `order = 2`: H, ζ and the velocities are reconstructed linearly with the minmod
+//! limiter (cells at walls and dry cells stay first order), the face values feed the same
+//! flux, and each cell adds the in-cell part of the well-balanced source,
+//! −g_n H_k σ_ζ / d (σ_ζ the limited difference of ζ), half through each of its two faces in
+//! that direction, so that a held face again removes everything it carries. Time stepping is
+//! Heun's SSP-RK2: two such stages, then the average of the initial and final states.
+//!
+//! # Time step and positivity
+//!
+//! Δt = CFL / max_k((|U| + c)/ΔX̂ + (|V| + c)/ΔY), c = √(g_n H). H ≥ 0 is checked in the
+//! update: a step that would make any cell negative (beyond round-off) is redone with half
+//! the time step, so thickness stays non-negative and mass is never clipped. Mass changes
+//! only through open boundaries, whose fluxes are accounted in `outflow`.
+
+use rayon::prelude::*;
+
+use super::H_DRY;
+use super::flux::{FaceFlux, Side, hydrostatic_hll};
+use super::grid::{Boundaries, Boundary, Grid};
+use super::state::State;
+use crate::physics::correction::{Correction, Local};
+use crate::physics::friction::FrictionLaw;
+use crate::physics::reference_plane::ReferencePlane;
+
+/// The physics of a run: gravity, plane, friction and correction. May change between steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Physics {
+    pub g: f64,
+    pub plane: ReferencePlane,
+    pub friction: FrictionLaw,
+    pub correction: Correction,
+}
+
+/// Spatial order of the scheme.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Order {
+    First,
+    Second,
+}
+
+/// Numerical parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Numerics {
+    pub cfl: f64,
+    pub order: Order,
+}
+
+/// One cell as the kernel sees it (after boundary mapping).
+#[derive(Clone, Copy, Debug)]
+struct Cell {
+    h: f64,
+    b: f64,
+    qx: f64,
+    qy: f64,
+}
+
+impl Cell {
+    #[inline]
+    fn zeta(&self) -> f64 {
+        self.h + self.b
+    }
+    #[inline]
+    fn vel(&self) -> (f64, f64) {
+        if self.h > H_DRY {
+            (self.qx / self.h, self.qy / self.h)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+    #[inline]
+    fn at_rest(&self) -> bool {
+        self.qx == 0.0 && self.qy == 0.0
+    }
+}
+
+/// A cell's reconstructed states on its low (`minus`) and high (`plus`) faces in one
+/// direction, and half its in-cell source in that direction.
+#[derive(Clone, Copy, Debug)]
+struct Recon {
+    minus: Side,
+    plus: Side,
+    half_source: f64,
+}
+
+#[inline]
+fn minmod(a: f64, b: f64) -> f64 {
+    if a * b <= 0.0 {
+        0.0
+    } else if a.abs() < b.abs() {
+        a
+    } else {
+        b
+    }
+}
+
+/// Per-stage statistics.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Stats {
+    /// max over cells of (|U| + c)/ΔX̂ + (|V| + c)/ΔY after the stage.
+    pub amax: f64,
+    /// max speed after the stage.
+    pub speed_max: f64,
+    /// Rate at which mass (volume) leaves through the boundaries.
+    pub outflow_rate: f64,
+    /// Whether any cell would have become negative.
+    pub negative: bool,
+}
+
+impl Stats {
+    fn merge(self, o: Stats) -> Stats {
+        Stats {
+            amax: self.amax.max(o.amax),
+            speed_max: self.speed_max.max(o.speed_max),
+            outflow_rate: self.outflow_rate + o.outflow_rate,
+            negative: self.negative || o.negative,
+        }
+    }
+}
+
+/// Output buffers of a stage.
+pub(crate) struct Out<'a> {
+    pub state: &'a mut State,
+    pub j: &'a mut [f64],
+    pub c: &'a mut [f64],
+    pub moving: &'a mut [u8],
+}
+
+/// Everything one stage reads.
+pub(crate) struct Kernel<'a> {
+    pub grid: &'a Grid,
+    pub bc: Boundaries,
+    pub ph: Physics,
+    pub second: bool,
+    pub bed: &'a [f64],
+    pub input: &'a State,
+    pub speed_max: f64,
+    pub dt: f64,
+}
+
+struct Consts {
+    gn: f64,
+    g: f64,
+    dxh: f64,
+    dx: f64,
+    dy: f64,
+    sin: f64,
+    tan: f64,
+}
+
+impl Kernel<'_> {
+    fn consts(&self) -> Consts {
+        let p = self.ph.plane;
+        Consts {
+            gn: self.ph.g * p.cos,
+            g: self.ph.g,
+            dxh: self.grid.dx / p.cos,
+            dx: self.grid.dx,
+            dy: self.grid.dy,
+            sin: p.sin,
+            tan: p.tan,
+        }
+    }
+
+    #[inline]
+    fn map(n: usize, lo: Boundary, hi: Boundary, i: isize) -> (usize, bool) {
+        let n = n as isize;
+        if i >= 0 && i < n {
+            return (i as usize, false);
+        }
+        let low = i < 0;
+        match if low { lo } else { hi } {
+            Boundary::Open => (if low { 0 } else { n as usize - 1 }, false),
+            Boundary::Periodic => (i.rem_euclid(n) as usize, false),
+            Boundary::Wall => {
+                let m = if low { -1 - i } else { 2 * n - 1 - i };
+                (m.clamp(0, n - 1) as usize, true)
+            }
+        }
+    }
+
+    #[inline]
+    fn cell<const TWO_D: bool>(&self, i: isize, j: isize) -> Cell {
+        let g = self.grid;
+        let (ii, wx) = Self::map(g.nx, self.bc.x_min, self.bc.x_max, i);
+        let (jj, wy) = if TWO_D {
+            Self::map(g.ny, self.bc.y_min, self.bc.y_max, j)
+        } else {
+            (0, false)
+        };
+        let k = jj * g.nx + ii;
+        let s = self.input;
+        let mut c = Cell {
+            h: s.h[k],
+            b: self.bed[k],
+            qx: s.qx[k],
+            qy: if TWO_D { s.qy[k] } else { 0.0 },
+        };
+        if wx {
+            c.qx = -c.qx;
+        }
+        if wy {
+            c.qy = -c.qy;
+        }
+        c
+    }
+
+    /// Reconstruction of `c` between neighbours `m` and `p` along X (`along_x`) or Y.
+    #[inline]
+    fn recon(&self, k: &Consts, m: Cell, c: Cell, p: Cell, along_x: bool) -> Recon {
+        let (u, v) = c.vel();
+        let (un, ut) = if along_x { (u, v) } else { (v, u) };
+        if !self.second || c.h <= H_DRY {
+            let s = Side {
+                h: c.h,
+                z: c.b,
+                un,
+                ut,
+            };
+            return Recon {
+                minus: s,
+                plus: s,
+                half_source: 0.0,
+            };
+        }
+        let (um, vm) = m.vel();
+        let (up, vp) = p.vel();
+        let (unm, utm, unp, utp) = if along_x {
+            (um, vm, up, vp)
+        } else {
+            (vm, um, vp, up)
+        };
+        let sh = minmod(c.h - m.h, p.h - c.h);
+        let sz = minmod(c.zeta() - m.zeta(), p.zeta() - c.zeta());
+        let sun = minmod(un - unm, unp - un);
+        let sut = minmod(ut - utm, utp - ut);
+        let (hm, hp) = (c.h - 0.5 * sh, c.h + 0.5 * sh);
+        let (zm, zp) = (c.zeta() - 0.5 * sz, c.zeta() + 0.5 * sz);
+        let d = if along_x { k.dxh } else { k.dy };
+        Recon {
+            minus: Side {
+                h: hm,
+                z: zm - hm,
+                un: un - 0.5 * sun,
+                ut: ut - 0.5 * sut,
+            },
+            plus: Side {
+                h: hp,
+                z: zp - hp,
+                un: un + 0.5 * sun,
+                ut: ut + 0.5 * sut,
+            },
+            half_source: -0.5 * k.gn * c.h * sz / d,
+        }
+    }
+
+    /// Whether a face between two cells at rest is held by friction (see module docs).
+    #[inline]
+    fn held(&self, hl: f64, hr: f64, s_n: f64, s_t: f64, j: f64, j_b: f64) -> bool {
+        let slope = s_n.hypot(s_t);
+        let mu = self.ph.friction.mu_start(0.5 * (hl + hr));
+        let c = self.ph.correction.factor(&Local {
+            j,
+            j_b,
+            slope,
+            mu,
+            speed: 0.0,
+            speed_max: self.speed_max,
+        });
+        slope <= mu * c
+    }
+
+    /// ∂Yζ at (i, j), centred.
+    #[inline]
+    fn dy_zeta<const TWO_D: bool>(&self, k: &Consts, i: isize, j: isize) -> f64 {
+        if !TWO_D {
+            return 0.0;
+        }
+        (self.cell::<TWO_D>(i, j + 1).zeta() - self.cell::<TWO_D>(i, j - 1).zeta()) / (2.0 * k.dy)
+    }
+
+    /// Centred X differences of ζ and B̃ at (i, j): (ζ_{i+1} − ζ_{i−1}, B̃_{i+1} − B̃_{i−1}).
+    #[inline]
+    fn dx_diffs<const TWO_D: bool>(&self, i: isize, j: isize) -> (f64, f64) {
+        let (a, b) = (self.cell::<TWO_D>(i + 1, j), self.cell::<TWO_D>(i - 1, j));
+        (a.zeta() - b.zeta(), a.b - b.b)
+    }
+
+    /// One stage on row `j`: residuals, update and friction projection into `out` rows.
+    #[allow(clippy::too_many_arguments)]
+    fn row<const TWO_D: bool>(
+        &self,
+        j: usize,
+        oh: &mut [f64],
+        oqx: &mut [f64],
+        oqy: &mut [f64],
+        oj: &mut [f64],
+        oc: &mut [f64],
+        om: &mut [u8],
+    ) -> Stats {
+        let k = self.consts();
+        let nx = self.grid.nx;
+        let jj = j as isize;
+        let mut st = Stats::default();
+        oh.fill(0.0);
+        oqx.fill(0.0);
+        if TWO_D {
+            oqy.fill(0.0);
+        }
+        let ylen = if TWO_D { k.dy } else { 1.0 };
+
+        // --- X faces ---
+        let mut c0 = self.cell::<TWO_D>(-1, jj);
+        let mut c1 = self.cell::<TWO_D>(0, jj);
+        let mut left = self.recon(&k, self.cell::<TWO_D>(-2, jj), c0, c1, true);
+        for f in 0..=nx {
+            let c2 = self.cell::<TWO_D>(f as isize + 1, jj);
+            let right = self.recon(&k, c0, c1, c2, true);
+            let (cl, cr) = (c0, c1);
+            c0 = c1;
+            c1 = c2;
+            let (lrec, rrec) = (left, right);
+            left = right;
+            if cl.h <= 0.0 && cr.h <= 0.0 {
+                continue;
+            }
+            if cl.at_rest() && cr.at_rest() {
+                let wall = (f == 0 && self.bc.x_min == Boundary::Wall)
+                    || (f == nx && self.bc.x_max == Boundary::Wall);
+                let dz = cr.zeta() - cl.zeta();
+                let held = wall || {
+                    let fi = f as isize;
+                    let s_t = if TWO_D {
+                        0.5 * (self.dy_zeta::<TWO_D>(&k, fi - 1, jj)
+                            + self.dy_zeta::<TWO_D>(&k, fi, jj))
+                    } else {
+                        0.0
+                    };
+                    self.held(
+                        cl.h,
+                        cr.h,
+                        k.tan + dz / k.dxh,
+                        s_t,
+                        1.0 - k.sin * dz / k.dx,
+                        1.0 - k.sin * (cr.b - cl.b) / k.dx,
+                    )
+                };
+                if held {
+                    continue;
+                }
+            }
+            let fl: FaceFlux = hydrostatic_hll(lrec.plus, rrec.minus, k.gn);
+            if f > 0 {
+                let i = f - 1;
+                oh[i] -= fl.mass / k.dxh;
+                oqx[i] += -fl.mom_l / k.dxh - 0.5 * k.g * k.sin * cl.h + lrec.half_source;
+                if TWO_D {
+                    oqy[i] -= fl.tang / k.dxh;
+                }
+            } else {
+                st.outflow_rate -= fl.mass * ylen;
+            }
+            if f < nx {
+                oh[f] += fl.mass / k.dxh;
+                oqx[f] += fl.mom_r / k.dxh - 0.5 * k.g * k.sin * cr.h + rrec.half_source;
+                if TWO_D {
+                    oqy[f] += fl.tang / k.dxh;
+                }
+            } else {
+                st.outflow_rate += fl.mass * ylen;
+            }
+        }
+
+        // --- Y faces: the two faces of each cell of this row ---
+        if TWO_D {
+            let ny = self.grid.ny;
+            for i in 0..nx {
+                let ii = i as isize;
+                let cm2 = self.cell::<TWO_D>(ii, jj - 2);
+                let cm = self.cell::<TWO_D>(ii, jj - 1);
+                let c = self.cell::<TWO_D>(ii, jj);
+                let cp = self.cell::<TWO_D>(ii, jj + 1);
+                let cp2 = self.cell::<TWO_D>(ii, jj + 2);
+                let rm = self.recon(&k, cm2, cm, c, false);
+                let rc = self.recon(&k, cm, c, cp, false);
+                let rp = self.recon(&k, c, cp, cp2, false);
+                // Low face (between row j−1 and j), then high face (between j and j+1).
+                for (low, cl, cr, lrec, rrec) in [(true, cm, c, rm, rc), (false, c, cp, rc, rp)] {
+                    if cl.h <= 0.0 && cr.h <= 0.0 {
+                        continue;
+                    }
+                    let (jl, jr) = if low { (jj - 1, jj) } else { (jj, jj + 1) };
+                    if cl.at_rest() && cr.at_rest() {
+                        let wall = (low && j == 0 && self.bc.y_min == Boundary::Wall)
+                            || (!low && j == ny - 1 && self.bc.y_max == Boundary::Wall);
+                        let held = wall || {
+                            let (dzl, dbl) = self.dx_diffs::<TWO_D>(ii, jl);
+                            let (dzr, dbr) = self.dx_diffs::<TWO_D>(ii, jr);
+                            let dz = 0.5 * (dzl + dzr);
+                            let db = 0.5 * (dbl + dbr);
+                            self.held(
+                                cl.h,
+                                cr.h,
+                                (cr.zeta() - cl.zeta()) / k.dy,
+                                k.tan + dz / (2.0 * k.dxh),
+                                1.0 - k.sin * dz / (2.0 * k.dx),
+                                1.0 - k.sin * db / (2.0 * k.dx),
+                            )
+                        };
+                        if held {
+                            continue;
+                        }
+                    }
+                    let fl = hydrostatic_hll(lrec.plus, rrec.minus, k.gn);
+                    let xlen = k.dxh;
+                    if low {
+                        oh[i] += fl.mass / k.dy;
+                        oqy[i] += fl.mom_r / k.dy + rrec.half_source;
+                        oqx[i] += fl.tang / k.dy;
+                        if j == 0 {
+                            st.outflow_rate -= fl.mass * xlen;
+                        }
+                    } else {
+                        oh[i] -= fl.mass / k.dy;
+                        oqy[i] += -fl.mom_l / k.dy + lrec.half_source;
+                        oqx[i] -= fl.tang / k.dy;
+                        if j == ny - 1 {
+                            st.outflow_rate += fl.mass * xlen;
+                        }
+                    }
+                }
+            }
+        }
+
+        // --- Update and friction projection ---
+        let dt = self.dt;
+        for i in 0..nx {
+            let ii = i as isize;
+            let c = self.cell::<TWO_D>(ii, jj);
+            let mut hn = c.h + dt * oh[i];
+            if hn < 0.0 {
+                if hn > -1e-13 * c.h.max(1e-3) {
+                    hn = 0.0;
+                } else {
+                    st.negative = true;
+                }
+            }
+            let qxs = c.qx + dt * oqx[i];
+            let qys = if TWO_D { c.qy + dt * oqy[i] } else { 0.0 };
+            let (dzx, dbx) = self.dx_diffs::<TWO_D>(ii, jj);
+            let jac = 1.0 - k.sin * dzx / (2.0 * k.dx);
+            let (mut qx, mut qy) = (0.0, 0.0);
+            let mut corr = 1.0;
+            if hn > H_DRY {
+                let speed_old = if c.h > H_DRY {
+                    c.qx.hypot(c.qy) / c.h
+                } else {
+                    0.0
+                };
+                let mu = self.ph.friction.mu(hn, speed_old, k.g);
+                let s_y = self.dy_zeta::<TWO_D>(&k, ii, jj);
+                let slope = (k.tan + dzx / (2.0 * k.dxh)).hypot(s_y);
+                corr = self.ph.correction.factor(&Local {
+                    j: jac,
+                    j_b: 1.0 - k.sin * dbx / (2.0 * k.dx),
+                    slope,
+                    mu,
+                    speed: speed_old,
+                    speed_max: self.speed_max,
+                });
+                let qn = qxs.hypot(qys);
+                let cap = dt * mu * corr * k.gn * hn;
+                if qn > cap {
+                    let f = 1.0 - cap / qn;
+                    qx = qxs * f;
+                    qy = qys * f;
+                }
+            }
+            oh[i] = hn;
+            oqx[i] = qx;
+            if TWO_D {
+                oqy[i] = qy;
+            }
+            oj[i] = jac;
+            oc[i] = corr;
+            om[i] = (qx != 0.0 || qy != 0.0) as u8;
+            if hn > H_DRY {
+                let cw = (k.gn * hn).sqrt();
+                let (u, v) = (qx / hn, qy / hn);
+                let a = if TWO_D {
+                    (u.abs() + cw) / k.dxh + (v.abs() + cw) / k.dy
+                } else {
+                    (u.abs() + cw) / k.dxh
+                };
+                st.amax = st.amax.max(a);
+                st.speed_max = st.speed_max.max(u.hypot(v));
+            }
+        }
+        st
+    }
+
+    /// Runs the stage over the whole grid.
+    pub(crate) fn run(&self, out: Out<'_>) -> Stats {
+        let nx = self.grid.nx;
+        let s = out.state;
+        if !self.grid.is_2d() {
+            return self.row::<false>(0, &mut s.h, &mut s.qx, &mut [], out.j, out.c, out.moving);
+        }
+        (
+            s.h.par_chunks_mut(nx),
+            s.qx.par_chunks_mut(nx),
+            s.qy.par_chunks_mut(nx),
+            out.j.par_chunks_mut(nx),
+            out.c.par_chunks_mut(nx),
+            out.moving.par_chunks_mut(nx),
+        )
+            .into_par_iter()
+            .enumerate()
+            .map(|(j, (h, qx, qy, jv, cv, mv))| self.row::<true>(j, h, qx, qy, jv, cv, mv))
+            .reduce(Stats::default, Stats::merge)
+    }
+}
+
+/// max over cells of (|U| + c)/ΔX̂ + (|V| + c)/ΔY, and the maximum speed.
+pub(crate) fn wave_bound(grid: &Grid, ph: &Physics, s: &State) -> (f64, f64) {
+    let gn = ph.g * ph.plane.cos;
+    let dxh = grid.dx / ph.plane.cos;
+    let mut amax: f64 = 0.0;
+    let mut smax: f64 = 0.0;
+    for k in 0..s.h.len() {
+        let h = s.h[k];
+        if h <= H_DRY {
+            continue;
+        }
+        let (u, v) = s.velocity(k);
+        let c = (gn * h).sqrt();
+        let a = if grid.is_2d() {
+            (u.abs() + c) / dxh + (v.abs() + c) / grid.dy
+        } else {
+            (u.abs() + c) / dxh
+        };
+        amax = amax.max(a);
+        smax = smax.max(u.hypot(v));
+    }
+    (amax, smax)
+}

@@ -1,0 +1,313 @@
+//! Physics tests of the solver: exact rest below the threshold, exact and analytic
+//! solutions, conservation and positivity. Each asserts a number from physics.
+
+mod common;
+
+use common::{run_to, solver_from};
+use repose::solver::Solver;
+
+/// A scene on a plane of slope `theta` with a mound `mass`, friction `friction`.
+fn mound_scene(domain: &str, theta: f64, mass: &str, friction: &str, order: u8) -> String {
+    format!(
+        "Scene(name: \"mound\", model: ReferencePlane(theta: {theta}), domain: {domain},
+          mass: {mass}, friction: {friction}, correction: J, cfl: 0.9, order: {order}, t_end: 1.0)"
+    )
+}
+
+/// Takes `n` steps and asserts that nothing changed, bit for bit.
+fn assert_exact_rest(mut s: Solver, n: usize) {
+    let h0 = s.state.h.clone();
+    let wet = h0.iter().filter(|&&h| h > 0.0).count();
+    assert!(wet > 50, "the test needs a real pile, got {wet} wet cells");
+    for step in 0..n {
+        s.step(f64::INFINITY).unwrap();
+        if step % 1000 == 0 || step + 1 == n {
+            assert!(s.state.qx.iter().all(|&q| q == 0.0), "moved at step {step}");
+            assert!(
+                s.state.qy.iter().all(|&q| q == 0.0),
+                "moved across at step {step}"
+            );
+            let changed = s
+                .state
+                .h
+                .iter()
+                .zip(&h0)
+                .filter(|(a, b)| a.to_bits() != b.to_bits())
+                .count();
+            assert_eq!(changed, 0, "H changed in {changed} cells at step {step}");
+        }
+    }
+    assert_eq!(s.steps as usize, n);
+}
+
+mod exact_rest {
+    use super::*;
+
+    // A mound of height 0.1 m and half-width 1 m (|∂X H| ≤ 0.2) on a 30° plane: the steepest
+    // Cartesian free-surface slope is atan((tan30° + 0.2 cos30°)/(1 − 0.2 sin30°)) = 39.8°.
+    const MOUND_1D: &str = "Paraboloid(center: (5.0, 0.0), amplitude: 0.1, radius: 1.0)";
+    const LINE: &str = "Line(x: (2.0, 8.0), cells: 600)";
+
+    #[test]
+    fn coulomb_1d_first_and_second_order() {
+        for order in [1, 2] {
+            let s = solver_from(&mound_scene(
+                LINE,
+                30.0,
+                MOUND_1D,
+                "Coulomb(delta0: 40.5)",
+                order,
+            ));
+            assert_exact_rest(s, 10_000);
+        }
+    }
+
+    #[test]
+    fn the_same_mound_moves_just_above_its_steepest_slope() {
+        // Guard against a test that cannot fail: 39.0° < 39.8°, so the front must move.
+        let mut s = solver_from(&mound_scene(
+            LINE,
+            30.0,
+            MOUND_1D,
+            "Coulomb(delta0: 39.0)",
+            1,
+        ));
+        for _ in 0..10 {
+            s.step(f64::INFINITY).unwrap();
+        }
+        assert!(s.moving.iter().any(|&m| m == 1));
+    }
+
+    #[test]
+    fn pouliquen_1d() {
+        // On 10°, |∂X H| ≤ 0.15: steepest Cartesian slope 18.4°, below μ_start ≥ tan 22.2°.
+        let mass = "Paraboloid(center: (5.0, 0.0), amplitude: 0.075, radius: 1.0)";
+        let f = "Pouliquen(beta: 0.136, L: 0.00065, gamma: 0.001, delta1: 21.0, delta2: 30.7, delta3: 22.2)";
+        for order in [1, 2] {
+            assert_exact_rest(
+                solver_from(&mound_scene(LINE, 10.0, mass, f, order)),
+                10_000,
+            );
+        }
+    }
+
+    #[test]
+    fn coulomb_and_pouliquen_2d() {
+        // A 2D mound on 10°: |∇H| ≤ 0.15; the driving slope stays below 20°.
+        let domain = "Plane(x: (3.5, 6.5), y: (-1.2, 1.2), cells: (60, 48))";
+        let mass = "Paraboloid(center: (5.0, 0.0), amplitude: 0.075, radius: 1.0)";
+        let coulomb = "Coulomb(delta0: 22.0)";
+        let pouliquen = "Pouliquen(beta: 0.136, L: 0.00065, gamma: 0.001, delta1: 21.0, delta2: 30.7, delta3: 22.2)";
+        for (f, order) in [(coulomb, 1), (pouliquen, 1), (coulomb, 2)] {
+            assert_exact_rest(
+                solver_from(&mound_scene(domain, 10.0, mass, f, order)),
+                10_000,
+            );
+        }
+        // And the same 2D mound moves on a friction angle below its steepest slope.
+        let mut s = solver_from(&mound_scene(domain, 10.0, mass, "Coulomb(delta0: 15.0)", 1));
+        for _ in 0..10 {
+            s.step(f64::INFINITY).unwrap();
+        }
+        assert!(s.moving.iter().any(|&m| m == 1));
+    }
+}
+
+mod analytic {
+    use super::*;
+
+    /// Mangeney, Heinrich & Roche (2000): dam break on an incline with Coulomb friction.
+    /// Along-slope coordinate s = −X / cosθ (downhill positive), dam at s = 0.
+    fn dam_break_l1(cells: usize, order: u8) -> f64 {
+        let (theta, delta, h0, t): (f64, f64, f64, f64) = (35.0, 20.0, 1.0, 1.0);
+        let (th, de) = (theta.to_radians(), delta.to_radians());
+        let c = th.cos();
+        let text = format!(
+            "Scene(name: \"dam\", model: ReferencePlane(theta: {theta}),
+               domain: Line(x: ({}, {}), cells: {cells}),
+               mass: Thickness(\"if(X > 0, {h0}, 0)\"), friction: Coulomb(delta0: {delta}),
+               correction: NC, cfl: 0.9, order: {order}, t_end: {t})",
+            -9.0 * c,
+            4.0 * c
+        );
+        let mut s = solver_from(&text);
+        s.advance_to(t).unwrap();
+        let g = 9.81;
+        let c0 = (g * h0 * c).sqrt();
+        let m = g * (th.sin() - c * de.tan());
+        let exact = |x: f64| {
+            if x <= m * t * t / 2.0 - c0 * t {
+                h0
+            } else if x <= m * t * t / 2.0 + 2.0 * c0 * t {
+                (2.0 * c0 - x / t + m * t / 2.0).powi(2) / (9.0 * g * c)
+            } else {
+                0.0
+            }
+        };
+        let dxh = s.grid.dx / c;
+        (0..cells)
+            .map(|i| (s.state.h[i] - exact(-s.grid.x(i) / c)).abs() * dxh)
+            .sum()
+    }
+
+    #[test]
+    fn mangeney_dam_break_converges() {
+        let e: Vec<f64> = [260, 520, 1040]
+            .iter()
+            .map(|&n| dam_break_l1(n, 1))
+            .collect();
+        let p1 = (e[0] / e[1]).log2();
+        let p2 = (e[1] / e[2]).log2();
+        eprintln!("dam break L1 errors {e:?}, observed orders {p1:.3} {p2:.3}");
+        assert!(p1 >= 0.7 && p2 >= 0.7, "orders {p1} {p2}, errors {e:?}");
+        // The mass is 4 m of reservoir: the error is a small fraction of it.
+        assert!(e[2] < 0.02 * 4.0, "{e:?}");
+        // Second order is more accurate on the same grid.
+        let e2 = dam_break_l1(520, 2);
+        eprintln!("second order L1 error on 520 cells {e2:.4e}");
+        assert!(e2 < e[1], "second order {e2} vs first {}", e[1]);
+    }
+
+    fn uniform_layer(delta: f64, u0: f64, two_d: bool) -> Solver {
+        let domain = if two_d {
+            "Plane(x: (0.0, 2.0), y: (0.0, 1.0), cells: (20, 10))"
+        } else {
+            "Line(x: (0.0, 2.0), cells: 50)"
+        };
+        // Downhill is −X: a downhill speed u0 is U = −u0.
+        let text = format!(
+            "Scene(name: \"layer\", model: ReferencePlane(theta: 30.0), domain: {domain},
+               boundaries: Boundaries(x_min: Periodic, x_max: Periodic, y_min: Periodic, y_max: Periodic),
+               mass: Thickness(\"0.5\"), initial_velocity: ({}, 0.0),
+               friction: Coulomb(delta0: {delta}), correction: J, cfl: 0.9, t_end: 3.0)",
+            -u0
+        );
+        solver_from(&text)
+    }
+
+    #[test]
+    fn uniform_layer_accelerates_as_g_sin_minus_mu_cos() {
+        let (th, g) = (30f64.to_radians(), 9.81);
+        for two_d in [false, true] {
+            let mut s = uniform_layer(20.0, 2.0, two_d);
+            for t in [0.25, 0.5, 1.0] {
+                s.advance_to(t).unwrap();
+                let u = 2.0 + g * (th.sin() - 20f64.to_radians().tan() * th.cos()) * t;
+                for k in 0..s.grid.cells() {
+                    let (uu, vv) = s.state.velocity(k);
+                    assert!((-uu - u).abs() < 1e-12 * u, "t = {t}: {} vs {u}", -uu);
+                    assert_eq!(vv, 0.0);
+                    assert_eq!(s.state.h[k], 0.5);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn uniform_layer_stops_at_u0_over_g_mu_cos_minus_sin_and_stays() {
+        let (th, g, u0) = (30f64.to_radians(), 9.81, 2.0);
+        let mu = 40f64.to_radians().tan();
+        let t_stop = u0 / (g * (mu * th.cos() - th.sin()));
+        for two_d in [false, true] {
+            let mut s = uniform_layer(40.0, u0, two_d);
+            let mut stopped_at = None;
+            let mut last_u = u0;
+            while s.time() < 3.0 {
+                s.step(3.0 - s.time()).unwrap();
+                let u = -s.state.velocity(0).0;
+                assert!(u >= 0.0, "friction reversed the velocity: {u}");
+                assert!(u <= last_u, "friction accelerated the layer");
+                last_u = u;
+                if u == 0.0 && stopped_at.is_none() {
+                    stopped_at = Some((s.time(), s.last_dt));
+                }
+                if stopped_at.is_some() {
+                    assert_eq!(u, 0.0, "started again at t = {}", s.time());
+                }
+                if s.time() < t_stop - s.last_dt {
+                    let exact = u0 + g * (th.sin() - mu * th.cos()) * s.time();
+                    assert!(
+                        (u - exact).abs() < 1e-12,
+                        "t = {}: {u} vs {exact}",
+                        s.time()
+                    );
+                }
+            }
+            // The projection stops the layer in the step during which it would reverse.
+            let (t, dt) = stopped_at.expect("the layer never stopped");
+            assert!(
+                t >= t_stop && t < t_stop + dt,
+                "stopped at {t}, expected {t_stop} (Δt = {dt})"
+            );
+            assert!(s.state.h.iter().all(|&h| h == 0.5));
+        }
+    }
+}
+
+mod conservation {
+    use super::*;
+    use common::load;
+
+    #[test]
+    fn mass_to_round_off_and_positivity_on_test1() {
+        for set in [
+            &["correction=J"][..],
+            &["correction=NC", "order=2"][..],
+            &["correction=Mixed*", "delta0=30"][..],
+        ] {
+            let mut s = load("test1-parabola-45.ron", set).build().unwrap();
+            let m0 = s.mass();
+            while s.time() < 0.4 {
+                s.step(0.4 - s.time()).unwrap();
+                assert!(
+                    s.state.h.iter().all(|&h| h >= 0.0),
+                    "negative thickness at t = {}",
+                    s.time()
+                );
+            }
+            let rel = (s.mass() + s.outflow - m0).abs() / m0;
+            assert!(rel < 1e-12, "{set:?}: relative mass error {rel:e}");
+            assert_eq!(s.outflow, 0.0);
+        }
+    }
+
+    #[test]
+    fn outflow_through_open_boundaries_is_accounted() {
+        // The dam break runs out of a short domain: what is missing has left through the edge.
+        let text = "Scene(name: \"out\", model: ReferencePlane(theta: 35.0), domain: Line(x: (-1.0, 1.0), cells: 200),
+            boundaries: Boundaries(x_max: Wall), mass: Thickness(\"if(X > 0, 0.5, 0)\"),
+            friction: Coulomb(delta0: 20.0), correction: NC, cfl: 0.9, order: 2, t_end: 1.0)";
+        let mut s = solver_from(text);
+        let m0 = s.mass();
+        run_to(&mut s, 1.5);
+        assert!(
+            s.outflow > 0.5 * m0,
+            "expected most of the mass to leave, outflow {}",
+            s.outflow
+        );
+        let rel = (s.mass() + s.outflow - m0).abs() / m0;
+        assert!(rel < 1e-12, "relative mass error {rel:e}");
+    }
+
+    #[test]
+    fn test5_stays_symmetric_in_y() {
+        let mut s = load("test5-parabola-45-2d.ron", &["correction=J"])
+            .build()
+            .unwrap();
+        let m0 = s.mass();
+        run_to(&mut s, 0.15);
+        let g = s.grid.clone();
+        let hmax = s.state.h.iter().cloned().fold(0.0, f64::max);
+        let mut worst: f64 = 0.0;
+        for j in 0..g.ny / 2 {
+            for i in 0..g.nx {
+                let (a, b) = (g.idx(i, j), g.idx(i, g.ny - 1 - j));
+                worst = worst.max((s.state.h[a] - s.state.h[b]).abs());
+                worst = worst.max((s.state.qx[a] - s.state.qx[b]).abs() / hmax);
+                worst = worst.max((s.state.qy[a] + s.state.qy[b]).abs() / hmax);
+            }
+        }
+        assert!(worst <= 1e-12 * hmax, "asymmetry {worst:e} (max H {hmax})");
+        assert!(((s.mass() - m0) / m0).abs() < 1e-12);
+    }
+}
