@@ -28,7 +28,7 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
         /// Run until this time instead of the scene's end time.
-        #[arg(long, value_name = "T")]
+        #[arg(long, value_name = "T", allow_negative_numbers = true)]
         until: Option<f64>,
         /// Output folder (default out/<scene name>).
         #[arg(long, value_name = "DIR")]

@@ -75,7 +75,7 @@ mod exact_rest {
         for _ in 0..10 {
             s.step(f64::INFINITY).unwrap();
         }
-        assert!(s.moving.iter().any(|&m| m == 1));
+        assert!(s.moving.contains(&1));
     }
 
     #[test]
@@ -109,7 +109,7 @@ mod exact_rest {
         for _ in 0..10 {
             s.step(f64::INFINITY).unwrap();
         }
-        assert!(s.moving.iter().any(|&m| m == 1));
+        assert!(s.moving.contains(&1));
     }
 }
 

@@ -1,13 +1,21 @@
 //! `repose bench [--quick] [--csv]`: cell updates per second of the solver on the paper's
 //! grids (Test 1 in 1D, Test 5 in 2D at 480 × 320), first and second order.
 //!
-//! Each case builds the scene, takes a few warm-up steps, then times batches of steps;
-//! it reports the median and the spread (min–max) over the batches.
+//! Each case builds the scene and runs it to t = 0.25 s, so that the pile is flowing; every
+//! batch then starts from that same state and runs 100 steps. The table gives
+//! the median and the spread (min–max) over the batches. A cell update is one cell advanced
+//! by one time step (both stages, for second order).
 
 use std::time::Instant;
 
 use super::CliError;
 use crate::scene::{LoadedScene, overrides};
+
+/// Simulated time run before timing, s.
+const WARM_UP_S: f64 = 0.25;
+
+/// Steps in one timed batch.
+const STEPS_PER_BATCH: u64 = 100;
 
 /// A benchmark case: a scene shipped with Repose and overrides.
 pub struct Case {
@@ -80,31 +88,39 @@ pub fn measure(case: &Case, batches: usize, batch_s: f64) -> Result<Measurement,
         .build()
         .map_err(|e| CliError::failure(e.to_string()))?;
     let cells = solver.grid.cells();
+    // Bring the pile into motion, then time every batch from that same flowing state, so
+    // that all batches measure the same work.
+    solver
+        .advance_to(WARM_UP_S)
+        .map_err(|e| CliError::failure(e.to_string()))?;
+    let flowing_2d = solver.grid.is_2d();
+    let flowing = solver;
     let step = |solver: &mut crate::solver::Solver| {
         solver
             .step(f64::INFINITY)
             .map(|_| ())
             .map_err(|e| CliError::failure(e.to_string()))
     };
-    // Warm up and size a batch.
+    // A batch is a fixed number of steps from the flowing state, so that every batch does
+    // the same work; the number of batches fills the time budget.
     let t0 = Instant::now();
-    let mut warm = 0u64;
-    while warm < 3 || t0.elapsed().as_secs_f64() < 0.2 * batch_s {
-        step(&mut solver)?;
-        warm += 1;
+    let mut probe = flowing.clone();
+    for _ in 0..STEPS_PER_BATCH {
+        step(&mut probe)?;
     }
-    let per_step = t0.elapsed().as_secs_f64() / warm as f64;
-    let n = ((batch_s / per_step).ceil() as u64).max(1);
+    let per_batch = t0.elapsed().as_secs_f64();
+    let repeats = ((batches as f64 * batch_s / per_batch).ceil() as usize).clamp(batches, 200);
     let mut rates = Vec::new();
     let (mut steps, mut wall) = (0u64, 0.0);
-    for _ in 0..batches {
+    for _ in 0..repeats {
+        let mut s = flowing.clone();
         let t = Instant::now();
-        for _ in 0..n {
-            step(&mut solver)?;
+        for _ in 0..STEPS_PER_BATCH {
+            step(&mut s)?;
         }
         let w = t.elapsed().as_secs_f64();
-        rates.push(cells as f64 * n as f64 / w);
-        steps += n;
+        rates.push(cells as f64 * STEPS_PER_BATCH as f64 / w);
+        steps += STEPS_PER_BATCH;
         wall += w;
     }
     rates.sort_by(|a, b| a.total_cmp(b));
@@ -112,7 +128,11 @@ pub fn measure(case: &Case, batches: usize, batch_s: f64) -> Result<Measurement,
         case: case.name.into(),
         model: case.model.into(),
         order: case.order,
-        threads: rayon::current_num_threads(),
+        threads: if flowing_2d {
+            rayon::current_num_threads()
+        } else {
+            1
+        },
         cells,
         steps,
         wall_s: wall,
@@ -124,7 +144,8 @@ pub fn measure(case: &Case, batches: usize, batch_s: f64) -> Result<Measurement,
 
 /// Runs all cases and prints the table (or CSV).
 pub fn bench(quick: bool, csv: bool) -> Result<Vec<Measurement>, CliError> {
-    let (batches, batch_s) = if quick { (3, 0.33) } else { (7, 1.0) };
+    // (batches at least, seconds per batch on average): about 1 s per case with --quick.
+    let (batches, batch_s) = if quick { (5, 0.2) } else { (11, 1.0) };
     if csv {
         println!("case,model,order,threads,cells,steps,median_cell_updates_per_s");
     } else {

@@ -160,7 +160,11 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
             cells,
             wall_s,
             cups,
-            rayon::current_num_threads()
+            if solver.grid.is_2d() {
+                rayon::current_num_threads()
+            } else {
+                1
+            }
         );
         if let Some(d) = last {
             println!(

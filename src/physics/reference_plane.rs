@@ -81,7 +81,8 @@ impl ReferencePlane {
         if !f0.is_finite() {
             return Err(err("the bed formula is not finite there"));
         }
-        if f0 == 0.0 {
+        // On the plane to round-off (tan 45° is not exactly 1): B̃ = 0 exactly.
+        if f0.abs() <= 1e-14 * (1.0 + (x_model * self.tan).abs()) {
             return Ok(0.0);
         }
         // Bracket the root by doubling steps away from the plane.
@@ -178,11 +179,15 @@ mod tests {
 
     #[test]
     fn horizontal_bed_under_45_degree_plane() {
-        // Test 2: b = 0 below a 45° plane: B̃ = −√2 X for X < 0, and zero on the slope.
+        // Test 2: for x < 0 the horizontal bed b = 0 lies above the plane z = x: B̃ = −√2 X
+        // (positive for X < 0), and zero on the slope.
         let p = ReferencePlane::new(45f64.to_radians());
         let bed = |x: f64| x.max(0.0);
         let b = p.offset_of_bed(-2.0, &bed).unwrap();
-        assert!((b + 2.0 * 2f64.sqrt()).abs() < 1e-12, "{b}");
+        assert!((b - 2.0 * 2f64.sqrt()).abs() < 1e-12, "{b}");
+        // The bed point lies at x = 2X, z = 0.
+        let (x, z) = p.to_cartesian(-2.0, b);
+        assert!((x + 4.0).abs() < 1e-12 && z.abs() < 1e-12, "{x} {z}");
         assert_eq!(p.offset_of_bed(3.0, &bed).unwrap(), 0.0);
         // A layer of vertical depth 1 over the horizontal bed has normal thickness √2 there.
         let h = p.normal_thickness(-2.0, b, &|_x| 1.0).unwrap();

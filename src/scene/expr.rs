@@ -459,7 +459,7 @@ mod tests {
         let e = Expr::parse("max(min(6.5 + 3*(x - 6.5), 8.0), max(x, 0))", &["x"]).unwrap();
         assert_eq!(e.eval(&[7.5]), 8.0);
         let e = Expr::parse("tan(rad(45))*x + 2^3^0 - -1", &["x"]).unwrap();
-        assert!((e.eval(&[2.0]) - 4.0).abs() < 1e-12);
+        assert!((e.eval(&[2.0]) - 5.0).abs() < 1e-12); // 2 + 2^(3^0) + 1
         let e = Expr::parse("if(x >= 1, 10, 20) + clamp(x, 0, 0.5)", &["x"]).unwrap();
         assert_eq!(e.eval(&[1.0]), 10.5);
         assert_eq!(e.eval(&[0.2]), 20.2);

@@ -339,7 +339,7 @@ impl LoadedScene {
                 format!("expected gravity > 0, found {}", s.gravity),
             ));
         }
-        if !(s.wet_threshold >= 0.0) {
+        if s.wet_threshold.is_nan() || s.wet_threshold < 0.0 {
             return Err(self.error_at(
                 "wet_threshold",
                 format!("expected a threshold ≥ 0, found {}", s.wet_threshold),

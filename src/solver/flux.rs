@@ -145,9 +145,6 @@ mod tests {
             g,
         );
         // HLL with s_L = −c, s_R = 2c: mass flux h · 2c / 3.
-        assert!(
-            (f.mass - 2.0 * (g as f64).sqrt() / 3.0).abs() < 1e-12,
-            "{f:?}"
-        );
+        assert!((f.mass - 2.0 * g.sqrt() / 3.0).abs() < 1e-12, "{f:?}");
     }
 }

@@ -1,0 +1,224 @@
+//! The paper's threshold-of-motion claims (section 5), on its scenes at its resolution.
+//! Every test prints the numbers it measured (run with `--nocapture` to see them).
+
+mod common;
+
+use common::{load, rear_of_row, run_to};
+use repose::solver::Solver;
+
+fn solver(scene: &str, set: &[&str]) -> Solver {
+    load(scene, set).build().unwrap()
+}
+
+/// Test 1 (Fig. 8), δ0 = 37°: the rear face is at most 36.95° steep in Cartesian terms.
+#[test]
+fn test1_delta37_rear_rests_with_j_and_climbs_with_nc() {
+    let mut j = solver("test1-parabola-45.ron", &["correction=J", "delta0=37"]);
+    let start = run_to(&mut j, 0.0);
+    let mut front = start.x_min_wet;
+    for t in [0.05, 0.1, 0.25, 0.5] {
+        let d = run_to(&mut j, t);
+        eprintln!(
+            "RP45-J  t = {t}: rear {} front {}",
+            d.x_max_wet, d.x_min_wet
+        );
+        assert_eq!(d.x_max_wet, start.x_max_wet, "RP45-J rear moved by t = {t}");
+        assert!(
+            d.x_min_wet < front,
+            "RP45-J front did not advance by t = {t}"
+        );
+        front = d.x_min_wet;
+    }
+    let mut nc = solver("test1-parabola-45.ron", &["correction=NC", "delta0=37"]);
+    let d = run_to(&mut nc, 0.1);
+    eprintln!(
+        "RP45-NC t = 0.1: rear {} (from {})",
+        d.x_max_wet, start.x_max_wet
+    );
+    assert!(
+        d.x_max_wet > start.x_max_wet + 0.1,
+        "RP45-NC rear should climb upslope: {}",
+        d.x_max_wet
+    );
+}
+
+/// Test 1 (Fig. 7), δ0 = 30°: both rears spread upslope, NC's further.
+#[test]
+fn test1_delta30_both_rears_climb_nc_further() {
+    let x0 = 60.9975;
+    let mut rears = Vec::new();
+    for c in ["J", "NC"] {
+        let mut s = solver(
+            "test1-parabola-45.ron",
+            &[&format!("correction={c}"), "delta0=30"],
+        );
+        let d = run_to(&mut s, 0.25);
+        eprintln!("RP45-{c} δ0 = 30°, t = 0.25: rear {}", d.x_max_wet);
+        assert!(
+            d.x_max_wet > x0 + 0.05,
+            "RP45-{c} rear should climb: {}",
+            d.x_max_wet
+        );
+        rears.push(d.x_max_wet);
+    }
+    assert!(
+        rears[1] > rears[0] + 0.2,
+        "NC rear {} should be well above J rear {}",
+        rears[1],
+        rears[0]
+    );
+}
+
+/// Test 1 (Fig. 9), δ0 = 52°: the rear stays at rest with every correction that applies J
+/// there; NC and J_B̃ (equal to NC here, B̃ = 0) climb.
+#[test]
+fn test1_delta52_rear_rests_with_every_correction() {
+    use repose::physics::correction::Correction;
+    for c in Correction::ALL {
+        let mut s = solver(
+            "test1-parabola-45.ron",
+            &[&format!("correction={}", c.label()), "delta0=52"],
+        );
+        let d = run_to(&mut s, 0.5);
+        eprintln!(
+            "RP45-{c} δ0 = 52°, t = 0.5: rear {} front {}",
+            d.x_max_wet, d.x_min_wet
+        );
+        if matches!(c, Correction::NC | Correction::JB) {
+            assert!(
+                d.x_max_wet > 61.1,
+                "{c}: rear should climb, at {}",
+                d.x_max_wet
+            );
+        } else {
+            assert_eq!(d.x_max_wet, 60.9975, "{c}: rear moved");
+        }
+        assert!(d.x_min_wet < 59.0, "{c}: the front (53° steep) must move");
+    }
+}
+
+/// Whether Test 2 at δ0 moves within its first 20 steps.
+fn test2_moves(correction: &str, delta0: f64) -> bool {
+    let mut s = solver(
+        "test2-wedge-45-to-horizontal.ron",
+        &[
+            &format!("correction={correction}"),
+            &format!("delta0={delta0}"),
+        ],
+    );
+    for _ in 0..20 {
+        s.step(f64::INFINITY).unwrap();
+        if s.moving.contains(&1) {
+            return true;
+        }
+    }
+    false
+}
+
+/// The smallest δ0 (to 0.005°) at which Test 2 stays at rest.
+fn test2_threshold(correction: &str, lo: f64, hi: f64) -> f64 {
+    let (mut moves, mut rests) = (lo, hi);
+    assert!(test2_moves(correction, moves) && !test2_moves(correction, rests));
+    while rests - moves > 0.005 {
+        let mid = 0.5 * (moves + rests);
+        if test2_moves(correction, mid) {
+            moves = mid;
+        } else {
+            rests = mid;
+        }
+    }
+    rests
+}
+
+/// Test 2: at rest for δ0 ≥ arctan 3 with both; J moves just below; NC only ~20 % lower.
+#[test]
+fn test2_threshold_is_arctan3_with_j_and_about_20_percent_lower_with_nc() {
+    let atan3 = 3f64.atan().to_degrees();
+    for c in ["J", "NC"] {
+        assert!(
+            !test2_moves(c, atan3 + 0.01),
+            "{c} moved at δ0 = arctan 3 + 0.01°"
+        );
+    }
+    let j = test2_threshold("J", 65.0, 75.0);
+    let nc = test2_threshold("NC", 45.0, 65.0);
+    eprintln!(
+        "Test 2 threshold: RP45-J {j:.3}° (arctan 3 = {atan3:.3}°), RP45-NC {nc:.3}° ({:.1} % lower)",
+        100.0 * (1.0 - nc / atan3)
+    );
+    assert!((j - atan3).abs() < 0.01, "J threshold {j}");
+    // On the face ∂X H = 1/√2, so NC holds while tan δ0 ≥ ∂Xη = 1.5: δ0 ≥ 56.31°.
+    assert!(
+        (nc - 1.5f64.atan().to_degrees()).abs() < 0.5,
+        "NC threshold {nc}"
+    );
+    assert!(nc < 0.82 * atan3);
+}
+
+/// Test 5 (Fig. 24), δ0 = 37°, 2D at 480 × 320. Only the centre line of the rear rim is
+/// below 37° in Cartesian terms (off the axis the rim is steeper: 37.6° at 0.1 rad), so the
+/// corrected rear adjusts by a few cells and stops, while the uncorrected rear keeps climbing.
+#[test]
+fn test5_delta37_rear_stops_with_j_and_climbs_with_nc() {
+    let rear = |c: &str, times: &[f64]| -> Vec<f64> {
+        let mut s = solver("test5-parabola-45-2d.ron", &[&format!("correction={c}")]);
+        let j0 = s.grid.ny / 2;
+        times
+            .iter()
+            .map(|&t| {
+                run_to(&mut s, t);
+                rear_of_row(&s, j0)
+            })
+            .collect()
+    };
+    let times = [0.1, 0.2, 0.3];
+    let x0 = 20.975;
+    let j = rear("J", &times);
+    let nc = rear("NC", &times);
+    eprintln!(
+        "Test 5 centre-line rear at t = {times:?}: RP45-J {j:?}, RP45-NC {nc:?} (initial {x0})"
+    );
+    assert_eq!(j[0], j[2], "RP45-J rear should have stopped by t = 0.1");
+    assert!(j[2] - x0 < 0.35, "RP45-J rear moved {}", j[2] - x0);
+    assert!(
+        nc[2] > nc[1] && nc[1] > nc[0],
+        "RP45-NC rear should keep climbing: {nc:?}"
+    );
+    assert!(nc[2] - x0 > 2.5 * (j[2] - x0));
+}
+
+/// Test 6 (Fig. 26), δ0 = 58°, t = 0.05 s: front 62.76°, rear 50.54°. RP20-J moves only at
+/// the front, RP20-NC only at the rear.
+#[test]
+fn test6_delta58_j_moves_at_front_nc_at_rear() {
+    for c in ["J", "NC"] {
+        let mut s = solver("test6-cap-20-2d.ron", &[&format!("correction={c}")]);
+        run_to(&mut s, 0.05);
+        let g = s.grid.clone();
+        // The crest of the pile, and front / rear zones 0.3 m downslope / upslope of it.
+        let kmax = (0..g.cells())
+            .max_by(|&a, &b| s.state.h[a].total_cmp(&s.state.h[b]))
+            .unwrap();
+        let xc = g.x(kmax % g.nx);
+        let (mut front, mut rear) = (0, 0);
+        for j in 0..g.ny {
+            for i in 0..g.nx {
+                if s.moving[g.idx(i, j)] == 1 {
+                    if g.x(i) < xc - 0.3 {
+                        front += 1;
+                    } else if g.x(i) > xc + 0.3 {
+                        rear += 1;
+                    }
+                }
+            }
+        }
+        eprintln!(
+            "Test 6 RP20-{c} t = 0.05: moving cells front {front}, rear {rear} (crest X = {xc})"
+        );
+        if c == "J" {
+            assert!(front > 1000 && rear == 0, "J: front {front} rear {rear}");
+        } else {
+            assert!(rear > 1000 && front == 0, "NC: front {front} rear {rear}");
+        }
+    }
+}
