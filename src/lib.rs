@@ -15,9 +15,13 @@
 //! - [`scene`]: RON scene files, validation, formulas, `--set` overrides.
 //! - [`output`]: CSV files written atomically.
 //! - [`cli`]: the `repose` command's subcommands (`run`, `bench`).
+//! - `app` (feature `gui`, on by default): the Bevy visualiser, plugins around the solver.
 //!
-//! Nothing here depends on Bevy: the solver builds and is tested without any GUI.
+//! Only `app` depends on Bevy: the solver builds and is tested without any GUI
+//! (`--no-default-features`).
 
+#[cfg(feature = "gui")]
+pub mod app;
 pub mod cli;
 pub mod output;
 pub mod physics;

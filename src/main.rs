@@ -1,5 +1,6 @@
-//! The `repose` command: `run` a scene headless, or `bench` the solver. Without a
-//! subcommand it runs the default teaching scene headless (the visualiser is not built yet).
+//! The `repose` command: `gui` (the default: the visualiser on a scene), `run` a scene
+//! headless, or `bench` the solver. Built without the `gui` feature, the default is to run
+//! the default scene headless.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -20,6 +21,14 @@ struct Args {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Open the visualiser on a scene (default: the teaching scene).
+    Gui {
+        /// The scene file (RON).
+        scene: Option<PathBuf>,
+        /// Compare mode: a second run with these overrides, e.g. --compare correction=NC.
+        #[arg(long, value_name = "KEY=VALUE")]
+        compare: Vec<String>,
+    },
     /// Run a scene headless and write CSV outputs.
     Run {
         /// The scene file (RON).
@@ -50,6 +59,46 @@ enum Command {
 
 const DEFAULT_SCENE: &str = "scenes/teaching-rear-threshold.ron";
 
+fn default_scene() -> PathBuf {
+    let scene = PathBuf::from(DEFAULT_SCENE);
+    if scene.exists() {
+        scene
+    } else {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_SCENE)
+    }
+}
+
+#[cfg(feature = "gui")]
+fn gui(scene: Option<PathBuf>, compare: Vec<String>) -> Result<(), CliError> {
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        return Err(CliError::input(
+            "no display: the visualiser needs an X11 or Wayland display (DISPLAY is not set); \
+             run it under `xvfb-run`, or use `repose run SCENE` for a headless run",
+        ));
+    }
+    let scene = scene.unwrap_or_else(default_scene);
+    if !scene.exists() {
+        return Err(CliError::input(format!(
+            "{}: no such scene file",
+            scene.display()
+        )));
+    }
+    let compare = (!compare.is_empty()).then_some(compare);
+    repose::app::run_gui(&scene, compare);
+    Ok(())
+}
+
+#[cfg(not(feature = "gui"))]
+fn gui(scene: Option<PathBuf>, _compare: Vec<String>) -> Result<(), CliError> {
+    println!("repose: built without the `gui` feature, running the scene headless (see --help)");
+    let scene = scene.unwrap_or_else(default_scene);
+    cli::run::run(&RunOptions {
+        scene,
+        ..Default::default()
+    })
+    .map(|_| ())
+}
+
 fn main() -> ExitCode {
     let args = Args::parse();
     let result: Result<(), CliError> = match args.command {
@@ -68,18 +117,8 @@ fn main() -> ExitCode {
         })
         .map(|_| ()),
         Some(Command::Bench { quick, csv }) => cli::bench::bench(quick, csv).map(|_| ()),
-        None => {
-            let mut scene = PathBuf::from(DEFAULT_SCENE);
-            if !scene.exists() {
-                scene = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_SCENE);
-            }
-            println!("repose: no subcommand, running the default scene headless (see --help)");
-            cli::run::run(&RunOptions {
-                scene,
-                ..Default::default()
-            })
-            .map(|_| ())
-        }
+        Some(Command::Gui { scene, compare }) => gui(scene, compare),
+        None => gui(None, Vec::new()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -235,3 +235,23 @@ fn test2_conversion_from_cartesian_is_geometric() {
     // Volume of the wedge: the Cartesian cross-section ½·(1.5 + 1)·... is 0.75 m².
     assert!((s.mass() - 0.75).abs() < 1e-3, "{}", s.mass());
 }
+
+#[cfg(feature = "gui")]
+#[test]
+fn gui_without_a_display_says_what_to_do() {
+    let o = Command::new(env!("CARGO_BIN_EXE_repose"))
+        .args([
+            "gui",
+            scene_path("teaching-rear-threshold.ron").to_str().unwrap(),
+        ])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("no display") && stderr(&o).contains("xvfb-run"),
+        "{}",
+        stderr(&o)
+    );
+}

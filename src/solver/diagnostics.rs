@@ -72,3 +72,75 @@ impl Diagnostics {
         )
     }
 }
+
+/// How a wet cell stands with respect to the threshold of motion: the Cartesian slope of the
+/// free surface, |S| / |J| with S = (∂Xη, ∂Yη / cosθ) (eqs. 12, 41, centred differences),
+/// against the static friction μ_start(H), and whether the cell moved in the last step.
+/// The last two are the pathological situations of the paper's Fig. 3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ThresholdClass {
+    ShouldRestAndRests,
+    ShouldMoveAndMoves,
+    ShouldRestButMoves,
+    ShouldMoveButRests,
+}
+
+impl ThresholdClass {
+    /// Every class, in legend order.
+    pub const ALL: [ThresholdClass; 4] = [
+        ThresholdClass::ShouldRestAndRests,
+        ThresholdClass::ShouldMoveAndMoves,
+        ThresholdClass::ShouldRestButMoves,
+        ThresholdClass::ShouldMoveButRests,
+    ];
+
+    /// A short description for legends.
+    pub fn label(self) -> &'static str {
+        match self {
+            ThresholdClass::ShouldRestAndRests => "should rest, rests",
+            ThresholdClass::ShouldMoveAndMoves => "should move, moves",
+            ThresholdClass::ShouldRestButMoves => "should rest but moves",
+            ThresholdClass::ShouldMoveButRests => "should move but rests",
+        }
+    }
+}
+
+/// The Cartesian free-surface slope |∂x η| at cell (i, j) (centred differences, the 2D
+/// measure of eq. 41 divided by |J|).
+pub fn cartesian_slope(s: &Solver, i: usize, j: usize) -> f64 {
+    let g = &s.grid;
+    let p = s.physics.plane;
+    let zeta = |i: usize, j: usize| s.state.h[g.idx(i, j)] + s.bed[g.idx(i, j)];
+    let (il, ir) = (i.saturating_sub(1), (i + 1).min(g.nx - 1));
+    let dzx = (zeta(ir, j) - zeta(il, j)) / ((ir - il).max(1) as f64 * g.dx);
+    let dzy = if g.is_2d() {
+        let (jl, jr) = (j.saturating_sub(1), (j + 1).min(g.ny - 1));
+        (zeta(i, jr) - zeta(i, jl)) / ((jr - jl).max(1) as f64 * g.dy)
+    } else {
+        0.0
+    };
+    let jac = 1.0 - p.sin * dzx;
+    (p.tan + p.cos * dzx).hypot(dzy) / jac.abs()
+}
+
+/// The threshold class of cell (i, j), or `None` if it is dry (H ≤ `wet_threshold`).
+pub fn threshold_class(
+    s: &Solver,
+    i: usize,
+    j: usize,
+    wet_threshold: f64,
+) -> Option<ThresholdClass> {
+    let k = s.grid.idx(i, j);
+    let h = s.state.h[k];
+    if h <= wet_threshold {
+        return None;
+    }
+    let should_move = cartesian_slope(s, i, j) > s.physics.friction.mu_start(h);
+    let moves = s.moving[k] == 1;
+    Some(match (should_move, moves) {
+        (false, false) => ThresholdClass::ShouldRestAndRests,
+        (true, true) => ThresholdClass::ShouldMoveAndMoves,
+        (false, true) => ThresholdClass::ShouldRestButMoves,
+        (true, false) => ThresholdClass::ShouldMoveButRests,
+    })
+}

@@ -108,7 +108,7 @@ impl Solver {
             state.qy.clear();
         }
         let (amax, speed_max) = scheme::wave_bound(&grid, &physics, &state);
-        Ok(Solver {
+        let mut solver = Solver {
             jacobian: vec![1.0; n],
             correction: vec![1.0; n],
             moving: state.qx.iter().map(|&q| (q != 0.0) as u8).collect(),
@@ -125,7 +125,10 @@ impl Solver {
             last_dt: 0.0,
             amax,
             speed_max,
-        })
+        };
+        // A stage with Δt = 0 fills J, C and the moving flags of the initial state.
+        solver.stage(false, 0.0, speed_max);
+        Ok(solver)
     }
 
     /// Simulated time.

@@ -1,0 +1,272 @@
+//! The interactive visualiser: a set of Bevy plugins around the solver (behind the `gui`
+//! feature; nothing in `physics`, `solver` or `scene` depends on Bevy).
+//!
+//! - [`sim`]: the simulations, stepped in a fixed-step system ([`sim::SimulationPlugin`]).
+//! - [`meshes`], [`colormap`]: mesh data and colours, plain functions tested on their own.
+//! - [`render`]: the mesh entities, rebuilt when the state or the view changes.
+//! - [`camera`]: orbit, pan, zoom and fit.
+//! - [`ui`]: the egui panels as plain `fn …_ui(ui, &mut state)` functions.
+//!
+//! [`ReposePlugin`] adds everything but the window and renderer, which [`run_gui`] brings.
+
+pub mod camera;
+pub mod colormap;
+pub mod meshes;
+pub mod render;
+pub mod sim;
+pub mod ui;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use bevy::prelude::*;
+use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+use bevy_egui::input::EguiWantsInput;
+use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
+
+use crate::output::{self, write_atomic};
+use crate::scene::LoadedScene;
+use camera::{MainCamera, Orbit};
+use render::Drawn;
+use sim::{Simulation, SimulationPlugin};
+use ui::{Controls, Requests};
+
+/// Everything of the app but the window and the renderer: stepping, meshes, camera, UI.
+pub struct ReposePlugin;
+
+impl Plugin for ReposePlugin {
+    fn build(&self, app: &mut App) {
+        app.add_plugins(SimulationPlugin)
+            .init_resource::<Controls>()
+            .init_resource::<Orbit>()
+            .init_resource::<Drawn>()
+            .init_resource::<PendingRequests>()
+            .init_resource::<FrameTime>()
+            .add_systems(Startup, setup_scene)
+            .add_systems(EguiPrimaryContextPass, ui_system)
+            .add_systems(
+                Update,
+                (
+                    keyboard,
+                    handle_requests,
+                    render::sync_meshes,
+                    camera::orbit_input,
+                    camera::apply_orbit,
+                )
+                    .chain(),
+            );
+    }
+}
+
+/// Requests from the UI and the keyboard, handled in `Update`.
+#[derive(Resource, Default)]
+pub struct PendingRequests(pub Requests);
+
+/// Smoothed frame time, ms.
+#[derive(Resource, Default)]
+pub struct FrameTime(pub f64);
+
+fn setup_scene(mut commands: Commands, mut ambient: ResMut<GlobalAmbientLight>) {
+    commands.spawn((
+        Camera3d::default(),
+        MainCamera,
+        Orbit::default().transform(),
+    ));
+    commands.spawn((
+        DirectionalLight {
+            illuminance: 9000.0,
+            shadow_maps_enabled: false,
+            ..default()
+        },
+        Transform::from_xyz(-3.0, 10.0, 4.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    ambient.brightness = 600.0;
+}
+
+fn ui_system(
+    mut contexts: EguiContexts,
+    mut sim: ResMut<Simulation>,
+    mut controls: ResMut<Controls>,
+    mut pending: ResMut<PendingRequests>,
+    mut frame: ResMut<FrameTime>,
+    time: Res<Time<Real>>,
+) -> Result {
+    let ms = time.delta_secs_f64() * 1e3;
+    frame.0 = if frame.0 == 0.0 {
+        ms
+    } else {
+        0.9 * frame.0 + 0.1 * ms
+    };
+    let ctx = contexts.ctx_mut()?;
+    let mut root = egui::Ui::new(
+        ctx.clone(),
+        "repose-root".into(),
+        egui::UiBuilder::new()
+            .layer_id(egui::LayerId::background())
+            .max_rect(ctx.viewport_rect()),
+    );
+    let requests = &mut pending.0;
+    egui::Panel::left("controls")
+        .resizable(true)
+        .default_size(330.0)
+        .show(&mut root, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                ui.heading("Repose");
+                ui.collapsing("Scene", |ui| {
+                    ui::scene_ui(ui, &mut controls, &sim, requests)
+                });
+                ui.separator();
+                ui::playback_ui(ui, &mut sim, frame.0);
+                ui.separator();
+                egui::CollapsingHeader::new("Model and friction")
+                    .default_open(true)
+                    .show(ui, |ui| {
+                        ui::physics_ui(ui, &mut sim, 0, &mut controls);
+                    });
+                if sim.runs.len() > 1 {
+                    egui::CollapsingHeader::new(format!("Compared run: {}", sim.runs[1].label))
+                        .show(ui, |ui| {
+                            ui::physics_ui(ui, &mut sim, 1, &mut controls);
+                        });
+                }
+                ui.separator();
+                egui::CollapsingHeader::new("View")
+                    .default_open(true)
+                    .show(ui, |ui| {
+                        ui::view_ui(ui, &mut controls, &sim, requests);
+                        ui.checkbox(&mut controls.show_plots, "plots");
+                    });
+            });
+        });
+    if controls.show_plots {
+        egui::Panel::bottom("plots")
+            .resizable(true)
+            .default_size(260.0)
+            .show(&mut root, |ui| {
+                ui::plots_ui(ui, &sim, &mut controls);
+            });
+    }
+    Ok(())
+}
+
+fn keyboard(
+    keys: Res<ButtonInput<KeyCode>>,
+    egui: Option<Res<EguiWantsInput>>,
+    mut sim: ResMut<Simulation>,
+    mut pending: ResMut<PendingRequests>,
+) {
+    if egui.is_some_and(|e| e.wants_any_keyboard_input()) {
+        return;
+    }
+    if keys.just_pressed(KeyCode::Space) {
+        sim.playing = !sim.playing;
+    }
+    if keys.just_pressed(KeyCode::KeyS) {
+        sim.playing = false;
+        sim.single_step();
+    }
+    if keys.just_pressed(KeyCode::KeyR) {
+        sim.playing = false;
+        sim.reset();
+    }
+    pending.0.fit_view |= keys.just_pressed(KeyCode::KeyF);
+    pending.0.screenshot |= keys.just_pressed(KeyCode::KeyP);
+}
+
+fn handle_requests(
+    mut commands: Commands,
+    mut pending: ResMut<PendingRequests>,
+    mut sim: ResMut<Simulation>,
+    controls: Res<Controls>,
+    mut orbit: ResMut<Orbit>,
+) {
+    let r = std::mem::take(&mut pending.0);
+    if r.open_scene {
+        let path = controls.scene_path.trim().to_string();
+        let current = sim.runs.first().map(|r| r.loaded.file.clone());
+        let target = if path.is_empty() {
+            current.unwrap_or_default()
+        } else {
+            path
+        };
+        open_scene(&mut sim, Path::new(&target), &controls);
+    }
+    if r.fit_view {
+        render::fit(&sim, &mut orbit);
+    }
+    if r.screenshot {
+        let path = PathBuf::from("screenshots").join(format!("repose-t{:.4}.png", sim.time()));
+        match std::fs::create_dir_all("screenshots") {
+            Ok(()) => {
+                commands
+                    .spawn(Screenshot::primary_window())
+                    .observe(save_to_disk(path));
+            }
+            Err(e) => sim.error = Some(format!("screenshots/: {e}")),
+        }
+    }
+    if r.save_state {
+        let dir = PathBuf::from("out").join("gui");
+        let result = std::fs::create_dir_all(&dir).and_then(|_| {
+            for (k, run) in sim.runs.iter().enumerate() {
+                let path = dir.join(format!("state-run{k}-t{:.4}.csv", run.solver.time()));
+                write_atomic(&path, |w| output::write_cells(&run.solver, w))?;
+            }
+            Ok(())
+        });
+        if let Err(e) = result {
+            sim.error = Some(format!("{}: cannot save the state: {e}", dir.display()));
+        }
+    }
+}
+
+/// Loads a scene into the simulation; on error the current runs stay and the error shows.
+pub fn open_scene(sim: &mut Simulation, path: &Path, controls: &Controls) {
+    let compare: Option<Vec<String>> = controls.compare.then(|| {
+        controls
+            .compare_with
+            .split_whitespace()
+            .map(|s| s.trim_start_matches("--set").to_string())
+            .filter(|s| !s.is_empty())
+            .collect()
+    });
+    match LoadedScene::load(path) {
+        Ok(loaded) => {
+            if let Err(e) = sim.load(loaded, compare.as_deref()) {
+                sim.error = Some(e.to_string());
+            }
+        }
+        Err(e) => sim.error = Some(e.to_string()),
+    }
+}
+
+/// Opens the window on `scene` (`compare`: overrides of a second run) and runs until closed.
+pub fn run_gui(scene: &Path, compare: Option<Vec<String>>) -> ExitCode {
+    let mut sim = Simulation::default();
+    let controls = Controls {
+        compare: compare.is_some(),
+        compare_with: compare
+            .clone()
+            .unwrap_or_else(|| vec!["correction=NC".into()])
+            .join(" "),
+        scene_path: scene.display().to_string(),
+        ..Default::default()
+    };
+    open_scene(&mut sim, scene, &controls);
+    App::new()
+        .add_plugins(DefaultPlugins.set(WindowPlugin {
+            primary_window: Some(Window {
+                title: "Repose".into(),
+                resolution: (1400, 900).into(),
+                ..default()
+            }),
+            ..default()
+        }))
+        .add_plugins(EguiPlugin::default())
+        .insert_resource(ClearColor(Color::srgb(0.93, 0.94, 0.96)))
+        .insert_resource(sim)
+        .insert_resource(controls)
+        .add_plugins(ReposePlugin)
+        .run();
+    ExitCode::SUCCESS
+}

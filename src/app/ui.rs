@@ -1,0 +1,537 @@
+//! The egui panels, written as plain functions of `(ui, &mut state)` so that they are tested
+//! with egui_kittest without Bevy: scene, playback, model, correction (all of Table 1),
+//! friction law with its parameters in degrees, numerics, view (field and colour bar), plots.
+
+use bevy_egui::egui;
+use egui_plot::{Legend, Line, Plot, PlotPoints};
+
+use super::colormap::{self, Map};
+use super::meshes::{Field, Range, auto_range, threshold_counts};
+use super::sim::Simulation;
+use crate::physics::correction::Correction;
+use crate::scene::Friction;
+use crate::solver::diagnostics::ThresholdClass;
+
+/// What the user chose in the panels, beyond the simulation itself.
+#[derive(Clone, Debug, PartialEq, bevy::prelude::Resource)]
+pub struct Controls {
+    pub field: Field,
+    pub auto_range: bool,
+    pub range: Range,
+    /// Y of the plotted section.
+    pub section_y: f64,
+    /// The scene file to open.
+    pub scene_path: String,
+    /// Compare mode: a second run with these `--set` overrides.
+    pub compare: bool,
+    pub compare_with: String,
+    /// Cells, applied on reset (`N` or `NxM`).
+    pub cells: String,
+    pub show_plots: bool,
+}
+
+impl Default for Controls {
+    fn default() -> Self {
+        Controls {
+            field: Field::Thickness,
+            auto_range: true,
+            range: Range { lo: 0.0, hi: 1.0 },
+            section_y: 0.0,
+            scene_path: String::new(),
+            compare: false,
+            compare_with: "correction=NC".into(),
+            cells: String::new(),
+            show_plots: true,
+        }
+    }
+}
+
+/// Requests that need the Bevy world.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Requests {
+    pub open_scene: bool,
+    pub screenshot: bool,
+    pub save_state: bool,
+    pub fit_view: bool,
+}
+
+/// The nine corrections of Table 1 as buttons; returns whether the choice changed.
+pub fn correction_ui(ui: &mut egui::Ui, c: &mut Correction) -> bool {
+    let before = *c;
+    egui::Grid::new(ui.next_auto_id())
+        .num_columns(3)
+        .show(ui, |ui| {
+            for (n, x) in Correction::ALL.into_iter().enumerate() {
+                ui.selectable_value(c, x, x.label());
+                if n % 3 == 2 {
+                    ui.end_row();
+                }
+            }
+        });
+    *c != before
+}
+
+/// The friction law and its parameters (angles in degrees); returns whether anything changed.
+pub fn friction_ui(ui: &mut egui::Ui, f: &mut Friction) -> bool {
+    let before = f.clone();
+    let coulomb = matches!(f, Friction::Coulomb { .. });
+    let (to_coulomb, to_pouliquen) = ui
+        .horizontal(|ui| {
+            (
+                ui.selectable_label(coulomb, "Coulomb").clicked() && !coulomb,
+                ui.selectable_label(!coulomb, "Pouliquen–Forterre")
+                    .clicked()
+                    && coulomb,
+            )
+        })
+        .inner;
+    if to_coulomb && let Friction::Pouliquen { delta1, .. } = f {
+        *f = Friction::Coulomb { delta0: *delta1 };
+    }
+    if to_pouliquen {
+        *f = Friction::glass_beads();
+    }
+    match f {
+        Friction::Coulomb { delta0 } => {
+            ui.add(
+                egui::Slider::new(delta0, 0.0..=89.0)
+                    .text("δ0 [°]")
+                    .max_decimals(2),
+            );
+        }
+        Friction::Pouliquen {
+            beta,
+            l,
+            gamma,
+            delta1,
+            delta2,
+            delta3,
+        } => {
+            ui.add(
+                egui::Slider::new(delta1, 0.0..=60.0)
+                    .text("δ1 [°]")
+                    .max_decimals(2),
+            );
+            ui.add(
+                egui::Slider::new(delta2, 0.0..=60.0)
+                    .text("δ2 [°]")
+                    .max_decimals(2),
+            );
+            ui.add(
+                egui::Slider::new(delta3, 0.0..=60.0)
+                    .text("δ3 [°]")
+                    .max_decimals(2),
+            );
+            ui.add(
+                egui::Slider::new(beta, 0.01..=1.0)
+                    .text("β")
+                    .logarithmic(true),
+            );
+            let mut mm = *l * 1e3;
+            if ui
+                .add(
+                    egui::Slider::new(&mut mm, 0.05..=20.0)
+                        .text("L [mm]")
+                        .logarithmic(true),
+                )
+                .changed()
+            {
+                *l = mm * 1e-3;
+            }
+            ui.add(
+                egui::Slider::new(gamma, 1e-4..=1.0)
+                    .text("γ")
+                    .logarithmic(true),
+            );
+            if *delta2 < *delta1 {
+                *delta2 = *delta1;
+            }
+        }
+    }
+    *f != before
+}
+
+/// Play, pause, step, reset and speed, with the measured rates.
+pub fn playback_ui(ui: &mut egui::Ui, sim: &mut Simulation, frame_ms: f64) {
+    ui.horizontal(|ui| {
+        let label = if sim.playing { "⏸ Pause" } else { "▶ Play" };
+        if ui.button(label).clicked() {
+            sim.playing = !sim.playing;
+        }
+        if ui.button("Step").clicked() {
+            sim.playing = false;
+            sim.single_step();
+        }
+        if ui.button("Reset").clicked() {
+            sim.playing = false;
+            sim.reset();
+        }
+    });
+    ui.add(
+        egui::Slider::new(&mut sim.speed, 0.01..=10.0)
+            .logarithmic(true)
+            .text("speed [sim s / s]"),
+    );
+    egui::Grid::new("rates").num_columns(2).show(ui, |ui| {
+        ui.label("time");
+        ui.label(format!("{:.4} s", sim.time()));
+        ui.end_row();
+        ui.label("time step");
+        ui.label(format!("{:.3e} s", sim.last_dt()));
+        ui.end_row();
+        ui.label("steps per second");
+        ui.label(format!("{:.0}", sim.steps_per_s));
+        ui.end_row();
+        ui.label("real-time factor");
+        ui.label(format!("{:.3}", sim.real_time_factor));
+        ui.end_row();
+        ui.label("frame time");
+        ui.label(format!("{frame_ms:.1} ms"));
+        ui.end_row();
+    });
+}
+
+/// Model, correction, friction and numerics of run `k`; changes apply to the next step.
+pub fn physics_ui(ui: &mut egui::Ui, sim: &mut Simulation, k: usize, controls: &mut Controls) {
+    let Some(run) = sim.runs.get(k) else { return };
+    let plane = run.solver.physics.plane;
+    ui.label(format!(
+        "model: RP{:.0} (reference plane θ = {:.2}°)",
+        plane.theta.to_degrees(),
+        plane.theta.to_degrees()
+    ));
+    let mut curvature = false;
+    ui.add_enabled(
+        false,
+        egui::Checkbox::new(
+            &mut curvature,
+            "curvature 𝓗 (general-topography model only)",
+        ),
+    );
+    ui.label("correction (Table 1)");
+    let mut c = run.solver.physics.correction;
+    if correction_ui(ui, &mut c) {
+        sim.set_correction(k, c);
+    }
+    ui.label("friction");
+    let mut f = sim.runs[k].loaded.scene.friction.clone();
+    if friction_ui(ui, &mut f) {
+        sim.set_friction(k, f);
+    }
+    if k == 0 {
+        let mut cfl = sim.runs[0].solver.numerics.cfl;
+        if ui
+            .add(egui::Slider::new(&mut cfl, 0.05..=1.0).text("CFL"))
+            .changed()
+        {
+            sim.set_cfl(cfl);
+        }
+        ui.horizontal(|ui| {
+            ui.label("cells (on reset)");
+            if controls.cells.is_empty() {
+                let g = &sim.runs[0].solver.grid;
+                controls.cells = if g.is_2d() {
+                    format!("{}x{}", g.nx, g.ny)
+                } else {
+                    g.nx.to_string()
+                };
+            }
+            ui.text_edit_singleline(&mut controls.cells);
+            if ui.button("Apply").clicked() {
+                let assignment = format!("cells={}", controls.cells.trim());
+                match sim.set_on_reset(&assignment) {
+                    Ok(()) => sim.reset(),
+                    Err(e) => sim.error = Some(e),
+                }
+            }
+        });
+    }
+}
+
+/// The field shown, its colour range and the colour bar (or the threshold legend).
+pub fn view_ui(
+    ui: &mut egui::Ui,
+    controls: &mut Controls,
+    sim: &Simulation,
+    requests: &mut Requests,
+) {
+    ui.horizontal_wrapped(|ui| {
+        for f in Field::ALL {
+            ui.selectable_value(
+                &mut controls.field,
+                f,
+                f.label().split(' ').next().unwrap_or(""),
+            );
+        }
+    });
+    let Some(run) = sim.runs.first() else { return };
+    let wet = run.loaded.scene.wet_threshold;
+    if controls.field == Field::Threshold {
+        let counts = threshold_counts(&run.solver, wet);
+        for (c, n) in ThresholdClass::ALL.iter().zip(counts) {
+            ui.horizontal(|ui| {
+                let [r, g, b] = colormap::threshold_color(*c);
+                let (rect, _) =
+                    ui.allocate_exact_size(egui::vec2(14.0, 14.0), egui::Sense::hover());
+                ui.painter().rect_filled(rect, 2.0, rgb(r, g, b));
+                ui.label(format!("{}: {n} cells", c.label()));
+            });
+        }
+    } else {
+        ui.checkbox(&mut controls.auto_range, "automatic range");
+        if controls.auto_range {
+            controls.range = auto_range(&run.solver, controls.field, wet);
+        } else {
+            ui.horizontal(|ui| {
+                ui.add(
+                    egui::DragValue::new(&mut controls.range.lo)
+                        .speed(0.01)
+                        .prefix("min "),
+                );
+                ui.add(
+                    egui::DragValue::new(&mut controls.range.hi)
+                        .speed(0.01)
+                        .prefix("max "),
+                );
+            });
+        }
+        colour_bar(ui, controls.field, controls.range);
+    }
+    ui.horizontal(|ui| {
+        requests.fit_view |= ui.button("Fit view (F)").clicked();
+        requests.screenshot |= ui.button("Screenshot (P)").clicked();
+        requests.save_state |= ui.button("Save state").clicked();
+    });
+}
+
+fn rgb(r: f32, g: f32, b: f32) -> egui::Color32 {
+    egui::Color32::from_rgb((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
+}
+
+/// A horizontal colour bar with the field's name, units and range.
+pub fn colour_bar(ui: &mut egui::Ui, field: Field, range: Range) {
+    ui.label(field.label());
+    let (rect, _) = ui.allocate_exact_size(
+        egui::vec2(ui.available_width().min(260.0), 16.0),
+        egui::Sense::hover(),
+    );
+    let n = 64;
+    let map = if matches!(field, Field::Jacobian | Field::Correction) {
+        Map::Diverging
+    } else {
+        Map::Sequential
+    };
+    for k in 0..n {
+        let t = (k as f32 + 0.5) / n as f32;
+        let [r, g, b] = colormap::color(map, t);
+        let x0 = rect.left() + rect.width() * k as f32 / n as f32;
+        let x1 = rect.left() + rect.width() * (k + 1) as f32 / n as f32;
+        ui.painter().rect_filled(
+            egui::Rect::from_min_max(
+                egui::pos2(x0, rect.top()),
+                egui::pos2(x1 + 0.5, rect.bottom()),
+            ),
+            0.0,
+            rgb(r, g, b),
+        );
+    }
+    ui.horizontal(|ui| {
+        ui.label(format!("{:.4}", range.lo));
+        ui.add_space((rect.width() - 110.0).max(0.0));
+        ui.label(format!("{:.4}", range.hi));
+    });
+}
+
+/// The scene to open and the compare mode.
+pub fn scene_ui(
+    ui: &mut egui::Ui,
+    controls: &mut Controls,
+    sim: &Simulation,
+    requests: &mut Requests,
+) {
+    if let Some(r) = sim.runs.first() {
+        ui.label(egui::RichText::new(&r.loaded.scene.name).strong());
+        ui.label(&r.loaded.file);
+    }
+    ui.horizontal(|ui| {
+        ui.text_edit_singleline(&mut controls.scene_path);
+        requests.open_scene |= ui.button("Open").clicked();
+    });
+    if let Ok(dir) = std::fs::read_dir("scenes") {
+        let mut names: Vec<String> = dir
+            .filter_map(|e| e.ok())
+            .map(|e| e.path().display().to_string())
+            .filter(|p| p.ends_with(".ron"))
+            .collect();
+        names.sort();
+        egui::ComboBox::from_id_salt("scenes")
+            .selected_text("scenes/…")
+            .show_ui(ui, |ui| {
+                for n in names {
+                    if ui.selectable_label(false, &n).clicked() {
+                        controls.scene_path = n;
+                        requests.open_scene = true;
+                    }
+                }
+            });
+    }
+    ui.horizontal(|ui| {
+        requests.open_scene |= ui.checkbox(&mut controls.compare, "compare with").changed();
+        ui.text_edit_singleline(&mut controls.compare_with);
+    });
+    if let Some(e) = &sim.error {
+        ui.colored_label(egui::Color32::from_rgb(220, 60, 60), e);
+    }
+}
+
+/// Section plots (bed, free surface; 1 + H and J, as the paper's Figs. 11–12) and time
+/// series (front and rear, maximum speed, mass).
+pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, controls: &mut Controls) {
+    let Some(first) = sim.runs.first() else {
+        return;
+    };
+    let g = &first.solver.grid;
+    if g.is_2d() {
+        ui.add(egui::Slider::new(&mut controls.section_y, g.y_min..=g.y_max).text("section Y"));
+    }
+    let j = if g.is_2d() {
+        (((controls.section_y - g.y_min) / g.dy).floor().max(0.0) as usize).min(g.ny - 1)
+    } else {
+        0
+    };
+    let height = (ui.available_height() / 2.0 - 20.0).clamp(80.0, 220.0);
+    ui.columns(2, |cols| {
+        Plot::new("section")
+            .legend(Legend::default())
+            .height(height)
+            .show(&mut cols[0], |p| {
+                for (n, r) in sim.runs.iter().enumerate() {
+                    let s = &r.solver;
+                    let plane = s.physics.plane;
+                    let row = |f: &dyn Fn(usize, usize) -> [f64; 2]| -> PlotPoints {
+                        (0..g.nx).map(|i| f(i, g.idx(i, j))).collect()
+                    };
+                    if n == 0 {
+                        p.line(Line::new(
+                            "bed",
+                            row(&|i, k| {
+                                let (x, z) = plane.to_cartesian(g.x(i), s.bed[k]);
+                                [x, z]
+                            }),
+                        ));
+                    }
+                    p.line(Line::new(
+                        format!("free surface {}", r.label),
+                        row(&|i, k| {
+                            let (x, z) = plane.to_cartesian(g.x(i), s.bed[k] + s.state.h[k]);
+                            [x, z]
+                        }),
+                    ));
+                }
+            });
+        Plot::new("h-and-j")
+            .legend(Legend::default())
+            .height(height)
+            .show(&mut cols[1], |p| {
+                for r in &sim.runs {
+                    let s = &r.solver;
+                    p.line(Line::new(
+                        format!("1 + H {}", r.label),
+                        (0..g.nx)
+                            .map(|i| [g.x(i), 1.0 + s.state.h[g.idx(i, j)]])
+                            .collect::<PlotPoints>(),
+                    ));
+                    p.line(Line::new(
+                        format!("J {}", r.label),
+                        (0..g.nx)
+                            .map(|i| [g.x(i), s.jacobian[g.idx(i, j)]])
+                            .collect::<PlotPoints>(),
+                    ));
+                }
+            });
+    });
+    ui.columns(2, |cols| {
+        Plot::new("front-rear")
+            .legend(Legend::default())
+            .height(height)
+            .show(&mut cols[0], |p| {
+                for r in &sim.runs {
+                    p.line(Line::new(
+                        format!("front {}", r.label),
+                        r.history
+                            .iter()
+                            .map(|d| [d.t, d.x_min_wet])
+                            .collect::<PlotPoints>(),
+                    ));
+                    p.line(Line::new(
+                        format!("rear {}", r.label),
+                        r.history
+                            .iter()
+                            .map(|d| [d.t, d.x_max_wet])
+                            .collect::<PlotPoints>(),
+                    ));
+                }
+            });
+        Plot::new("speed-mass")
+            .legend(Legend::default())
+            .height(height)
+            .show(&mut cols[1], |p| {
+                for r in &sim.runs {
+                    let m0 = r.history.first().map_or(1.0, |d| d.mass);
+                    p.line(Line::new(
+                        format!("max speed {}", r.label),
+                        r.history
+                            .iter()
+                            .map(|d| [d.t, d.max_speed])
+                            .collect::<PlotPoints>(),
+                    ));
+                    p.line(Line::new(
+                        format!("mass / initial {}", r.label),
+                        r.history
+                            .iter()
+                            .map(|d| [d.t, d.mass / m0])
+                            .collect::<PlotPoints>(),
+                    ));
+                }
+            });
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use egui_kittest::Harness;
+    use egui_kittest::kittest::Queryable;
+
+    #[test]
+    fn clicking_a_correction_changes_it() {
+        let mut h = Harness::new_ui_state(
+            |ui, c: &mut Correction| {
+                correction_ui(ui, c);
+            },
+            Correction::NC,
+        );
+        h.get_by_label("Mixed*").click();
+        h.run();
+        assert_eq!(*h.state(), Correction::MixedStar);
+        h.get_by_label("J").click();
+        h.run();
+        assert_eq!(*h.state(), Correction::J);
+    }
+
+    #[test]
+    fn switching_the_friction_law_starts_from_the_glass_beads() {
+        let mut h = Harness::new_ui_state(
+            |ui, f: &mut Friction| {
+                friction_ui(ui, f);
+            },
+            Friction::Coulomb { delta0: 37.0 },
+        );
+        h.get_by_label("Pouliquen–Forterre").click();
+        h.run();
+        assert_eq!(*h.state(), Friction::glass_beads());
+        h.get_by_label("Coulomb").click();
+        h.run();
+        assert_eq!(*h.state(), Friction::Coulomb { delta0: 21.0 });
+    }
+}

@@ -1,0 +1,120 @@
+//! App-level tests of the visualiser's simulation plugin with Bevy's headless set-up
+//! (`MinimalPlugins`, `app.update()` with a manual clock): stepping, pause, live changes of
+//! correction and friction, reset, compare mode. Built with the `gui` feature only.
+#![cfg(feature = "gui")]
+
+mod common;
+
+use std::time::Duration;
+
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use common::{load, rear_of_row};
+use repose::app::sim::{Simulation, SimulationPlugin};
+use repose::physics::correction::Correction;
+use repose::physics::friction::FrictionLaw;
+use repose::scene::Friction;
+
+/// 50 ms of real time per `update()`.
+fn app(compare: Option<&[String]>) -> App {
+    let mut app = App::new();
+    app.add_plugins(MinimalPlugins)
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+            50,
+        )))
+        .insert_resource(
+            Simulation::new(load("teaching-rear-threshold.ron", &[]), compare).unwrap(),
+        )
+        .add_plugins(SimulationPlugin);
+    app.update();
+    app
+}
+
+fn sim(app: &mut App) -> Mut<'_, Simulation> {
+    app.world_mut().resource_mut::<Simulation>()
+}
+
+fn updates(app: &mut App, n: usize) {
+    for _ in 0..n {
+        app.update();
+    }
+}
+
+#[test]
+fn stepping_advances_time_at_the_chosen_speed_and_pause_stops_it() {
+    let mut app = app(None);
+    assert_eq!(sim(&mut app).time(), 0.0);
+    sim(&mut app).playing = true;
+    sim(&mut app).speed = 0.1;
+    updates(&mut app, 10);
+    let t = sim(&mut app).time();
+    // 10 updates of 50 ms at 0.1 simulated s per real s: 0.05 s, give or take a fixed tick.
+    assert!(t > 0.03 && t <= 0.05 + 1e-9, "t = {t}");
+    sim(&mut app).playing = false;
+    updates(&mut app, 5);
+    assert_eq!(sim(&mut app).time(), t, "time moved while paused");
+    // A single step advances by exactly one solver step.
+    sim(&mut app).single_step();
+    let s = sim(&mut app);
+    assert!((s.time() - t - s.last_dt()).abs() < 1e-12);
+}
+
+#[test]
+fn switching_the_correction_live_changes_the_next_step() {
+    let mut app = app(None);
+    sim(&mut app).playing = true;
+    sim(&mut app).speed = 0.5;
+    updates(&mut app, 4);
+    let rear0 = rear_of_row(&sim(&mut app).runs[0].solver, 0);
+    assert_eq!(rear0, 60.9975, "with J the rear rests");
+    sim(&mut app).set_correction(0, Correction::NC);
+    assert_eq!(
+        sim(&mut app).runs[0].solver.physics.correction,
+        Correction::NC
+    );
+    updates(&mut app, 4);
+    let rear1 = rear_of_row(&sim(&mut app).runs[0].solver, 0);
+    assert!(
+        rear1 > rear0 + 0.05,
+        "after switching to NC the rear climbs: {rear1}"
+    );
+    // Friction too.
+    sim(&mut app).set_friction(0, Friction::glass_beads());
+    assert!(matches!(
+        sim(&mut app).runs[0].solver.physics.friction,
+        FrictionLaw::Pouliquen(_)
+    ));
+    updates(&mut app, 1);
+}
+
+#[test]
+fn reset_restores_the_initial_state() {
+    let mut app = app(None);
+    let h0 = sim(&mut app).runs[0].solver.state.h.clone();
+    sim(&mut app).playing = true;
+    updates(&mut app, 5);
+    assert!(sim(&mut app).time() > 0.0);
+    assert_ne!(sim(&mut app).runs[0].solver.state.h, h0);
+    sim(&mut app).reset();
+    let s = sim(&mut app);
+    assert_eq!(s.time(), 0.0);
+    assert_eq!(s.runs[0].solver.state.h, h0);
+    assert!(s.runs[0].solver.state.qx.iter().all(|&q| q == 0.0));
+}
+
+#[test]
+fn compare_mode_steps_both_runs_in_lockstep() {
+    let mut app = app(Some(&["correction=NC".to_string()]));
+    assert_eq!(sim(&mut app).runs.len(), 2);
+    sim(&mut app).playing = true;
+    sim(&mut app).speed = 0.5;
+    updates(&mut app, 6);
+    let s = sim(&mut app);
+    let (a, b) = (&s.runs[0].solver, &s.runs[1].solver);
+    assert!(a.time() > 0.05);
+    assert_eq!(a.time(), b.time());
+    assert_eq!(b.physics.correction, Correction::NC);
+    // J rests at the rear, NC climbs: the two differ where the paper says they should.
+    assert_eq!(rear_of_row(a, 0), 60.9975);
+    assert!(rear_of_row(b, 0) > 61.0);
+}
