@@ -46,6 +46,36 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run a scene to a time and render it to a PNG without a window (CPU rendering works
+    /// through Mesa's lavapipe).
+    Screenshot {
+        /// The scene file (RON).
+        scene: PathBuf,
+        /// Simulated time of the picture, s.
+        #[arg(long, value_name = "T", default_value_t = 0.0)]
+        at: f64,
+        /// The PNG to write.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
+        /// thickness, jacobian, correction, speed or threshold.
+        #[arg(long, default_value = "thickness")]
+        field: String,
+        /// Image size.
+        #[arg(long, value_name = "WxH", default_value = "800x600")]
+        size: String,
+        /// overview, side or top.
+        #[arg(long, value_name = "NAME", default_value = "overview")]
+        view: String,
+        /// Render the whole app with its egui panels.
+        #[arg(long)]
+        ui: bool,
+        /// Override a scene value, as for `run`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Compare mode: a second run with these overrides.
+        #[arg(long, value_name = "KEY=VALUE")]
+        compare: Vec<String>,
+    },
     /// Measure cell updates per second on the paper's grids.
     Bench {
         /// About a second per case.
@@ -88,6 +118,81 @@ fn gui(scene: Option<PathBuf>, compare: Vec<String>) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Arguments of `repose screenshot`.
+struct ShotArgs {
+    scene: PathBuf,
+    at: f64,
+    out: PathBuf,
+    field: String,
+    size: String,
+    view: String,
+    ui: bool,
+    set: Vec<String>,
+    compare: Vec<String>,
+}
+
+#[cfg(feature = "gui")]
+fn screenshot(a: ShotArgs) -> Result<(), CliError> {
+    use repose::app::{camera::View, capture, meshes::Field, sim::Simulation};
+    let field = Field::parse(&a.field).ok_or_else(|| {
+        CliError::input(format!(
+            "--field: expected thickness, jacobian, correction, speed or threshold, found '{}'",
+            a.field
+        ))
+    })?;
+    let view = View::parse(&a.view).ok_or_else(|| {
+        CliError::input(format!(
+            "--view: expected overview, side or top, found '{}'",
+            a.view
+        ))
+    })?;
+    let size = a
+        .size
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
+        .filter(|&(w, h)| (16..=8192).contains(&w) && (16..=8192).contains(&h))
+        .ok_or_else(|| {
+            CliError::input(format!(
+                "--size: expected WxH between 16 and 8192, found '{}'",
+                a.size
+            ))
+        })?;
+    if !(a.at >= 0.0 && a.at.is_finite()) {
+        return Err(CliError::input(format!(
+            "--at: expected a time ≥ 0, found {}",
+            a.at
+        )));
+    }
+    if a.out.extension().is_none_or(|e| e != "png") {
+        return Err(CliError::input(format!(
+            "--out: expected a .png file, found '{}'",
+            a.out.display()
+        )));
+    }
+    capture::check_adapter().map_err(CliError::failure)?;
+    let loaded = cli::run::load_with_overrides(&a.scene, &a.set)?;
+    let compare = (!a.compare.is_empty()).then_some(a.compare.as_slice());
+    let mut sim = Simulation::new(loaded, compare).map_err(|e| CliError::input(e.to_string()))?;
+    sim.run_to(a.at).map_err(CliError::failure)?;
+    let opts = capture::CaptureOptions {
+        out: a.out.clone(),
+        field,
+        size,
+        view,
+        ui: a.ui,
+    };
+    capture::capture(sim, &opts).map_err(CliError::failure)?;
+    println!("wrote {}", a.out.display());
+    Ok(())
+}
+
+#[cfg(not(feature = "gui"))]
+fn screenshot(_a: ShotArgs) -> Result<(), CliError> {
+    Err(CliError::input(
+        "repose was built without the `gui` feature: screenshots need it",
+    ))
+}
+
 #[cfg(not(feature = "gui"))]
 fn gui(scene: Option<PathBuf>, _compare: Vec<String>) -> Result<(), CliError> {
     println!("repose: built without the `gui` feature, running the scene headless (see --help)");
@@ -118,6 +223,27 @@ fn main() -> ExitCode {
         .map(|_| ()),
         Some(Command::Bench { quick, csv }) => cli::bench::bench(quick, csv).map(|_| ()),
         Some(Command::Gui { scene, compare }) => gui(scene, compare),
+        Some(Command::Screenshot {
+            scene,
+            at,
+            out,
+            field,
+            size,
+            view,
+            ui,
+            set,
+            compare,
+        }) => screenshot(ShotArgs {
+            scene,
+            at,
+            out,
+            field,
+            size,
+            view,
+            ui,
+            set,
+            compare,
+        }),
         None => gui(None, Vec::new()),
     };
     match result {

@@ -46,6 +46,48 @@ impl Orbit {
     }
 }
 
+/// A named, reproducible camera view, relative to the domain: the orbit frames the domain
+/// and looks from a fixed direction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum View {
+    /// From above the downslope side, at 30° elevation.
+    Overview,
+    /// From the side (along +Y), nearly horizontal: the profile of a 1D scene.
+    Side,
+    /// From straight above.
+    Top,
+    /// The overview direction, framing the material rather than the whole domain.
+    Closeup,
+}
+
+impl View {
+    pub const ALL: [View; 4] = [View::Overview, View::Side, View::Top, View::Closeup];
+
+    pub fn parse(s: &str) -> Option<View> {
+        View::ALL.into_iter().find(|v| v.name() == s)
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            View::Overview => "overview",
+            View::Side => "side",
+            View::Top => "top",
+            View::Closeup => "closeup",
+        }
+    }
+
+    /// Sets the viewing direction of `orbit` (after it has been fitted).
+    pub fn apply(self, orbit: &mut Orbit) {
+        let (yaw, pitch) = match self {
+            View::Overview | View::Closeup => (-0.6, 0.52),
+            View::Side => (0.0, 0.05),
+            View::Top => (0.0, 1.5607),
+        };
+        orbit.yaw = yaw;
+        orbit.pitch = pitch;
+    }
+}
+
 /// Marks the camera the orbit drives.
 #[derive(Component)]
 pub struct MainCamera;

@@ -271,11 +271,34 @@ pub fn surface_mesh(s: &Solver, field: Field, range: Range, wet: f64) -> MeshDat
             colors.push(colormap::to_linear(c));
         }
     }
-    let normals = normals(&positions, ni, nj);
+    let mut normals = normals(&positions, ni, nj);
     let at = |i: usize, j: usize| wet_v[j * ni + i];
-    let indices = grid_indices(ni, nj, |i, j| {
+    let mut indices = grid_indices(ni, nj, |i, j| {
         at(i, j) || at(i + 1, j) || at(i, j + 1) || at(i + 1, j + 1)
     });
+    if !g.is_2d() {
+        // 1D: a side wall between bed and free surface on the strip's +Y edge, so that the
+        // profile reads as a filled section in a side view.
+        let base = positions.len() as u32;
+        let z = l.zs[1];
+        for &i in &l.is {
+            positions.push(point(s, i, s.bed[i], z));
+        }
+        for &i in &l.is {
+            positions.push(point(s, i, s.bed[i] + s.state.h[i], z));
+        }
+        let wall: Vec<[f32; 4]> = colors[..ni].to_vec();
+        colors.extend_from_slice(&wall);
+        colors.extend_from_slice(&wall);
+        normals.extend(std::iter::repeat_n([0.0, 0.0, 1.0], 2 * ni));
+        for n in 0..ni - 1 {
+            if wet_v[n] || wet_v[n + 1] {
+                let (a, b) = (base + n as u32, base + n as u32 + 1);
+                let (c, d) = (a + ni as u32, b + ni as u32);
+                indices.extend_from_slice(&[a, b, c, c, b, d]);
+            }
+        }
+    }
     MeshData {
         positions,
         normals,
@@ -295,6 +318,46 @@ pub fn threshold_counts(s: &Solver, wet: f64) -> [usize; 4] {
         }
     }
     n
+}
+
+/// Bounds of the material (wet cells, bed to free surface), padded by 60 % of its largest
+/// extent on every side and clipped to the domain's [`bounds`]; the domain's bounds when
+/// nothing is wet.
+pub fn mass_bounds(s: &Solver, wet: f64) -> ([f32; 3], [f32; 3]) {
+    let (dlo, dhi) = bounds(s);
+    let g = &s.grid;
+    let half = if g.is_2d() {
+        0.0
+    } else {
+        0.5 * strip_width(s) as f32
+    };
+    let mut lo = [f32::INFINITY; 3];
+    let mut hi = [f32::NEG_INFINITY; 3];
+    for j in 0..g.ny {
+        for i in 0..g.nx {
+            let k = g.idx(i, j);
+            if s.state.h[k] <= wet {
+                continue;
+            }
+            let z = g.y(j) as f32;
+            for w in [s.bed[k], s.bed[k] + s.state.h[k]] {
+                let p = point(s, i, w, z);
+                for a in 0..3 {
+                    lo[a] = lo[a].min(p[a] - if a == 2 { half } else { 0.0 });
+                    hi[a] = hi[a].max(p[a] + if a == 2 { half } else { 0.0 });
+                }
+            }
+        }
+    }
+    if lo[0] > hi[0] {
+        return (dlo, dhi);
+    }
+    let pad = 0.6 * (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f32::max);
+    for a in 0..3 {
+        lo[a] = (lo[a] - pad).max(dlo[a]);
+        hi[a] = (hi[a] + pad).min(dhi[a]);
+    }
+    (lo, hi)
 }
 
 /// Axis-aligned bounds (min, max) of the bed and the initial mass, for fitting the camera.
@@ -370,6 +433,11 @@ mod tests {
         assert!((p[0] - 5.05).abs() < 1e-5 && (p[1] - 5.05 * t.tan()).abs() < 1e-5);
         // Its surface point lies H along the normal.
         let surf = surface_mesh(&s, Field::Thickness, Range { lo: 0.0, hi: 1.0 }, 0.0);
+        // The strip's two rows and the side wall (bed row and surface row).
+        assert_eq!(surf.positions.len(), 400);
+        assert_eq!(surf.colors.len(), 400);
+        assert_eq!(surf.normals.len(), 400);
+        assert_eq!(surf.positions[350], surf.positions[150]); // wall top = surface at +Y
         let h = s.state.h[50] as f32;
         let q = surf.positions[50];
         assert!(

@@ -6,10 +6,14 @@
 //! - [`render`]: the mesh entities, rebuilt when the state or the view changes.
 //! - [`camera`]: orbit, pan, zoom and fit.
 //! - [`ui`]: the egui panels as plain `fn …_ui(ui, &mut state)` functions.
+//! - [`capture`]: headless rendering to an image and PNG screenshots.
 //!
-//! [`ReposePlugin`] adds everything but the window and renderer, which [`run_gui`] brings.
+//! Plugins: [`ScenePlugin`] (camera, lights, meshes), [`InteractionPlugin`] (mouse and keys),
+//! [`UiPlugin`] (the panels, needs bevy_egui's `EguiPlugin`), and [`ReposePlugin`], all of them
+//! with the stepping; [`run_gui`] adds the window and the renderer.
 
 pub mod camera;
+pub mod capture;
 pub mod colormap;
 pub mod meshes;
 pub mod render;
@@ -31,30 +35,59 @@ use render::Drawn;
 use sim::{Simulation, SimulationPlugin};
 use ui::{Controls, Requests};
 
-/// Everything of the app but the window and the renderer: stepping, meshes, camera, UI.
+/// Everything of the interactive app but the window and the renderer.
 pub struct ReposePlugin;
 
 impl Plugin for ReposePlugin {
     fn build(&self, app: &mut App) {
-        app.add_plugins(SimulationPlugin)
-            .init_resource::<Controls>()
+        app.add_plugins((SimulationPlugin, ScenePlugin, InteractionPlugin, UiPlugin));
+    }
+}
+
+/// Camera, lights and the meshes of every run, kept in sync with the simulation.
+pub struct ScenePlugin;
+
+impl Plugin for ScenePlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<Controls>()
             .init_resource::<Orbit>()
             .init_resource::<Drawn>()
             .init_resource::<PendingRequests>()
-            .init_resource::<FrameTime>()
             .add_systems(Startup, setup_scene)
-            .add_systems(EguiPrimaryContextPass, ui_system)
             .add_systems(
                 Update,
-                (
-                    keyboard,
-                    handle_requests,
-                    render::sync_meshes,
-                    camera::orbit_input,
-                    camera::apply_orbit,
-                )
-                    .chain(),
+                (render::sync_meshes, camera::apply_orbit)
+                    .chain()
+                    .in_set(SceneSync),
             );
+    }
+}
+
+/// The systems that draw the state: user input runs before them.
+#[derive(SystemSet, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct SceneSync;
+
+/// Mouse (orbit, pan, zoom) and keyboard shortcuts, and the requests of the panels.
+pub struct InteractionPlugin;
+
+impl Plugin for InteractionPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(
+            Update,
+            (keyboard, handle_requests, camera::orbit_input)
+                .chain()
+                .before(SceneSync),
+        );
+    }
+}
+
+/// The egui panels.
+pub struct UiPlugin;
+
+impl Plugin for UiPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<FrameTime>()
+            .add_systems(EguiPrimaryContextPass, ui_system);
     }
 }
 
@@ -62,16 +95,28 @@ impl Plugin for ReposePlugin {
 #[derive(Resource, Default)]
 pub struct PendingRequests(pub Requests);
 
-/// Smoothed frame time, ms.
+/// Smoothed frame time, ms; `frozen` keeps it (and the picture) independent of the wall
+/// clock, for reproducible captures.
 #[derive(Resource, Default)]
-pub struct FrameTime(pub f64);
+pub struct FrameTime {
+    pub ms: f64,
+    pub frozen: bool,
+}
 
-fn setup_scene(mut commands: Commands, mut ambient: ResMut<GlobalAmbientLight>) {
-    commands.spawn((
+fn setup_scene(
+    mut commands: Commands,
+    mut ambient: ResMut<GlobalAmbientLight>,
+    target: Option<Res<capture::CaptureTarget>>,
+) {
+    let mut camera = commands.spawn((
         Camera3d::default(),
         MainCamera,
         Orbit::default().transform(),
     ));
+    if let Some(t) = target {
+        // Headless: render into the capture image instead of a window.
+        camera.insert(bevy::camera::RenderTarget::Image(t.image.clone().into()));
+    }
     commands.spawn((
         DirectionalLight {
             illuminance: 9000.0,
@@ -91,12 +136,14 @@ fn ui_system(
     mut frame: ResMut<FrameTime>,
     time: Res<Time<Real>>,
 ) -> Result {
-    let ms = time.delta_secs_f64() * 1e3;
-    frame.0 = if frame.0 == 0.0 {
-        ms
-    } else {
-        0.9 * frame.0 + 0.1 * ms
-    };
+    if !frame.frozen {
+        let ms = time.delta_secs_f64() * 1e3;
+        frame.ms = if frame.ms == 0.0 {
+            ms
+        } else {
+            0.9 * frame.ms + 0.1 * ms
+        };
+    }
     let ctx = contexts.ctx_mut()?;
     let mut root = egui::Ui::new(
         ctx.clone(),
@@ -116,7 +163,7 @@ fn ui_system(
                     ui::scene_ui(ui, &mut controls, &sim, requests)
                 });
                 ui.separator();
-                ui::playback_ui(ui, &mut sim, frame.0);
+                ui::playback_ui(ui, &mut sim, frame.ms);
                 ui.separator();
                 egui::CollapsingHeader::new("Model and friction")
                     .default_open(true)

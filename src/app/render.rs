@@ -52,11 +52,26 @@ pub fn run_offset(sim: &Simulation, k: usize) -> Vec3 {
     Vec3::new(0.0, 0.0, (k as f64 * 1.15 * width) as f32)
 }
 
-/// Frames every run.
+/// Frames the domain of every run.
 pub fn fit(sim: &Simulation, orbit: &mut Orbit) {
+    fit_with(sim, orbit, |r| meshes::bounds(&r.solver));
+}
+
+/// Frames the material of every run.
+pub fn fit_mass(sim: &Simulation, orbit: &mut Orbit) {
+    fit_with(sim, orbit, |r| {
+        meshes::mass_bounds(&r.solver, r.loaded.scene.wet_threshold)
+    });
+}
+
+fn fit_with(
+    sim: &Simulation,
+    orbit: &mut Orbit,
+    bounds: impl Fn(&super::sim::Run) -> ([f32; 3], [f32; 3]),
+) {
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
     for (k, r) in sim.runs.iter().enumerate() {
-        let (a, b) = meshes::bounds(&r.solver);
+        let (a, b) = bounds(r);
         let o = run_offset(sim, k);
         lo = lo.min(Vec3::from(a) + o);
         hi = hi.max(Vec3::from(b) + o);
@@ -119,7 +134,7 @@ pub(crate) fn sync_meshes(
             ));
         }
         if drawn.generation.is_none() {
-            fit(&sim, &mut orbit);
+            fit_mass(&sim, &mut orbit);
         }
         drawn.generation = Some(sim.generation);
         drawn.version = sim.version;

@@ -195,6 +195,16 @@ impl Simulation {
         }
     }
 
+    /// Runs every run to time `t` (no budget): for headless captures.
+    pub fn run_to(&mut self, t: f64) -> Result<(), String> {
+        let far = Instant::now() + Duration::from_secs(365 * 24 * 3600);
+        self.advance_runs(t, far);
+        match &self.error {
+            Some(e) => Err(e.clone()),
+            None => Ok(()),
+        }
+    }
+
     /// Takes exactly one solver step (paused or not).
     pub fn single_step(&mut self) {
         let Some(first) = self.runs.first_mut() else {

@@ -1,0 +1,276 @@
+//! Screenshot regression: scenes rendered headless by `repose screenshot` (Bevy into an
+//! image, no window; on a CPU-only machine through Mesa's lavapipe) and compared with the
+//! approved images in `tests/golden/`.
+//!
+//! Tolerance, from measured run-to-run differences: repeated renders here were identical
+//! byte for byte (0 differing pixels, maximum channel difference 0). A pixel counts as
+//! different when a channel differs by more than [`PIXEL_TOL`] (room for rounding in another
+//! Mesa or LLVM build); an image matches when at most [`FRACTION_TOL`] of its pixels differ.
+//! On a mismatch the test writes `NAME.actual.png` and `NAME.diff.png` next to the golden
+//! image and says where. `UPDATE_GOLDEN=1 cargo test --release --test screenshots` rewrites
+//! the golden images.
+//!
+//! Without a Vulkan adapter the tests say that they were skipped and why; under CI
+//! (`CI` set) they fail instead, so that they are never skipped there.
+#![cfg(feature = "gui")]
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::scene_path;
+use image::{Rgb, RgbImage};
+
+/// Largest channel difference that does not count a pixel as different.
+const PIXEL_TOL: u8 = 2;
+/// Largest fraction of different pixels in a matching image.
+const FRACTION_TOL: f64 = 1e-3;
+
+/// The golden images: name, scene, arguments of `repose screenshot`.
+const CASES: &[(&str, &str, &[&str])] = &[
+    (
+        "rp1d-test1-thickness",
+        "test1-parabola-45.ron",
+        &[
+            "--at",
+            "0.3",
+            "--field",
+            "thickness",
+            "--view",
+            "closeup",
+            "--size",
+            "480x320",
+        ],
+    ),
+    (
+        "rp1d-teaching-threshold-side",
+        "teaching-rear-threshold.ron",
+        &[
+            "--at",
+            "0.3",
+            "--field",
+            "threshold",
+            "--view",
+            "side",
+            "--size",
+            "480x320",
+        ],
+    ),
+    (
+        "rp2d-test5-jacobian",
+        "test5-parabola-45-2d.ron",
+        &["--at", "0.2", "--field", "jacobian", "--size", "480x320"],
+    ),
+    (
+        "rp2d-test6-threshold-top",
+        "test6-cap-20-2d.ron",
+        &[
+            "--at",
+            "0.05",
+            "--field",
+            "threshold",
+            "--view",
+            "top",
+            "--size",
+            "480x320",
+        ],
+    ),
+    (
+        "ui-test1",
+        "test1-parabola-45.ron",
+        &[
+            "--at", "0.3", "--ui", "--view", "closeup", "--size", "800x500",
+        ],
+    ),
+    (
+        "compare-teaching-threshold",
+        "teaching-rear-threshold.ron",
+        &[
+            "--at",
+            "0.3",
+            "--field",
+            "threshold",
+            "--compare",
+            "correction=NC",
+            "--size",
+            "480x320",
+        ],
+    ),
+];
+
+fn golden_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests")
+        .join("golden")
+}
+
+/// Whether rendering is possible here; prints why not, and fails under CI.
+fn can_render() -> bool {
+    match repose::app::capture::check_adapter() {
+        Ok(()) => true,
+        Err(why) => {
+            assert!(
+                std::env::var_os("CI").is_none(),
+                "screenshot tests cannot be skipped in CI: {why}"
+            );
+            eprintln!("SKIPPED screenshot tests: {why}");
+            false
+        }
+    }
+}
+
+fn render(scene: &str, args: &[&str], out: &Path) -> RgbImage {
+    let xdg = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_repose"))
+        .arg("screenshot")
+        .arg(scene_path(scene))
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .env("XDG_RUNTIME_DIR", xdg.path())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "repose screenshot {scene} {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    image::open(out).unwrap().to_rgb8()
+}
+
+/// (fraction of differing pixels, maximum channel difference, diff image).
+fn compare(a: &RgbImage, b: &RgbImage) -> (f64, u8, RgbImage) {
+    assert_eq!(a.dimensions(), b.dimensions(), "image sizes differ");
+    let mut diff = RgbImage::new(a.width(), a.height());
+    let (mut n, mut max) = (0usize, 0u8);
+    for (x, y, pa) in a.enumerate_pixels() {
+        let pb = b.get_pixel(x, y);
+        let d = (0..3).map(|c| pa[c].abs_diff(pb[c])).max().unwrap();
+        max = max.max(d);
+        if d > PIXEL_TOL {
+            n += 1;
+            diff.put_pixel(x, y, Rgb([255, 0, 0]));
+        } else {
+            let g = pa[0] / 3 + pa[1] / 3 + pa[2] / 3;
+            diff.put_pixel(x, y, Rgb([g / 2 + 100, g / 2 + 100, g / 2 + 100]));
+        }
+    }
+    (n as f64 / (a.width() * a.height()) as f64, max, diff)
+}
+
+fn matches(fraction: f64) -> bool {
+    fraction <= FRACTION_TOL
+}
+
+#[test]
+fn golden_images() {
+    if !can_render() {
+        return;
+    }
+    let update = std::env::var_os("UPDATE_GOLDEN").is_some();
+    let dir = golden_dir();
+    let tmp = tempfile::tempdir().unwrap();
+    let mut failures = Vec::new();
+    for (name, scene, args) in CASES {
+        let actual_path = tmp.path().join(format!("{name}.png"));
+        let actual = render(scene, args, &actual_path);
+        let golden_path = dir.join(format!("{name}.png"));
+        if update || !golden_path.exists() {
+            assert!(
+                update,
+                "{}: no golden image; run with UPDATE_GOLDEN=1 to create it",
+                golden_path.display()
+            );
+            std::fs::copy(&actual_path, &golden_path).unwrap();
+            eprintln!("updated {}", golden_path.display());
+            continue;
+        }
+        let golden = image::open(&golden_path).unwrap().to_rgb8();
+        let (fraction, max, diff) = compare(&golden, &actual);
+        eprintln!(
+            "{name}: {:.4} % pixels differ, max channel difference {max}",
+            100.0 * fraction
+        );
+        if !matches(fraction) {
+            let a = dir.join(format!("{name}.actual.png"));
+            let d = dir.join(format!("{name}.diff.png"));
+            std::fs::copy(&actual_path, &a).unwrap();
+            diff.save(&d).unwrap();
+            failures.push(format!(
+                "{name}: {:.3} % of pixels differ (tolerance {:.3} %), max channel difference {max}; see {} and {}",
+                100.0 * fraction,
+                100.0 * FRACTION_TOL,
+                a.display(),
+                d.display()
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "screenshots differ from the golden images:\n{}",
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn the_comparison_catches_a_moved_mass_and_a_changed_colour_map() {
+    if !can_render() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let base = [
+        "--field",
+        "threshold",
+        "--view",
+        "side",
+        "--size",
+        "480x320",
+    ];
+    let a = render(
+        "teaching-rear-threshold.ron",
+        &[&["--at", "0.3"][..], &base].concat(),
+        &tmp.path().join("a.png"),
+    );
+    let again = render(
+        "teaching-rear-threshold.ron",
+        &[&["--at", "0.3"][..], &base].concat(),
+        &tmp.path().join("a2.png"),
+    );
+    let (f, max, _) = compare(&a, &again);
+    eprintln!(
+        "run to run: {:.4} % pixels differ, max channel difference {max}",
+        100.0 * f
+    );
+    assert!(matches(f), "the same render must match itself");
+    // The mass 20 ms later.
+    let moved = render(
+        "teaching-rear-threshold.ron",
+        &[&["--at", "0.32"][..], &base].concat(),
+        &tmp.path().join("b.png"),
+    );
+    let (f, max, _) = compare(&a, &moved);
+    eprintln!(
+        "moved mass: {:.4} % pixels differ, max channel difference {max}",
+        100.0 * f
+    );
+    assert!(!matches(f), "a moved mass must fail the comparison");
+    // Another field: another colour map on the same geometry.
+    let speed = [
+        "--at", "0.3", "--field", "speed", "--view", "side", "--size", "480x320",
+    ];
+    let other = render(
+        "teaching-rear-threshold.ron",
+        &speed,
+        &tmp.path().join("c.png"),
+    );
+    let (f, max, _) = compare(&a, &other);
+    eprintln!(
+        "other colour map: {:.4} % pixels differ, max channel difference {max}",
+        100.0 * f
+    );
+    assert!(
+        !matches(f),
+        "a different colour map must fail the comparison"
+    );
+}
