@@ -118,3 +118,38 @@ fn compare_mode_steps_both_runs_in_lockstep() {
     assert_eq!(rear_of_row(a, 0), 60.9975);
     assert!(rear_of_row(b, 0) > 61.0);
 }
+
+#[test]
+fn background_stepping_advances_and_takes_live_changes() {
+    let mut app = app(None);
+    sim(&mut app).background = true;
+    sim(&mut app).playing = true;
+    sim(&mut app).speed = 0.5;
+    // The runs on screen change only when a batch comes back from the stepping thread.
+    for _ in 0..200 {
+        app.update();
+        if sim(&mut app).time() > 0.05 {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(sim(&mut app).time() > 0.05, "t = {}", sim(&mut app).time());
+    let rear0 = rear_of_row(&sim(&mut app).runs[0].solver, 0);
+    assert_eq!(rear0, 60.9975, "with J the rear rests");
+    // A live change waits for the batch in flight, then applies to the next batch.
+    sim(&mut app).set_correction(0, Correction::NC);
+    let t1 = sim(&mut app).time();
+    for _ in 0..200 {
+        app.update();
+        if sim(&mut app).time() > t1 + 0.05 {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let s = sim(&mut app);
+    assert_eq!(s.runs[0].solver.physics.correction, Correction::NC);
+    assert!(
+        rear_of_row(&s.runs[0].solver, 0) > rear0 + 0.05,
+        "NC climbs after the switch"
+    );
+}

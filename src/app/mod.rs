@@ -290,6 +290,7 @@ pub fn open_scene(sim: &mut Simulation, path: &Path, controls: &Controls) {
 /// Opens the window on `scene` (`compare`: overrides of a second run) and runs until closed.
 pub fn run_gui(scene: &Path, compare: Option<Vec<String>>) -> ExitCode {
     let mut sim = Simulation::default();
+    sim.background = true;
     let controls = Controls {
         compare: compare.is_some(),
         compare_with: compare

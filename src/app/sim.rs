@@ -1,13 +1,18 @@
 //! The running simulations and their stepping in Bevy's fixed-step schedule.
 //!
 //! [`Simulation`] holds one run, or two in compare mode (the same scene with different
-//! corrections or friction, stepped in lockstep to the same times). A fixed-step system
-//! advances simulated time by `speed × Δt_fixed` per tick, decoupled from the frame rate,
-//! within a wall-clock budget per tick so that the UI stays responsive on heavy scenes
-//! (the 2D solver spreads rows over rayon's threads); what the budget does not allow shows
-//! as a real-time factor below the requested speed. Changing the correction, the friction
-//! or the CFL number takes effect on the next step; the resolution applies on reset.
+//! corrections or friction, stepped in lockstep to the same times). A fixed-step system asks
+//! for `speed × Δt_fixed` of simulated time per tick, decoupled from the frame rate. In the
+//! GUI (`background`) the steps run on a background thread, on a copy of the runs, in
+//! batches of what was asked since the last one (at most a second of wall time; the 2D solver spreads rows over rayon's threads),
+//! and the runs on screen are replaced by the stepped ones when a batch is done: the UI never
+//! waits for the solver and shows the latest state. What the machine cannot keep up with
+//! shows as a real-time factor below the requested speed. Without `background` (tests,
+//! captures) the steps run inline within a 12 ms budget per tick. Changing the correction,
+//! the friction or the CFL number takes effect on the next step (after the batch in flight);
+//! the resolution applies on reset.
 
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use bevy::prelude::*;
@@ -18,6 +23,7 @@ use crate::solver::Solver;
 use crate::solver::diagnostics::Diagnostics;
 
 /// One simulation of a scene.
+#[derive(Clone)]
 pub struct Run {
     pub label: String,
     pub loaded: LoadedScene,
@@ -58,7 +64,52 @@ pub struct Simulation {
     pub real_time_factor: f64,
     /// The last error (a scene that failed to load, a run that failed).
     pub error: Option<String>,
+    /// Step on a background thread while playing (the GUI); otherwise inline (tests).
+    pub background: bool,
+    /// A batch of steps out on the background thread.
+    job: Option<Job>,
+    /// Simulated time requested while a job was out.
+    owed: f64,
     window: (Instant, u64, f64),
+}
+
+/// A batch of steps running on a background thread on a copy of the runs; the runs on
+/// screen stay as they are until it comes back.
+struct Job {
+    /// In a mutex only to make the resource `Sync`: one thread ever reads it.
+    rx: std::sync::Mutex<mpsc::Receiver<Done>>,
+    t0: f64,
+}
+
+struct Done {
+    runs: Vec<Run>,
+    steps: u64,
+    error: Option<String>,
+}
+
+/// Steps `runs` in lockstep towards `target` until `deadline`: (steps, error).
+fn advance(runs: &mut [Run], target: f64, deadline: Instant) -> (u64, Option<String>) {
+    let mut steps = 0;
+    let Some((first, rest)) = runs.split_first_mut() else {
+        return (0, None);
+    };
+    while first.solver.time() < target {
+        let left = target - first.solver.time();
+        if let Err(e) = first.solver.step(left) {
+            return (steps, Some(e.to_string()));
+        }
+        steps += 1;
+        let t = first.solver.time();
+        for r in rest.iter_mut() {
+            if let Err(e) = r.solver.advance_to(t) {
+                return (steps, Some(format!("{}: {e}", r.label)));
+            }
+        }
+        if Instant::now() >= deadline {
+            break;
+        }
+    }
+    (steps, None)
 }
 
 impl Default for Simulation {
@@ -73,6 +124,9 @@ impl Default for Simulation {
             steps_per_s: 0.0,
             real_time_factor: 0.0,
             error: None,
+            background: false,
+            job: None,
+            owed: 0.0,
             window: (Instant::now(), 0, 0.0),
         }
     }
@@ -92,6 +146,7 @@ impl Simulation {
         loaded: LoadedScene,
         compare: Option<&[String]>,
     ) -> Result<(), SceneError> {
+        self.settle();
         let label = loaded.scene.correction.label().to_string();
         let mut runs = vec![Run::new(loaded.clone(), label)?];
         if let Some(set) = compare {
@@ -124,38 +179,45 @@ impl Simulation {
         self.runs.first().map_or(0.0, |r| r.solver.last_dt)
     }
 
-    /// Advances every run to `target` in lockstep, within `deadline`. Returns whether it
-    /// got there.
-    fn advance_runs(&mut self, target: f64, deadline: Instant) -> bool {
-        let mut steps = 0;
-        loop {
-            let Some(first) = self.runs.first_mut() else {
-                return true;
-            };
-            if first.solver.time() >= target {
-                break;
-            }
-            let left = target - first.solver.time();
-            if let Err(e) = first.solver.step(left) {
-                self.fail(e.to_string());
-                return true;
-            }
-            steps += 1;
-            let t = first.solver.time();
-            for r in self.runs.iter_mut().skip(1) {
-                if let Err(e) = r.solver.advance_to(t) {
-                    self.error = Some(format!("{}: {e}", r.label));
-                    self.playing = false;
-                    return true;
-                }
-            }
-            if Instant::now() >= deadline {
-                break;
+    /// Advances every run to `target` in lockstep, within `deadline`, on this thread.
+    fn advance_runs(&mut self, target: f64, deadline: Instant) {
+        let (steps, error) = advance(&mut self.runs, target, deadline);
+        self.window.1 += steps;
+        if let Some(e) = error {
+            self.fail(e);
+        }
+        self.record();
+    }
+
+    /// Waits for the background batch, if one is out, and takes its result.
+    pub fn settle(&mut self) {
+        if let Some(job) = self.job.take() {
+            let received = job
+                .rx
+                .into_inner()
+                .map_err(|_| ())
+                .and_then(|rx| rx.recv().map_err(|_| ()));
+            match received {
+                Ok(done) => self.integrate(done, job.t0),
+                Err(_) => self.fail("the stepping thread stopped".into()),
             }
         }
-        self.window.1 += steps;
+    }
+
+    fn integrate(&mut self, done: Done, t0: f64) {
+        self.runs = done.runs;
+        self.window.1 += done.steps;
+        self.window.2 += self.time() - t0;
+        if let Some(e) = done.error {
+            self.fail(e);
+        }
         self.record();
-        self.runs.first().is_none_or(|r| r.solver.time() >= target)
+        if let Some(r) = self.runs.first()
+            && r.loaded.scene.t_end > t0
+            && self.time() >= r.loaded.scene.t_end
+        {
+            self.playing = false;
+        }
     }
 
     fn fail(&mut self, msg: String) {
@@ -175,16 +237,59 @@ impl Simulation {
     }
 
     /// One fixed tick of `real_dt` seconds: advances by `speed × real_dt` when playing.
+    /// In background mode a batch of steps runs on another thread on a copy of the runs,
+    /// and the runs on screen are replaced when it is done; the time asked for meanwhile is
+    /// carried over to the next batch.
     pub fn tick(&mut self, real_dt: f64) {
+        if let Some(job) = &self.job {
+            let received = match job.rx.lock() {
+                Ok(rx) => rx.try_recv(),
+                Err(_) => Err(mpsc::TryRecvError::Disconnected),
+            };
+            match received {
+                Ok(done) => {
+                    let t0 = job.t0;
+                    self.job = None;
+                    self.integrate(done, t0);
+                }
+                Err(mpsc::TryRecvError::Empty) => {}
+                Err(mpsc::TryRecvError::Disconnected) => {
+                    self.job = None;
+                    self.fail("the stepping thread stopped".into());
+                }
+            }
+        }
         if self.playing && !self.runs.is_empty() {
             let t0 = self.time();
             let end = self.runs[0].loaded.scene.t_end;
-            let target =
-                (t0 + self.speed * real_dt).min(if end > t0 { end } else { f64::INFINITY });
-            self.advance_runs(target, Instant::now() + self.budget);
-            self.window.2 += self.time() - t0;
-            if end > t0 && self.time() >= end {
-                self.playing = false;
+            let end = if end > t0 { end } else { f64::INFINITY };
+            if !self.background {
+                self.advance_runs(
+                    (t0 + self.speed * real_dt).min(end),
+                    Instant::now() + self.budget,
+                );
+                self.window.2 += self.time() - t0;
+                if self.time() >= end {
+                    self.playing = false;
+                }
+            } else {
+                // At most a second of wall time is carried over.
+                self.owed = (self.owed + self.speed * real_dt).min(self.speed);
+                if self.job.is_none() {
+                    let target = (t0 + self.owed).min(end);
+                    self.owed = 0.0;
+                    let mut runs = self.runs.clone();
+                    let budget = Duration::from_secs(1);
+                    let (tx, rx) = mpsc::channel();
+                    std::thread::spawn(move || {
+                        let (steps, error) = advance(&mut runs, target, Instant::now() + budget);
+                        let _ = tx.send(Done { runs, steps, error });
+                    });
+                    self.job = Some(Job {
+                        rx: std::sync::Mutex::new(rx),
+                        t0,
+                    });
+                }
             }
         }
         let elapsed = self.window.0.elapsed().as_secs_f64();
@@ -197,6 +302,7 @@ impl Simulation {
 
     /// Runs every run to time `t` (no budget): for headless captures.
     pub fn run_to(&mut self, t: f64) -> Result<(), String> {
+        self.settle();
         let far = Instant::now() + Duration::from_secs(365 * 24 * 3600);
         self.advance_runs(t, far);
         match &self.error {
@@ -207,6 +313,7 @@ impl Simulation {
 
     /// Takes exactly one solver step (paused or not).
     pub fn single_step(&mut self) {
+        self.settle();
         let Some(first) = self.runs.first_mut() else {
             return;
         };
@@ -226,6 +333,7 @@ impl Simulation {
 
     /// Back to the initial state of the scene (rebuilt, so that resolution changes apply).
     pub fn reset(&mut self) {
+        self.settle();
         let mut runs = Vec::new();
         for r in &self.runs {
             match Run::new(r.loaded.clone(), r.label.clone()) {
@@ -243,6 +351,7 @@ impl Simulation {
 
     /// Sets the correction of run `k`, effective on its next step.
     pub fn set_correction(&mut self, k: usize, c: Correction) {
+        self.settle();
         if let Some(r) = self.runs.get_mut(k) {
             r.solver.physics.correction = c;
             r.loaded.scene.correction = c;
@@ -251,6 +360,7 @@ impl Simulation {
 
     /// Sets the friction law of run `k`, effective on its next step.
     pub fn set_friction(&mut self, k: usize, f: Friction) {
+        self.settle();
         if let Some(r) = self.runs.get_mut(k) {
             r.solver.physics.friction = f.law();
             r.loaded.scene.friction = f;
@@ -259,6 +369,7 @@ impl Simulation {
 
     /// Sets the CFL number of every run, effective on the next step.
     pub fn set_cfl(&mut self, cfl: f64) {
+        self.settle();
         for r in &mut self.runs {
             r.solver.numerics.cfl = cfl;
             r.loaded.scene.cfl = cfl;
@@ -267,6 +378,7 @@ impl Simulation {
 
     /// Applies a `--set` override to every run's scene, effective on reset.
     pub fn set_on_reset(&mut self, assignment: &str) -> Result<(), String> {
+        self.settle();
         for r in &mut self.runs {
             overrides::apply(&mut r.loaded.scene, assignment)?;
             r.loaded.validate().map_err(|e| e.to_string())?;

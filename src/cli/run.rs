@@ -155,7 +155,7 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
         let last = diagnostics.last().copied();
         println!("{}: {} to t = {} s", loaded.file, scene.name, solver.time());
         println!(
-            "{} steps on {} cells in {:.2} s: {:.3e} cell updates per second ({} threads)",
+            "{} steps on {} cells in {:.2} s: {:.3e} cell updates per second (threads: {})",
             solver.steps,
             cells,
             wall_s,
