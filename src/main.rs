@@ -48,34 +48,7 @@ enum Command {
     },
     /// Run a scene to a time and render it to a PNG without a window (CPU rendering works
     /// through Mesa's lavapipe).
-    Screenshot {
-        /// The scene file (RON).
-        scene: PathBuf,
-        /// Simulated time of the picture, s.
-        #[arg(long, value_name = "T", default_value_t = 0.0)]
-        at: f64,
-        /// The PNG to write.
-        #[arg(long, value_name = "FILE.png")]
-        out: PathBuf,
-        /// thickness, jacobian, correction, speed or threshold.
-        #[arg(long, default_value = "thickness")]
-        field: String,
-        /// Image size.
-        #[arg(long, value_name = "WxH", default_value = "800x600")]
-        size: String,
-        /// overview, side or top.
-        #[arg(long, value_name = "NAME", default_value = "overview")]
-        view: String,
-        /// Render the whole app with its egui panels.
-        #[arg(long)]
-        ui: bool,
-        /// Override a scene value, as for `run`.
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Compare mode: a second run with these overrides.
-        #[arg(long, value_name = "KEY=VALUE")]
-        compare: Vec<String>,
-    },
+    Screenshot(ShotArgs),
     /// Measure cell updates per second on the paper's grids.
     Bench {
         /// About a second per case.
@@ -119,15 +92,33 @@ fn gui(scene: Option<PathBuf>, compare: Vec<String>) -> Result<(), CliError> {
 }
 
 /// Arguments of `repose screenshot`.
+#[derive(clap::Args)]
 struct ShotArgs {
+    /// The scene file (RON).
     scene: PathBuf,
+    /// Simulated time of the picture, s.
+    #[arg(long, value_name = "T", default_value_t = 0.0)]
     at: f64,
+    /// The PNG to write.
+    #[arg(long, value_name = "FILE.png")]
     out: PathBuf,
+    /// thickness, jacobian, correction, speed or threshold.
+    #[arg(long, default_value = "thickness")]
     field: String,
+    /// Image size.
+    #[arg(long, value_name = "WxH", default_value = "800x600")]
     size: String,
+    /// overview, side, top or closeup.
+    #[arg(long, value_name = "NAME", default_value = "overview")]
     view: String,
+    /// Render the whole app with its egui panels.
+    #[arg(long)]
     ui: bool,
+    /// Override a scene value, as for `run`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Compare mode: a second run with these overrides.
+    #[arg(long, value_name = "KEY=VALUE")]
     compare: Vec<String>,
 }
 
@@ -223,27 +214,7 @@ fn main() -> ExitCode {
         .map(|_| ()),
         Some(Command::Bench { quick, csv }) => cli::bench::bench(quick, csv).map(|_| ()),
         Some(Command::Gui { scene, compare }) => gui(scene, compare),
-        Some(Command::Screenshot {
-            scene,
-            at,
-            out,
-            field,
-            size,
-            view,
-            ui,
-            set,
-            compare,
-        }) => screenshot(ShotArgs {
-            scene,
-            at,
-            out,
-            field,
-            size,
-            view,
-            ui,
-            set,
-            compare,
-        }),
+        Some(Command::Screenshot(args)) => screenshot(args),
         None => gui(None, Vec::new()),
     };
     match result {

@@ -73,18 +73,28 @@ const ICD_DIRS: &[&str] = &[
 /// Whether a Vulkan adapter can be had here (a loader and at least one driver manifest); if
 /// not, what to install.
 pub fn check_adapter() -> Result<(), String> {
-    let loader = LOADERS.iter().any(|p| Path::new(p).exists());
-    let driver = std::env::var_os("VK_ICD_FILENAMES").is_some()
-        || std::env::var_os("VK_DRIVER_FILES").is_some()
-        || ICD_DIRS.iter().any(|d| {
-            std::fs::read_dir(d).is_ok_and(|mut e| {
-                e.any(|f| f.is_ok_and(|f| f.path().extension().is_some_and(|x| x == "json")))
-            })
-        });
+    let env_driver = std::env::var_os("VK_ICD_FILENAMES").is_some()
+        || std::env::var_os("VK_DRIVER_FILES").is_some();
+    check_adapter_in(LOADERS, ICD_DIRS, env_driver)
+}
+
+fn check_adapter_in(loaders: &[&str], icd_dirs: &[&str], env_driver: bool) -> Result<(), String> {
+    let loader = loaders.iter().any(|p| Path::new(p).exists());
+    let json = |f: std::io::Result<std::fs::DirEntry>| {
+        f.is_ok_and(|f| f.path().extension().is_some_and(|x| x == "json"))
+    };
+    let driver = env_driver
+        || icd_dirs
+            .iter()
+            .any(|d| std::fs::read_dir(d).is_ok_and(|mut e| e.any(json)));
     match (loader, driver) {
         (true, true) => Ok(()),
-        (false, _) => Err("no Vulkan loader (libvulkan.so.1): rendering needs a GPU driver or Mesa's software one; install them with `apt-get install mesa-vulkan-drivers libvulkan1`".into()),
-        (true, false) => Err("no Vulkan driver: rendering needs a GPU driver or Mesa's lavapipe; install it with `apt-get install mesa-vulkan-drivers`".into()),
+        (false, _) => Err("no Vulkan loader (libvulkan.so.1): rendering needs a GPU driver or Mesa's software one; \
+             install them with `apt-get install mesa-vulkan-drivers libvulkan1`"
+            .into()),
+        (true, false) => Err("no Vulkan driver: rendering needs a GPU driver or Mesa's lavapipe; \
+             install it with `apt-get install mesa-vulkan-drivers`"
+            .into()),
     }
 }
 
@@ -210,4 +220,22 @@ fn save_png(captured: On<ScreenshotCaptured>, mut state: ResMut<CaptureState>) {
         Err(e) => Err(format!("the captured image cannot be converted: {e}")),
     };
     state.result = Some(result);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn without_an_adapter_the_message_says_what_to_install() {
+        let e =
+            check_adapter_in(&["/no/such/libvulkan.so.1"], &["/no/such/icd.d"], false).unwrap_err();
+        assert!(
+            e.contains("apt-get install mesa-vulkan-drivers libvulkan1"),
+            "{e}"
+        );
+        let e = check_adapter_in(&["/"], &["/no/such/icd.d"], false).unwrap_err();
+        assert!(e.contains("apt-get install mesa-vulkan-drivers"), "{e}");
+        assert!(check_adapter_in(&["/"], &["/no/such/icd.d"], true).is_ok());
+    }
 }
