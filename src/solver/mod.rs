@@ -65,6 +65,8 @@ pub struct Solver {
     pub last_dt: f64,
     stage1: State,
     stage2: State,
+    /// What each Y face gives its two cells, computed once per face (2D only).
+    yfaces: Vec<[f64; 6]>,
     amax: f64,
     speed_max: f64,
 }
@@ -114,6 +116,7 @@ impl Solver {
             moving: state.qx.iter().map(|&q| (q != 0.0) as u8).collect(),
             stage1: state.clone(),
             stage2: state.clone(),
+            yfaces: Vec::new(),
             grid,
             boundaries,
             physics,
@@ -183,12 +186,15 @@ impl Solver {
             speed_max,
             dt,
         };
-        let st = kernel.run(Out {
-            state: output,
-            j: &mut self.jacobian,
-            c: &mut self.correction,
-            moving: &mut self.moving,
-        });
+        let st = kernel.run(
+            Out {
+                state: output,
+                j: &mut self.jacobian,
+                c: &mut self.correction,
+                moving: &mut self.moving,
+            },
+            &mut self.yfaces,
+        );
         output.t = input.t + dt;
         st
     }
@@ -223,23 +229,14 @@ impl Solver {
                         continue;
                     }
                     // Heun: average of the initial state and the second stage.
-                    let two_d = self.grid.is_2d();
-                    let avg = |a: &mut [f64], b: &[f64]| {
-                        for (x, y) in a.iter_mut().zip(b) {
-                            *x = 0.5 * (*x + *y);
-                        }
-                    };
-                    avg(&mut self.state.h, &self.stage2.h);
-                    avg(&mut self.state.qx, &self.stage2.qx);
-                    if two_d {
-                        avg(&mut self.state.qy, &self.stage2.qy);
-                    }
+                    let (a, s) = scheme::heun_average(
+                        &self.grid,
+                        &self.physics,
+                        &mut self.state,
+                        &self.stage2,
+                        &mut self.moving,
+                    );
                     self.state.t = self.stage1.t; // t + Δt: Heun's two stages span one step
-                    for k in 0..self.moving.len() {
-                        let qy = if two_d { self.state.qy[k] } else { 0.0 };
-                        self.moving[k] = (self.state.qx[k] != 0.0 || qy != 0.0) as u8;
-                    }
-                    let (a, s) = scheme::wave_bound(&self.grid, &self.physics, &self.state);
                     self.finish(dt, 0.5 * (s1.outflow_rate + s2.outflow_rate), a, s)?;
                     return Ok(dt);
                 }

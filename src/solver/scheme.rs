@@ -240,7 +240,7 @@ impl Kernel<'_> {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn map(n: usize, lo: Boundary, hi: Boundary, i: isize) -> (usize, bool) {
         let n = n as isize;
         if i >= 0 && i < n {
@@ -257,7 +257,7 @@ impl Kernel<'_> {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn cell<const TWO_D: bool>(&self, i: isize, j: isize) -> Cell {
         let g = self.grid;
         let (ii, wx) = Self::map(g.nx, self.bc.x_min, self.bc.x_max, i);
@@ -375,6 +375,7 @@ impl Kernel<'_> {
         oj: &mut [f64],
         oc: &mut [f64],
         om: &mut [u8],
+        yf: &[[f64; 6]],
     ) -> Stats {
         let k = self.consts();
         let nx = self.grid.nx;
@@ -395,6 +396,12 @@ impl Kernel<'_> {
             let c2 = self.cell::<TWO_D>(f as isize + 1, jj);
             let right = self.recon(&k, c0, c1, c2, true);
             let (cl, cr) = (c0, c1);
+            if f < nx {
+                // Centred X differences of ζ and B̃ of cell f, kept for its update below
+                // (in the J and C buffers, which the update then overwrites).
+                oj[f] = c2.zeta() - cl.zeta();
+                oc[f] = c2.b - cl.b;
+            }
             c0 = c1;
             c1 = c2;
             let (lrec, rrec) = (left, right);
@@ -449,64 +456,18 @@ impl Kernel<'_> {
             }
         }
 
-        // --- Y faces: the two faces of each cell of this row ---
+        // --- Y faces, computed once per face by `y_face_row` ---
         if TWO_D {
-            let ny = self.grid.ny;
+            let (lo, hi) = (&yf[j * nx..(j + 1) * nx], &yf[(j + 1) * nx..(j + 2) * nx]);
             for i in 0..nx {
-                let ii = i as isize;
-                let cm2 = self.cell::<TWO_D>(ii, jj - 2);
-                let cm = self.cell::<TWO_D>(ii, jj - 1);
-                let c = self.cell::<TWO_D>(ii, jj);
-                let cp = self.cell::<TWO_D>(ii, jj + 1);
-                let cp2 = self.cell::<TWO_D>(ii, jj + 2);
-                let rm = self.recon(&k, cm2, cm, c, false);
-                let rc = self.recon(&k, cm, c, cp, false);
-                let rp = self.recon(&k, c, cp, cp2, false);
-                // Low face (between row j−1 and j), then high face (between j and j+1).
-                for (low, cl, cr, lrec, rrec) in [(true, cm, c, rm, rc), (false, c, cp, rc, rp)] {
-                    if cl.h <= 0.0 && cr.h <= 0.0 {
-                        continue;
-                    }
-                    let (jl, jr) = if low { (jj - 1, jj) } else { (jj, jj + 1) };
-                    if cl.at_rest() && cr.at_rest() {
-                        let wall = (low && j == 0 && self.bc.y_min == Boundary::Wall)
-                            || (!low && j == ny - 1 && self.bc.y_max == Boundary::Wall);
-                        let held = wall || {
-                            let (dzl, dbl) = self.dx_diffs::<TWO_D>(ii, jl);
-                            let (dzr, dbr) = self.dx_diffs::<TWO_D>(ii, jr);
-                            let dz = 0.5 * (dzl + dzr);
-                            let db = 0.5 * (dbl + dbr);
-                            self.held(
-                                cl.h,
-                                cr.h,
-                                (cr.zeta() - cl.zeta()) / k.dy,
-                                k.tan + dz / (2.0 * k.dxh),
-                                1.0 - k.sin * dz / (2.0 * k.dx),
-                                1.0 - k.sin * db / (2.0 * k.dx),
-                            )
-                        };
-                        if held {
-                            continue;
-                        }
-                    }
-                    let fl = hydrostatic_hll(lrec.plus, rrec.minus, k.gn);
-                    let xlen = k.dxh;
-                    if low {
-                        oh[i] += fl.mass / k.dy;
-                        oqy[i] += fl.mom_r / k.dy + rrec.half_source;
-                        oqx[i] += fl.tang / k.dy;
-                        if j == 0 {
-                            st.outflow_rate -= fl.mass * xlen;
-                        }
-                    } else {
-                        oh[i] -= fl.mass / k.dy;
-                        oqy[i] += -fl.mom_l / k.dy + lrec.half_source;
-                        oqx[i] -= fl.tang / k.dy;
-                        if j == ny - 1 {
-                            st.outflow_rate += fl.mass * xlen;
-                        }
-                    }
-                }
+                // Low face: this cell is its high side; high face: this cell is its low side.
+                let (l, h) = (lo[i], hi[i]);
+                oh[i] += l[0];
+                oqy[i] += l[1];
+                oqx[i] += l[2];
+                oh[i] -= h[3];
+                oqy[i] += h[4];
+                oqx[i] -= h[5];
             }
         }
 
@@ -525,7 +486,7 @@ impl Kernel<'_> {
             }
             let qxs = c.qx + dt * oqx[i];
             let qys = if TWO_D { c.qy + dt * oqy[i] } else { 0.0 };
-            let (dzx, dbx) = self.dx_diffs::<TWO_D>(ii, jj);
+            let (dzx, dbx) = (oj[i], oc[i]);
             let jac = 1.0 - k.sin * dzx / (2.0 * k.dx);
             let (mut qx, mut qy) = (0.0, 0.0);
             let mut corr = 1.0;
@@ -577,14 +538,94 @@ impl Kernel<'_> {
         st
     }
 
+    /// The Y faces between cell rows `fj − 1` and `fj` (`fj` in 0..=ny): per face, what it
+    /// gives its high cell (row fj: H, HV, HU) and its low cell (row fj − 1: H to subtract,
+    /// HV to add, HU to subtract). Returns the outflow rate through the domain's Y sides.
+    fn y_face_row(&self, fj: usize, out: &mut [[f64; 6]]) -> f64 {
+        let k = self.consts();
+        let (nx, ny) = (self.grid.nx, self.grid.ny);
+        let (jl, jr) = (fj as isize - 1, fj as isize);
+        let wall = (fj == 0 && self.bc.y_min == Boundary::Wall)
+            || (fj == ny && self.bc.y_max == Boundary::Wall);
+        let mut outflow = 0.0;
+        for (i, o) in out.iter_mut().enumerate().take(nx) {
+            let ii = i as isize;
+            *o = [0.0; 6];
+            let cl = self.cell::<true>(ii, jl);
+            let cr = self.cell::<true>(ii, jr);
+            if cl.h <= 0.0 && cr.h <= 0.0 {
+                continue;
+            }
+            if cl.at_rest() && cr.at_rest() {
+                let held = wall || {
+                    let (dzl, dbl) = self.dx_diffs::<true>(ii, jl);
+                    let (dzr, dbr) = self.dx_diffs::<true>(ii, jr);
+                    let dz = 0.5 * (dzl + dzr);
+                    let db = 0.5 * (dbl + dbr);
+                    self.held(
+                        cl.h,
+                        cr.h,
+                        (cr.zeta() - cl.zeta()) / k.dy,
+                        k.tan + dz / (2.0 * k.dxh),
+                        1.0 - k.sin * dz / (2.0 * k.dx),
+                        1.0 - k.sin * db / (2.0 * k.dx),
+                    )
+                };
+                if held {
+                    continue;
+                }
+            }
+            // Second neighbours matter only to the second-order reconstruction.
+            let (lm, rp) = if self.second {
+                (self.cell::<true>(ii, jl - 1), self.cell::<true>(ii, jr + 1))
+            } else {
+                (cl, cr)
+            };
+            let lrec = self.recon(&k, lm, cl, cr, false);
+            let rrec = self.recon(&k, cl, cr, rp, false);
+            let fl = hydrostatic_hll(lrec.plus, rrec.minus, k.gn);
+            *o = [
+                fl.mass / k.dy,
+                fl.mom_r / k.dy + rrec.half_source,
+                fl.tang / k.dy,
+                fl.mass / k.dy,
+                -fl.mom_l / k.dy + lrec.half_source,
+                fl.tang / k.dy,
+            ];
+            if fj == 0 {
+                outflow -= fl.mass * k.dxh;
+            } else if fj == ny {
+                outflow += fl.mass * k.dxh;
+            }
+        }
+        outflow
+    }
+
     /// Runs the stage over the whole grid.
-    pub(crate) fn run(&self, out: Out<'_>) -> Stats {
+    pub(crate) fn run(&self, out: Out<'_>, yfaces: &mut Vec<[f64; 6]>) -> Stats {
         let nx = self.grid.nx;
         let s = out.state;
         if !self.grid.is_2d() {
-            return self.row::<false>(0, &mut s.h, &mut s.qx, &mut [], out.j, out.c, out.moving);
+            return self.row::<false>(
+                0,
+                &mut s.h,
+                &mut s.qx,
+                &mut [],
+                out.j,
+                out.c,
+                out.moving,
+                &[],
+            );
         }
-        (
+        let ny = self.grid.ny;
+        yfaces.resize(nx * (ny + 1), [0.0; 6]);
+        let y_outflow: f64 = yfaces
+            .par_chunks_mut(nx)
+            .enumerate()
+            .map(|(fj, row)| self.y_face_row(fj, row))
+            .sum();
+        let yf: &[[f64; 6]] = yfaces;
+        let st = (
             s.h.par_chunks_mut(nx),
             s.qx.par_chunks_mut(nx),
             s.qy.par_chunks_mut(nx),
@@ -594,31 +635,104 @@ impl Kernel<'_> {
         )
             .into_par_iter()
             .enumerate()
-            .map(|(j, (h, qx, qy, jv, cv, mv))| self.row::<true>(j, h, qx, qy, jv, cv, mv))
-            .reduce(Stats::default, Stats::merge)
+            .map(|(j, (h, qx, qy, jv, cv, mv))| self.row::<true>(j, h, qx, qy, jv, cv, mv, yf))
+            .reduce(Stats::default, Stats::merge);
+        Stats {
+            outflow_rate: st.outflow_rate + y_outflow,
+            ..st
+        }
     }
+}
+
+/// The wave-speed bound and speed of one cell, as `wave_bound` takes them.
+#[inline(always)]
+fn cell_bound(two_d: bool, gn: f64, dxh: f64, dy: f64, h: f64, qx: f64, qy: f64) -> (f64, f64) {
+    if h <= H_DRY {
+        return (0.0, 0.0);
+    }
+    let (u, v) = (qx / h, qy / h);
+    let c = (gn * h).sqrt();
+    let a = if two_d {
+        (u.abs() + c) / dxh + (v.abs() + c) / dy
+    } else {
+        (u.abs() + c) / dxh
+    };
+    (a, u.hypot(v))
+}
+
+/// Heun's average `state = (state + stage2) / 2`, with the moving flags and the wave-speed
+/// bound of the result (rows in parallel in 2D): (amax, max speed).
+pub(crate) fn heun_average(
+    grid: &Grid,
+    ph: &Physics,
+    state: &mut State,
+    stage2: &State,
+    moving: &mut [u8],
+) -> (f64, f64) {
+    let gn = ph.g * ph.plane.cos;
+    let dxh = grid.dx / ph.plane.cos;
+    let (dy, nx) = (grid.dy, grid.nx);
+    let two_d = grid.is_2d();
+    let row = |h: &mut [f64],
+               qx: &mut [f64],
+               qy: &mut [f64],
+               h2: &[f64],
+               qx2: &[f64],
+               qy2: &[f64],
+               m: &mut [u8]| {
+        let (mut amax, mut smax) = (0.0f64, 0.0f64);
+        for i in 0..h.len() {
+            h[i] = 0.5 * (h[i] + h2[i]);
+            qx[i] = 0.5 * (qx[i] + qx2[i]);
+            let y = if two_d {
+                qy[i] = 0.5 * (qy[i] + qy2[i]);
+                qy[i]
+            } else {
+                0.0
+            };
+            m[i] = (qx[i] != 0.0 || y != 0.0) as u8;
+            let (a, s) = cell_bound(two_d, gn, dxh, dy, h[i], qx[i], y);
+            amax = amax.max(a);
+            smax = smax.max(s);
+        }
+        (amax, smax)
+    };
+    if !two_d {
+        return row(
+            &mut state.h,
+            &mut state.qx,
+            &mut [],
+            &stage2.h,
+            &stage2.qx,
+            &[],
+            moving,
+        );
+    }
+    (
+        state.h.par_chunks_mut(nx),
+        state.qx.par_chunks_mut(nx),
+        state.qy.par_chunks_mut(nx),
+        stage2.h.par_chunks(nx),
+        stage2.qx.par_chunks(nx),
+        stage2.qy.par_chunks(nx),
+        moving.par_chunks_mut(nx),
+    )
+        .into_par_iter()
+        .map(|(h, qx, qy, h2, qx2, qy2, m)| row(h, qx, qy, h2, qx2, qy2, m))
+        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
 }
 
 /// max over cells of (|U| + c)/ΔX̂ + (|V| + c)/ΔY, and the maximum speed.
 pub(crate) fn wave_bound(grid: &Grid, ph: &Physics, s: &State) -> (f64, f64) {
     let gn = ph.g * ph.plane.cos;
     let dxh = grid.dx / ph.plane.cos;
-    let mut amax: f64 = 0.0;
-    let mut smax: f64 = 0.0;
+    let two_d = grid.is_2d();
+    let (mut amax, mut smax) = (0.0f64, 0.0f64);
     for k in 0..s.h.len() {
-        let h = s.h[k];
-        if h <= H_DRY {
-            continue;
-        }
-        let (u, v) = s.velocity(k);
-        let c = (gn * h).sqrt();
-        let a = if grid.is_2d() {
-            (u.abs() + c) / dxh + (v.abs() + c) / grid.dy
-        } else {
-            (u.abs() + c) / dxh
-        };
+        let qy = if two_d { s.qy[k] } else { 0.0 };
+        let (a, sp) = cell_bound(two_d, gn, dxh, grid.dy, s.h[k], s.qx[k], qy);
         amax = amax.max(a);
-        smax = smax.max(u.hypot(v));
+        smax = smax.max(sp);
     }
     (amax, smax)
 }
