@@ -1,5 +1,6 @@
 //! `repose bench [--quick] [--csv]`: cell updates per second of the solver on the paper's
-//! grids (Test 1 in 1D, Test 5 in 2D at 480 × 320), first and second order.
+//! grids (Test 1 in 1D, Test 5 in 2D at 480 × 320) and a 512 × 512 dam break with a wet/dry
+//! front, first and second order. `RAYON_NUM_THREADS=1` measures one thread.
 //!
 //! Each case builds the scene and runs it to t = 0.25 s, so that the pile is flowing; every
 //! batch then starts from that same state and runs 100 steps. The table gives
@@ -14,7 +15,7 @@ use crate::scene::{LoadedScene, overrides};
 /// Simulated time run before timing, s.
 const WARM_UP_S: f64 = 0.25;
 
-/// Steps in one timed batch.
+/// Steps in one timed batch (a fifth of it with `--quick`).
 const STEPS_PER_BATCH: u64 = 100;
 
 /// A benchmark case: a scene shipped with Repose and overrides.
@@ -26,11 +27,38 @@ pub struct Case {
     pub order: u8,
 }
 
+/// A dam break with a wet/dry front on a 512 × 512 grid (the performance issue's case): a
+/// layer of 1 m released on a 30° plane with Coulomb 20°, flowing into a dry domain.
+const DAM_512: &str = r#"Scene(
+    name: "bench: dam break 512 x 512",
+    model: ReferencePlane(theta: 30.0),
+    domain: Plane(x: (-4.0, 4.0), y: (-4.0, 4.0), cells: (512, 512)),
+    mass: Thickness("if(X > 1.0, 1.0, 0.0) * if(abs(Y) < 2.0, 1.0, 0.0)"),
+    friction: Coulomb(delta0: 20.0),
+    correction: J,
+    cfl: 0.9,
+    t_end: 1.0,
+)"#;
+
 /// The cases, embedded so that `repose bench` runs from anywhere.
 pub fn cases() -> Vec<Case> {
     const TEST1: &str = include_str!("../../scenes/test1-parabola-45.ron");
     const TEST5: &str = include_str!("../../scenes/test5-parabola-45-2d.ron");
     vec![
+        Case {
+            name: "dam-2d-512x512",
+            model: "RP30",
+            scene: DAM_512,
+            set: &["order=1"],
+            order: 1,
+        },
+        Case {
+            name: "dam-2d-512x512",
+            model: "RP30",
+            scene: DAM_512,
+            set: &["order=2"],
+            order: 2,
+        },
         Case {
             name: "test1-1d",
             model: "RP45",
@@ -78,7 +106,12 @@ pub struct Measurement {
 }
 
 /// Measures one case with `batches` batches of about `batch_s` seconds each.
-pub fn measure(case: &Case, batches: usize, batch_s: f64) -> Result<Measurement, CliError> {
+pub fn measure(
+    case: &Case,
+    batches: usize,
+    batch_s: f64,
+    batch_steps: u64,
+) -> Result<Measurement, CliError> {
     let mut loaded =
         LoadedScene::parse(case.scene, case.name).map_err(|e| CliError::failure(e.to_string()))?;
     for s in case.set {
@@ -105,7 +138,7 @@ pub fn measure(case: &Case, batches: usize, batch_s: f64) -> Result<Measurement,
     // the same work; the number of batches fills the time budget.
     let t0 = Instant::now();
     let mut probe = flowing.clone();
-    for _ in 0..STEPS_PER_BATCH {
+    for _ in 0..batch_steps {
         step(&mut probe)?;
     }
     let per_batch = t0.elapsed().as_secs_f64();
@@ -115,12 +148,12 @@ pub fn measure(case: &Case, batches: usize, batch_s: f64) -> Result<Measurement,
     for _ in 0..repeats {
         let mut s = flowing.clone();
         let t = Instant::now();
-        for _ in 0..STEPS_PER_BATCH {
+        for _ in 0..batch_steps {
             step(&mut s)?;
         }
         let w = t.elapsed().as_secs_f64();
-        rates.push(cells as f64 * STEPS_PER_BATCH as f64 / w);
-        steps += STEPS_PER_BATCH;
+        rates.push(cells as f64 * batch_steps as f64 / w);
+        steps += batch_steps;
         wall += w;
     }
     rates.sort_by(|a, b| a.total_cmp(b));
@@ -164,7 +197,12 @@ pub fn bench(quick: bool, csv: bool) -> Result<Vec<Measurement>, CliError> {
     }
     let mut all = Vec::new();
     for case in cases() {
-        let m = measure(&case, batches, batch_s)?;
+        let batch_steps = if quick {
+            STEPS_PER_BATCH / 5
+        } else {
+            STEPS_PER_BATCH
+        };
+        let m = measure(&case, batches, batch_s, batch_steps)?;
         if csv {
             println!(
                 "{},{},{},{},{},{},{:.4e}",
