@@ -185,6 +185,10 @@ impl Solver {
             input,
             speed_max,
             dt,
+            coulomb_mu: match self.physics.friction {
+                crate::physics::friction::FrictionLaw::Coulomb { delta0 } => Some(delta0.tan()),
+                _ => None,
+            },
         };
         let st = kernel.run(
             Out {

@@ -214,6 +214,8 @@ pub(crate) struct Kernel<'a> {
     pub input: &'a State,
     pub speed_max: f64,
     pub dt: f64,
+    /// tan δ0 for Coulomb friction, computed once per stage.
+    pub coulomb_mu: Option<f64>,
 }
 
 struct Consts {
@@ -336,7 +338,9 @@ impl Kernel<'_> {
     #[inline]
     fn held(&self, hl: f64, hr: f64, s_n: f64, s_t: f64, j: f64, j_b: f64) -> bool {
         let slope = s_n.hypot(s_t);
-        let mu = self.ph.friction.mu_start(0.5 * (hl + hr));
+        let mu = self
+            .coulomb_mu
+            .unwrap_or_else(|| self.ph.friction.mu_start(0.5 * (hl + hr)));
         let c = self.ph.correction.factor(&Local {
             j,
             j_b,
@@ -496,7 +500,9 @@ impl Kernel<'_> {
                 } else {
                     0.0
                 };
-                let mu = self.ph.friction.mu(hn, speed_old, k.g);
+                let mu = self
+                    .coulomb_mu
+                    .unwrap_or_else(|| self.ph.friction.mu(hn, speed_old, k.g));
                 let s_y = self.dy_zeta::<TWO_D>(&k, ii, jj);
                 let slope = (k.tan + dzx / (2.0 * k.dxh)).hypot(s_y);
                 corr = self.ph.correction.factor(&Local {
