@@ -219,58 +219,37 @@ fn the_comparison_catches_a_moved_mass_and_a_changed_colour_map() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();
-    let base = [
-        "--field",
-        "threshold",
-        "--view",
-        "side",
-        "--size",
-        "480x320",
-    ];
-    let a = render(
-        "teaching-rear-threshold.ron",
-        &[&["--at", "0.3"][..], &base].concat(),
-        &tmp.path().join("a.png"),
-    );
-    let again = render(
-        "teaching-rear-threshold.ron",
-        &[&["--at", "0.3"][..], &base].concat(),
-        &tmp.path().join("a2.png"),
-    );
-    let (f, max, _) = compare(&a, &again);
-    eprintln!(
-        "run to run: {:.4} % pixels differ, max channel difference {max}",
-        100.0 * f
-    );
-    assert!(matches(f), "the same render must match itself");
-    // The mass 20 ms later.
-    let moved = render(
-        "teaching-rear-threshold.ron",
-        &[&["--at", "0.32"][..], &base].concat(),
-        &tmp.path().join("b.png"),
-    );
-    let (f, max, _) = compare(&a, &moved);
-    eprintln!(
-        "moved mass: {:.4} % pixels differ, max channel difference {max}",
-        100.0 * f
-    );
-    assert!(!matches(f), "a moved mass must fail the comparison");
-    // Another field: another colour map on the same geometry.
-    let speed = [
-        "--at", "0.3", "--field", "speed", "--view", "side", "--size", "480x320",
-    ];
-    let other = render(
-        "teaching-rear-threshold.ron",
-        &speed,
-        &tmp.path().join("c.png"),
-    );
-    let (f, max, _) = compare(&a, &other);
-    eprintln!(
-        "other colour map: {:.4} % pixels differ, max channel difference {max}",
-        100.0 * f
-    );
-    assert!(
-        !matches(f),
-        "a different colour map must fail the comparison"
-    );
+    // The teaching scene from the side at time `at`, coloured by `field`.
+    let shot = |at: &str, field: &str, name: &str| {
+        let args = [
+            "--at", at, "--field", field, "--view", "side", "--size", "480x320",
+        ];
+        render("teaching-rear-threshold.ron", &args, &tmp.path().join(name))
+    };
+    let a = shot("0.3", "threshold", "a.png");
+    for (what, other, must_match) in [
+        ("run to run", shot("0.3", "threshold", "a2.png"), true),
+        (
+            "moved mass (20 ms later)",
+            shot("0.32", "threshold", "b.png"),
+            false,
+        ),
+        (
+            "other colour map (speed)",
+            shot("0.3", "speed", "c.png"),
+            false,
+        ),
+    ] {
+        let (f, max, _) = compare(&a, &other);
+        eprintln!(
+            "{what}: {:.4} % pixels differ, max channel difference {max}",
+            100.0 * f
+        );
+        assert_eq!(
+            matches(f),
+            must_match,
+            "{what}: {:.4} % of pixels differ",
+            100.0 * f
+        );
+    }
 }
