@@ -163,13 +163,6 @@ impl Solver {
         self.state.h.iter().sum::<f64>() * self.cell_area()
     }
 
-    /// Resets the wave-speed bound after the state or the physics changed from outside.
-    pub fn refresh(&mut self) {
-        let (a, s) = scheme::wave_bound(&self.grid, &self.physics, &self.state);
-        self.amax = a;
-        self.speed_max = s;
-    }
-
     fn stage(&mut self, from_stage1: bool, dt: f64, speed_max: f64) -> Stats {
         let (input, output) = if from_stage1 {
             (&self.stage1, &mut self.stage2)
