@@ -10,7 +10,7 @@ use super::meshes::{Field, Range, auto_range, threshold_counts};
 use super::sim::Simulation;
 use crate::physics::correction::Correction;
 use crate::scene::Friction;
-use crate::solver::diagnostics::ThresholdClass;
+use crate::solver::diagnostics::{Diagnostics, ThresholdClass};
 
 /// What the user chose in the panels, beyond the simulation itself.
 #[derive(Clone, Debug, PartialEq, bevy::prelude::Resource)]
@@ -384,6 +384,14 @@ pub fn scene_ui(
     }
 }
 
+/// A time series of one diagnostic of a run.
+fn series<'a>(name: String, history: &[Diagnostics], f: impl Fn(&Diagnostics) -> f64) -> Line<'a> {
+    Line::new(
+        name,
+        history.iter().map(|d| [d.t, f(d)]).collect::<PlotPoints>(),
+    )
+}
+
 /// Section plots (bed, free surface; 1 + H and J, as the paper's Figs. 11–12) and time
 /// series (front and rear, maximum speed, mass).
 pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, controls: &mut Controls) {
@@ -456,20 +464,12 @@ pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, controls: &mut Controls) {
             .height(height)
             .show(&mut cols[0], |p| {
                 for r in &sim.runs {
-                    p.line(Line::new(
-                        format!("front {}", r.label),
-                        r.history
-                            .iter()
-                            .map(|d| [d.t, d.x_min_wet])
-                            .collect::<PlotPoints>(),
-                    ));
-                    p.line(Line::new(
-                        format!("rear {}", r.label),
-                        r.history
-                            .iter()
-                            .map(|d| [d.t, d.x_max_wet])
-                            .collect::<PlotPoints>(),
-                    ));
+                    p.line(series(format!("front {}", r.label), &r.history, |d| {
+                        d.x_min_wet
+                    }));
+                    p.line(series(format!("rear {}", r.label), &r.history, |d| {
+                        d.x_max_wet
+                    }));
                 }
             });
         Plot::new("speed-mass")
@@ -478,19 +478,13 @@ pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, controls: &mut Controls) {
             .show(&mut cols[1], |p| {
                 for r in &sim.runs {
                     let m0 = r.history.first().map_or(1.0, |d| d.mass);
-                    p.line(Line::new(
-                        format!("max speed {}", r.label),
-                        r.history
-                            .iter()
-                            .map(|d| [d.t, d.max_speed])
-                            .collect::<PlotPoints>(),
-                    ));
-                    p.line(Line::new(
+                    p.line(series(format!("max speed {}", r.label), &r.history, |d| {
+                        d.max_speed
+                    }));
+                    p.line(series(
                         format!("mass / initial {}", r.label),
-                        r.history
-                            .iter()
-                            .map(|d| [d.t, d.mass / m0])
-                            .collect::<PlotPoints>(),
+                        &r.history,
+                        |d| d.mass / m0,
                     ));
                 }
             });
