@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{run_to, solver_from};
+use common::{assert_exact_rest, run_to, solver_from};
 use repose::solver::Solver;
 
 /// A scene on a plane of slope `theta` with a mound `mass`, friction `friction`.
@@ -12,32 +12,6 @@ fn mound_scene(domain: &str, theta: f64, mass: &str, friction: &str, order: u8) 
         "Scene(name: \"mound\", model: ReferencePlane(theta: {theta}), domain: {domain},
           mass: {mass}, friction: {friction}, correction: J, cfl: 0.9, order: {order}, t_end: 1.0)"
     )
-}
-
-/// Takes `n` steps and asserts that nothing changed, bit for bit.
-fn assert_exact_rest(mut s: Solver, n: usize) {
-    let h0 = s.state.h.clone();
-    let wet = h0.iter().filter(|&&h| h > 0.0).count();
-    assert!(wet > 50, "the test needs a real pile, got {wet} wet cells");
-    for step in 0..n {
-        s.step(f64::INFINITY).unwrap();
-        if step % 1000 == 0 || step + 1 == n {
-            assert!(s.state.qx.iter().all(|&q| q == 0.0), "moved at step {step}");
-            assert!(
-                s.state.qy.iter().all(|&q| q == 0.0),
-                "moved across at step {step}"
-            );
-            let changed = s
-                .state
-                .h
-                .iter()
-                .zip(&h0)
-                .filter(|(a, b)| a.to_bits() != b.to_bits())
-                .count();
-            assert_eq!(changed, 0, "H changed in {changed} cells at step {step}");
-        }
-    }
-    assert_eq!(s.steps as usize, n);
 }
 
 mod exact_rest {

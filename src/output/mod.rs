@@ -42,29 +42,30 @@ pub fn num(v: f64) -> String {
 }
 
 /// Writes one row per cell: model coordinates X, Y (the horizontal coordinates of the
-/// reference-plane point), bed elevation b = B̄ + cosθ B̃, thickness H, velocity (U, V),
-/// free-surface elevation η = B̄ + cosθ (B̃ + H), the J and C of the last step, and 1 where
-/// the cell moved in the last step.
+/// reference-plane point, or of the bed point for the general model), bed elevation
+/// (b = B̄ + cosθ B̃, or B), thickness H, velocity (U, V) (U′ for the general model),
+/// free-surface elevation (η = B̄ + cosθ (B̃ + H), or B + cH, eq. 30), the J and C of the last
+/// step, and 1 where the cell moved in the last step.
 pub fn write_cells(s: &Solver, w: &mut dyn Write) -> io::Result<()> {
     writeln!(w, "{CELLS_HEADER}")?;
     let g = &s.grid;
-    let p = s.physics.plane;
     for j in 0..g.ny {
         for i in 0..g.nx {
             let k = g.idx(i, j);
             let (x, y) = (g.x(i), g.y(j));
-            let (b, h) = (s.bed[k], s.state.h[k]);
+            let h = s.state.h[k];
             let (u, v) = s.state.velocity(k);
+            let (b, eta) = (s.point(i, j, 0.0).1, s.point(i, j, h).1);
             writeln!(
                 w,
                 "{},{},{},{},{},{},{},{},{},{}",
                 num(x),
                 num(y),
-                num(p.elevation(x, b)),
+                num(b),
                 num(h),
                 num(u),
                 num(v),
-                num(p.elevation(x, b + h)),
+                num(eta),
                 num(s.jacobian[k]),
                 num(s.correction[k]),
                 s.moving[k]

@@ -7,7 +7,10 @@
 //! - [`reference_plane`]: the geometry of the reference plane of slope θ (eqs. 5, 6, 12, 34–36):
 //!   model coordinates (X, Z) ↔ Cartesian (x, z), and the conversion of a Cartesian bed and
 //!   free surface into B̃ and H.
+//! - [`topography`]: a general bed B(X, Y): normal (eq. 28), curvature tensor 𝓗 (eq. 33),
+//!   the curvature terms of eq. (32) and the bed-pressure factor of eq. (43).
 
 pub mod correction;
 pub mod friction;
 pub mod reference_plane;
+pub mod topography;

@@ -128,22 +128,32 @@ impl ReferencePlane {
         }
         // Below this the thickness cannot be told from round-off in the elevations.
         let tiny = 1e-10 * (1.0 + x0.abs() + z0.abs());
-        if !inside(tiny) {
-            return Ok(0.0);
-        }
-        let (mut near, mut far) = (tiny, 2.0 * tiny);
-        while inside(far) {
-            near = far;
-            far *= 2.0;
-            if far > 1e9 {
-                return Err(GeometryError {
-                    x: x_model,
-                    what: "the material has no upper free surface".into(),
-                });
-            }
-        }
-        Ok(bisect(near, far, inside))
+        inside_length(x_model, tiny, inside)
     }
+}
+
+/// The length of the segment d ∈ [0, ∞) on which `inside(d)` holds (0 if not even at
+/// `tiny`), by doubling then bisection; `x` names the place in errors.
+pub(crate) fn inside_length(
+    x: f64,
+    tiny: f64,
+    inside: impl Fn(f64) -> bool,
+) -> Result<f64, GeometryError> {
+    if !inside(tiny) {
+        return Ok(0.0);
+    }
+    let (mut near, mut far) = (tiny, 2.0 * tiny);
+    while inside(far) {
+        near = far;
+        far *= 2.0;
+        if far > 1e9 {
+            return Err(GeometryError {
+                x,
+                what: "the material has no upper free surface".into(),
+            });
+        }
+    }
+    Ok(bisect(near, far, inside))
 }
 
 /// Bisection between `inside` (predicate true) and `outside` (false), to round-off.

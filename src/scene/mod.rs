@@ -13,6 +13,8 @@
 
 pub mod expr;
 pub mod overrides;
+pub mod raster;
+pub mod shapes;
 
 use std::fmt;
 use std::path::Path;
@@ -22,8 +24,11 @@ use serde::{Deserialize, Serialize};
 use crate::physics::correction::Correction;
 use crate::physics::friction::{FrictionLaw, Pouliquen};
 use crate::physics::reference_plane::ReferencePlane;
+use crate::physics::topography::{self, Topography};
 use crate::solver::{Boundaries, Grid, Numerics, Order, Physics, Solver, State};
 use expr::Expr;
+use raster::Raster;
+use shapes::{Bend, Chute};
 
 /// A scene as written in a `.ron` file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -80,6 +85,9 @@ fn default_wet() -> f64 {
 pub enum Model {
     /// RPθ: thickness normal to a reference plane z = X tanθ (θ in degrees).
     ReferencePlane { theta: f64 },
+    /// The general-topography model (eq. 32; CURV in 1D): thickness normal to the bed, over
+    /// horizontal coordinates. `curvature: false` sets 𝓗 = 0 in the friction's bed pressure.
+    Topography { curvature: bool },
 }
 
 /// The domain in model coordinates and its cells.
@@ -104,8 +112,16 @@ pub enum Bed {
     Plane,
     /// B̃(X, Y), the signed distance from the reference plane, as a formula in `X`, `Y`.
     Offset(String),
-    /// A Cartesian bed elevation b(x, y), converted to B̃ by geometry.
+    /// A Cartesian bed elevation b(x, y), converted to B̃ by geometry (for the general model
+    /// it is the bed B itself).
     Cartesian(String),
+    /// A bed elevation raster (ESRI ASCII grid), path relative to the scene file. For the
+    /// general model its cells must be the domain's cells; RPθ samples it bilinearly.
+    Raster(String),
+    /// Two planes joined by a circular arc (Test 3).
+    Bend(Bend),
+    /// The Gray–Wieland–Hutter chute (Test 8), from its analytic description.
+    Chute(Chute),
 }
 
 /// The initial mass.
@@ -130,6 +146,18 @@ pub enum Mass {
     Thickness(String),
     /// A Cartesian free-surface elevation η(x, y) over the bed, converted by geometry.
     Surface(String),
+    /// A thickness raster (ESRI ASCII grid), path relative to the scene file, measured
+    /// vertically or normal to the bed; no-data cells hold no material.
+    Raster { path: String, measured: Measured },
+}
+
+/// How a given thickness is measured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Measured {
+    /// Along the vertical: the free surface is at b + h.
+    Vertical,
+    /// Along the normal to the bed.
+    Normal,
 }
 
 /// The friction law, angles in degrees.
@@ -237,7 +265,9 @@ impl LoadedScene {
 
     /// Parses scene text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<LoadedScene, SceneError> {
+        // `Bend(corner: …)` rather than `Bend(Bend(corner: …))` for struct-valued variants.
         let scene: Scene = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES)
             .from_str(text)
             .map_err(|e| SceneError {
                 file: file.to_string(),
@@ -268,12 +298,24 @@ impl LoadedScene {
     /// Checks values that parse but make no sense.
     pub fn validate(&self) -> Result<(), SceneError> {
         let s = &self.scene;
-        let Model::ReferencePlane { theta } = s.model;
-        if !(theta.is_finite() && theta.abs() < 90.0) {
-            return Err(self.error_at(
-                "theta",
-                format!("expected θ in degrees in (−90, 90), found {theta}"),
-            ));
+        match s.model {
+            Model::ReferencePlane { theta } => {
+                if !(theta.is_finite() && theta.abs() < 90.0) {
+                    return Err(self.error_at(
+                        "theta",
+                        format!("expected θ in degrees in (−90, 90), found {theta}"),
+                    ));
+                }
+            }
+            Model::Topography { .. } => {
+                if matches!(s.bed, Bed::Plane | Bed::Offset(_)) {
+                    return Err(self.error_at(
+                        "Topography",
+                        "the general-topography model needs the bed elevation: \
+                         bed: Cartesian(\"…\"), Raster(\"file.asc\"), Bend(…) or Chute(…)",
+                    ));
+                }
+            }
         }
         let interval = |(a, b): (f64, f64), name: &str| {
             if a.is_finite() && b.is_finite() && a < b {
@@ -385,9 +427,14 @@ impl LoadedScene {
         if !(u.is_finite() && v.is_finite()) {
             return Err(self.error_at("initial_velocity", "expected finite velocities"));
         }
-        // Formulas compile now, so that errors come before any work.
+        // Formulas compile and rasters load now, so that errors come before any work.
         match &s.bed {
             Bed::Plane => {}
+            Bed::Raster(path) => {
+                self.raster(path)?;
+            }
+            Bed::Bend(b) => b.check().map_err(|m| self.error_at("Bend", m))?,
+            Bed::Chute(c) => c.check().map_err(|m| self.error_at("Chute", m))?,
             Bed::Offset(f) => {
                 self.formula(f, &["X", "Y"])?;
             }
@@ -401,6 +448,9 @@ impl LoadedScene {
             }
             Mass::Surface(f) => {
                 self.formula(f, &["x", "y"])?;
+            }
+            Mass::Raster { path, .. } => {
+                self.raster(path)?;
             }
             Mass::Paraboloid {
                 amplitude, radius, ..
@@ -435,12 +485,16 @@ impl LoadedScene {
     /// The physics of the scene.
     pub fn physics(&self) -> Physics {
         let s = &self.scene;
-        let Model::ReferencePlane { theta } = s.model;
+        let (theta, curvature) = match s.model {
+            Model::ReferencePlane { theta } => (theta, true),
+            Model::Topography { curvature } => (0.0, curvature),
+        };
         Physics {
             g: s.gravity,
             plane: ReferencePlane::new(theta.to_radians()),
             friction: s.friction.law(),
             correction: s.correction,
+            curvature,
         }
     }
 
@@ -452,104 +506,263 @@ impl LoadedScene {
         }
     }
 
-    /// Builds the bed, the initial state and the solver.
-    pub fn build(&self) -> Result<Solver, SceneError> {
-        let s = &self.scene;
-        let grid = self.grid();
-        let physics = self.physics();
-        let plane = physics.plane;
-        let n = grid.cells();
-        let mut bed = vec![0.0; n];
-        match &s.bed {
-            Bed::Plane => {}
-            Bed::Offset(f) => {
-                let e = self.formula(f, &["X", "Y"])?;
-                for j in 0..grid.ny {
-                    for i in 0..grid.nx {
-                        bed[grid.idx(i, j)] = e.eval(&[grid.x(i), grid.y(j)]);
-                    }
-                }
-            }
+    /// Loads a raster named in the scene (path relative to the scene file).
+    fn raster(&self, path: &str) -> Result<Raster, SceneError> {
+        let full = Path::new(&self.file)
+            .parent()
+            .unwrap_or(Path::new(""))
+            .join(path);
+        let (line, column) = locate(&self.text, path).unwrap_or((0, 0));
+        Raster::load(&full).map_err(|e| SceneError {
+            file: e.file.clone(),
+            line: e.line,
+            column: 0,
+            message: format!(
+                "{} (raster named at {}:{line}:{column})",
+                e.message, self.file
+            ),
+        })
+    }
+
+    /// Checks that raster `r` has exactly the cells of `grid` (the general model uses raster
+    /// cells as its own).
+    fn same_cells(&self, r: &Raster, path: &str, grid: &Grid) -> Result<(), SceneError> {
+        let ((xa, xb), (ya, yb)) = r.extent();
+        let tol = 1e-6 * r.cellsize;
+        let ny = if grid.is_2d() { grid.ny } else { 1 };
+        let fits = r.ncols == grid.nx
+            && r.nrows == ny
+            && (xa - grid.x_min).abs() <= tol
+            && (xb - grid.x_max).abs() <= tol
+            && (!grid.is_2d()
+                || ((ya - grid.y_min).abs() <= tol && (yb - grid.y_max).abs() <= tol));
+        if fits {
+            return Ok(());
+        }
+        Err(self.error_at(
+            path,
+            format!(
+                "the raster {} has {} × {} cells over x [{xa}, {xb}], y [{ya}, {yb}]; the domain \
+                 has {} × {} cells over x [{}, {}], y [{}, {}]: the general model takes the \
+                 raster's cells as its own, so they must be the same (use \
+                 domain: Plane(x: ({xa}, {xb}), y: ({ya}, {yb}), cells: ({}, {})))",
+                r.file,
+                r.ncols,
+                r.nrows,
+                grid.nx,
+                ny,
+                grid.x_min,
+                grid.x_max,
+                grid.y_min,
+                grid.y_max,
+                r.ncols,
+                r.nrows
+            ),
+        ))
+    }
+
+    /// The bed as a Cartesian elevation b(x, y), where the scene gives one (NaN outside a
+    /// raster).
+    fn cartesian_bed(&self) -> Result<Option<Box<dyn Fn(f64, f64) -> f64>>, SceneError> {
+        Ok(match &self.scene.bed {
+            Bed::Plane | Bed::Offset(_) => None,
             Bed::Cartesian(f) => {
                 let e = self.formula(f, &["x", "y"])?;
-                for j in 0..grid.ny {
-                    let y = grid.y(j);
-                    for i in 0..grid.nx {
-                        bed[grid.idx(i, j)] = plane
-                            .offset_of_bed(grid.x(i), &|x| e.eval(&[x, y]))
-                            .map_err(|g| self.error_at(f, format!("bed at Y = {y}: {g}")))?;
-                    }
+                Some(Box::new(move |x, y| e.eval(&[x, y])))
+            }
+            Bed::Raster(path) => {
+                let r = self.raster(path)?;
+                Some(Box::new(move |x, y| r.sample(x, y).unwrap_or(f64::NAN)))
+            }
+            Bed::Bend(b) => {
+                let b = *b;
+                Some(Box::new(move |x, _| b.elevation(x)))
+            }
+            Bed::Chute(c) => {
+                let c = *c;
+                Some(Box::new(move |x, y| c.elevation(x, y)))
+            }
+        })
+    }
+
+    /// B̃ per cell for RPθ.
+    fn offset_bed(&self, grid: &Grid, plane: ReferencePlane) -> Result<Vec<f64>, SceneError> {
+        let mut bed = vec![0.0; grid.cells()];
+        if let Bed::Offset(f) = &self.scene.bed {
+            let e = self.formula(f, &["X", "Y"])?;
+            for j in 0..grid.ny {
+                for i in 0..grid.nx {
+                    bed[grid.idx(i, j)] = e.eval(&[grid.x(i), grid.y(j)]);
+                }
+            }
+        } else if let Some(b) = self.cartesian_bed()? {
+            for j in 0..grid.ny {
+                let y = grid.y(j);
+                for i in 0..grid.nx {
+                    bed[grid.idx(i, j)] = plane
+                        .offset_of_bed(grid.x(i), &|x| b(x, y))
+                        .map_err(|g| self.error_at("bed", format!("bed at Y = {y}: {g}")))?;
                 }
             }
         }
-        if let Some(k) = bed.iter().position(|b| !b.is_finite()) {
-            return Err(self.error_at("bed", format!("the bed is not finite at cell {k}")));
-        }
-        let mut h = vec![0.0; n];
-        for j in 0..grid.ny {
-            let y = grid.y(j);
-            for i in 0..grid.nx {
-                let x = grid.x(i);
-                let k = grid.idx(i, j);
-                h[k] = match &s.mass {
-                    Mass::Paraboloid {
-                        center,
-                        amplitude,
-                        radius,
-                    } => {
-                        let cy = if grid.is_2d() { center.1 } else { 0.0 };
-                        let d2 = (x - center.0).powi(2) + (y - cy).powi(2);
-                        (amplitude * (radius * radius - d2)).max(0.0)
-                    }
-                    Mass::Cap {
-                        center,
-                        radius,
-                        height,
-                    } => {
-                        let cy = if grid.is_2d() { center.1 } else { 0.0 };
-                        let d2 = ((x - center.0) / plane.cos).powi(2) + (y - cy).powi(2);
-                        let rho = (radius * radius + height * height) / (2.0 * height);
-                        if d2 < radius * radius {
-                            (rho * rho - d2).sqrt() - (rho - height)
-                        } else {
-                            0.0
-                        }
-                    }
-                    Mass::Thickness(_) | Mass::Surface(_) => 0.0,
-                };
+        Ok(bed)
+    }
+
+    /// The bed geometry of the general model.
+    fn topography(&self, grid: &Grid) -> Result<Topography, SceneError> {
+        let mut b = vec![0.0; grid.cells()];
+        if let Bed::Raster(path) = &self.scene.bed {
+            let r = self.raster(path)?;
+            self.same_cells(&r, path, grid)?;
+            for j in 0..grid.ny {
+                for i in 0..grid.nx {
+                    b[grid.idx(i, j)] = r.value(i, j).ok_or_else(|| {
+                        self.error_at(
+                            path,
+                            format!(
+                                "the bed raster {} has no data at column {}, {}",
+                                r.file,
+                                i + 1,
+                                r.row_label(j)
+                            ),
+                        )
+                    })?;
+                }
+            }
+        } else {
+            let f = self
+                .cartesian_bed()?
+                .expect("validated: the general model has a bed");
+            for j in 0..grid.ny {
+                for i in 0..grid.nx {
+                    b[grid.idx(i, j)] = f(grid.x(i), grid.y(j));
+                }
             }
         }
+        if let Some(k) = b.iter().position(|v| !v.is_finite()) {
+            return Err(self.error_at(
+                "bed",
+                format!(
+                    "the bed is not finite at X = {}, Y = {}",
+                    grid.x(k % grid.nx),
+                    grid.y(k / grid.nx)
+                ),
+            ));
+        }
+        let dy = if grid.is_2d() { grid.dy } else { 1.0 };
+        Ok(Topography::from_samples(grid.nx, grid.ny, grid.dx, dy, b))
+    }
+
+    /// The initial thickness H per cell: normal to the reference plane (`topo` = None) or to
+    /// the bed.
+    fn thickness(
+        &self,
+        grid: &Grid,
+        plane: ReferencePlane,
+        bed: &[f64],
+        topo: Option<&Topography>,
+    ) -> Result<Vec<f64>, SceneError> {
+        let s = &self.scene;
+        let n = grid.cells();
+        let mut h = vec![0.0; n];
+        let cells = || (0..grid.ny).flat_map(move |j| (0..grid.nx).map(move |i| (i, j)));
         match &s.mass {
+            Mass::Paraboloid {
+                center,
+                amplitude,
+                radius,
+            } => {
+                for (i, j) in cells() {
+                    let cy = if grid.is_2d() { center.1 } else { 0.0 };
+                    let d2 = (grid.x(i) - center.0).powi(2) + (grid.y(j) - cy).powi(2);
+                    h[grid.idx(i, j)] = (amplitude * (radius * radius - d2)).max(0.0);
+                }
+            }
+            Mass::Cap {
+                center,
+                radius,
+                height,
+            } => {
+                // The footprint is measured along the plane, or along the bed at the centre
+                // for the general model: d² = |ΔX|² + (∇B·ΔX)² (the bed's metric there).
+                let grad = match topo {
+                    None => (plane.tan, 0.0),
+                    Some(t) => {
+                        let i = ((center.0 - grid.x_min) / grid.dx).floor();
+                        let j = ((center.1 - grid.y_min) / grid.dy).floor();
+                        let k = grid.idx(
+                            i.clamp(0.0, (grid.nx - 1) as f64) as usize,
+                            j.clamp(0.0, (grid.ny - 1) as f64) as usize,
+                        );
+                        (t.sx[k] / t.c[k], t.sy[k] / t.c[k])
+                    }
+                };
+                let rho = (radius * radius + height * height) / (2.0 * height);
+                for (i, j) in cells() {
+                    let cy = if grid.is_2d() { center.1 } else { 0.0 };
+                    let (dx, dy) = (grid.x(i) - center.0, grid.y(j) - cy);
+                    let d2 = dx * dx + dy * dy + (grad.0 * dx + grad.1 * dy).powi(2);
+                    if d2 < radius * radius {
+                        h[grid.idx(i, j)] = (rho * rho - d2).sqrt() - (rho - height);
+                    }
+                }
+            }
             Mass::Thickness(f) => {
                 let e = self.formula(f, &["X", "Y"])?;
-                for j in 0..grid.ny {
-                    for i in 0..grid.nx {
-                        let v = e.eval(&[grid.x(i), grid.y(j)]);
-                        if v < 0.0 {
-                            return Err(self.error_at(
-                                f,
-                                format!("expected a thickness ≥ 0, found {v} at X = {}, Y = {} (wrap the formula in max(…, 0))", grid.x(i), grid.y(j)),
-                            ));
-                        }
-                        h[grid.idx(i, j)] = v;
+                for (i, j) in cells() {
+                    let v = e.eval(&[grid.x(i), grid.y(j)]);
+                    if v < 0.0 {
+                        return Err(self.error_at(
+                            f,
+                            format!("expected a thickness ≥ 0, found {v} at X = {}, Y = {} (wrap the formula in max(…, 0))", grid.x(i), grid.y(j)),
+                        ));
                     }
+                    h[grid.idx(i, j)] = v;
                 }
             }
             Mass::Surface(f) => {
                 let e = self.formula(f, &["x", "y"])?;
-                for j in 0..grid.ny {
-                    let y = grid.y(j);
-                    for i in 0..grid.nx {
-                        let k = grid.idx(i, j);
-                        h[k] = plane
-                            .normal_thickness(grid.x(i), bed[k], &|x| e.eval(&[x, y]))
-                            .map_err(|g| {
-                                self.error_at(f, format!("free surface at Y = {y}: {g}"))
-                            })?;
+                let surface = |x: f64, y: f64| e.eval(&[x, y]);
+                self.fill_from_surface(grid, plane, bed, topo, &surface, f, &mut h)?;
+            }
+            Mass::Raster { path, measured } => {
+                let r = self.raster(path)?;
+                if let (Some(_), Measured::Normal) = (topo, measured) {
+                    self.same_cells(&r, path, grid)?;
+                    for (i, j) in cells() {
+                        h[grid.idx(i, j)] = r.value(i, j).unwrap_or(0.0);
                     }
+                } else {
+                    let b = self.cartesian_bed()?.map(Ok).unwrap_or_else(|| {
+                        if matches!(s.bed, Bed::Plane) {
+                            let t = plane.tan;
+                            Ok(Box::new(move |x: f64, _: f64| x * t)
+                                as Box<dyn Fn(f64, f64) -> f64>)
+                        } else {
+                            Err(self.error_at(
+                                path,
+                                "a thickness raster needs a Cartesian bed (not Offset)",
+                            ))
+                        }
+                    })?;
+                    // Outside the raster, or next to a no-data cell, there is no material.
+                    let thick = |x: f64, y: f64| r.sample(x, y).unwrap_or(0.0);
+                    let d = r.cellsize;
+                    let surface = |x: f64, y: f64| {
+                        let hv = match measured {
+                            Measured::Vertical => thick(x, y),
+                            Measured::Normal => {
+                                // Normal → vertical with the bed's local slope.
+                                let gx = (b(x + d, y) - b(x - d, y)) / (2.0 * d);
+                                let gy = (b(x, y + d) - b(x, y - d)) / (2.0 * d);
+                                thick(x, y) * (1.0 + gx * gx + gy * gy).sqrt()
+                            }
+                        };
+                        b(x, y) + hv
+                    };
+                    self.fill_from_surface(grid, plane, bed, topo, &surface, path, &mut h)?;
                 }
             }
-            _ => {}
         }
         if let Some(k) = h.iter().position(|v| !v.is_finite()) {
             return Err(self.error_at(
@@ -557,9 +770,56 @@ impl LoadedScene {
                 format!("the initial thickness is not finite at cell {k}"),
             ));
         }
+        Ok(h)
+    }
+
+    /// H from a Cartesian free surface η(x, y), by geometry along the normals.
+    #[allow(clippy::too_many_arguments)]
+    fn fill_from_surface(
+        &self,
+        grid: &Grid,
+        plane: ReferencePlane,
+        bed: &[f64],
+        topo: Option<&Topography>,
+        surface: &dyn Fn(f64, f64) -> f64,
+        what: &str,
+        h: &mut [f64],
+    ) -> Result<(), SceneError> {
+        for j in 0..grid.ny {
+            let y = grid.y(j);
+            for i in 0..grid.nx {
+                let k = grid.idx(i, j);
+                h[k] = match topo {
+                    None => plane.normal_thickness(grid.x(i), bed[k], &|x| surface(x, y)),
+                    Some(t) => topography::normal_thickness(t, k, (grid.x(i), y), surface),
+                }
+                .map_err(|g| self.error_at(what, format!("free surface at Y = {y}: {g}")))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Builds the bed, the initial state and the solver.
+    pub fn build(&self) -> Result<Solver, SceneError> {
+        let s = &self.scene;
+        let grid = self.grid();
+        let physics = self.physics();
+        let plane = physics.plane;
+        let topo = match s.model {
+            Model::ReferencePlane { .. } => None,
+            Model::Topography { .. } => Some(self.topography(&grid)?),
+        };
+        let bed = match &topo {
+            None => self.offset_bed(&grid, plane)?,
+            Some(t) => t.b.clone(),
+        };
+        if let Some(k) = bed.iter().position(|b| !b.is_finite()) {
+            return Err(self.error_at("bed", format!("the bed is not finite at cell {k}")));
+        }
+        let h = self.thickness(&grid, plane, &bed, topo.as_ref())?;
         let mut state = State::at_rest(h, grid.is_2d());
         let (u0, v0) = s.initial_velocity;
-        for k in 0..n {
+        for k in 0..grid.cells() {
             if state.h[k] > 0.0 {
                 state.qx[k] = state.h[k] * u0;
                 if grid.is_2d() {
@@ -575,7 +835,11 @@ impl LoadedScene {
                 Order::First
             },
         };
-        Solver::new(grid, s.boundaries, physics, numerics, bed, state).map_err(|e| SceneError {
+        let built = match topo {
+            None => Solver::new(grid, s.boundaries, physics, numerics, bed, state),
+            Some(t) => Solver::on_topography(grid, s.boundaries, physics, numerics, t, state),
+        };
+        built.map_err(|e| SceneError {
             file: self.file.clone(),
             line: 0,
             column: 0,

@@ -11,7 +11,8 @@
 //! | `cfl` | CFL number in (0, 1] |
 //! | `t_end` | end time, s |
 //! | `order` | 1 or 2 |
-//! | `theta` | slope of the reference plane, degrees |
+//! | `theta` | slope of the reference plane, degrees (RPθ scenes) |
+//! | `curvature` | `true` or `false`: 𝓗 in the friction's bed pressure (general-topography scenes) |
 //! | `gravity`, `wet_threshold` | m/s², m |
 
 use super::{Domain, Friction, Model, Scene};
@@ -33,6 +34,7 @@ pub const KEYS: &[&str] = &[
     "t_end",
     "order",
     "theta",
+    "curvature",
     "gravity",
     "wet_threshold",
 ];
@@ -132,7 +134,22 @@ pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
                 .parse()
                 .map_err(|_| format!("--set order: expected 1 or 2, found '{value}'"))?
         }
-        "theta" => scene.model = Model::ReferencePlane { theta: num()? },
+        "theta" => match scene.model {
+            Model::ReferencePlane { .. } => scene.model = Model::ReferencePlane { theta: num()? },
+            Model::Topography { .. } => {
+                return Err("--set theta applies to reference-plane scenes; this scene uses the general-topography model".into());
+            }
+        },
+        "curvature" => match &mut scene.model {
+            Model::Topography { curvature } => {
+                *curvature = value.parse().map_err(|_| {
+                    format!("--set curvature: expected true or false, found '{value}'")
+                })?
+            }
+            Model::ReferencePlane { .. } => {
+                return Err("--set curvature applies to general-topography scenes (RPθ has no curvature terms)".into());
+            }
+        },
         "gravity" => scene.gravity = num()?,
         "wet_threshold" => scene.wet_threshold = num()?,
         _ => {

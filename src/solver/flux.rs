@@ -35,6 +35,11 @@ pub struct FaceFlux {
     pub mom_r: f64,
     /// Tangential momentum flux.
     pub tang: f64,
+    /// The pressure part of `mom_l`: the HLL interface pressure minus p(h*_L) (the general
+    /// topography scheme needs the pressure apart from the advection, `solver::curved`).
+    pub pres_l: f64,
+    /// The pressure part of `mom_r`.
+    pub pres_r: f64,
 }
 
 /// Hydrostatic reconstruction + HLL, with effective gravity `gn`.
@@ -65,15 +70,16 @@ pub fn hydrostatic_hll(l: Side, r: Side, gn: f64) -> FaceFlux {
     };
     let (fl_m, fl_q) = (hl * ul, hl * ul * ul + pl);
     let (fr_m, fr_q) = (hr * ur, hr * ur * ur + pr);
-    let (mass, mom) = if sl >= 0.0 {
-        (fl_m, fl_q)
+    let (mass, mom, pres) = if sl >= 0.0 {
+        (fl_m, fl_q, pl)
     } else if sr <= 0.0 {
-        (fr_m, fr_q)
+        (fr_m, fr_q, pr)
     } else {
         let inv = 1.0 / (sr - sl);
         (
             (sr * fl_m - sl * fr_m + sl * sr * (hr - hl)) * inv,
             (sr * fl_q - sl * fr_q + sl * sr * (hr * ur - hl * ul)) * inv,
+            (sr * pl - sl * pr) * inv,
         )
     };
     let tang = if mass > 0.0 { mass * l.ut } else { mass * r.ut };
@@ -82,6 +88,8 @@ pub fn hydrostatic_hll(l: Side, r: Side, gn: f64) -> FaceFlux {
         mom_l: mom - pl,
         mom_r: mom - pr,
         tang,
+        pres_l: pres - pl,
+        pres_r: pres - pr,
     }
 }
 

@@ -1,16 +1,19 @@
-//! The finite-volume solver for the reference-plane models (RPθ, eqs. 21 and 37).
+//! The finite-volume solver: reference-plane models (RPθ, eqs. 21 and 37) and the
+//! general-topography model (eq. 32, CURV in 1D, with 𝓗 of eq. 33 and P_b of eq. 43).
 //!
 //! - [`grid`]: the uniform grid and its boundary conditions.
 //! - [`state`]: the conserved variables, one contiguous array per field.
 //! - [`flux`]: hydrostatic reconstruction and the HLL interface flux.
-//! - [`scheme`]: the discrete equations, with the friction threshold inside the face
+//! - [`scheme`]: the discrete equations of RPθ, with the friction threshold inside the face
 //!   fluxes (exact rest) and the friction projection; its doc comment states them in full.
+//! - [`curved`]: the same for the general-topography model (eq. 32, CURV in 1D).
 //! - [`diagnostics`]: mass, energy, wet extent and moving cells.
 //!
 //! [`Solver`] owns a run: it chooses the time step from the CFL number, applies first order
 //! (forward Euler) or second order (Heun / SSP-RK2), redoes a step with half the time step if
 //! it would make any thickness negative, and keeps count of the mass leaving the domain.
 
+pub mod curved;
 pub mod diagnostics;
 pub mod flux;
 pub mod grid;
@@ -21,6 +24,7 @@ pub use grid::{Boundaries, Boundary, Grid};
 pub use scheme::{Numerics, Order, Physics};
 pub use state::State;
 
+use crate::physics::topography::Topography;
 use scheme::{Kernel, Out, Stats};
 
 /// Thickness below which a cell is dry: its velocity is taken as zero.
@@ -48,8 +52,10 @@ pub struct Solver {
     pub boundaries: Boundaries,
     pub physics: Physics,
     pub numerics: Numerics,
-    /// B̃ per cell.
+    /// Per cell: B̃ (RPθ) or the bed elevation B (general topography).
     pub bed: Vec<f64>,
+    /// The bed geometry of the general-topography model; `None` for RPθ.
+    pub topography: Option<Topography>,
     pub state: State,
     /// J used in the last step, per cell.
     pub jacobian: Vec<f64>,
@@ -67,6 +73,8 @@ pub struct Solver {
     stage2: State,
     /// What each Y face gives its two cells, computed once per face (2D only).
     yfaces: Vec<[f64; 6]>,
+    /// X faces of the general-topography scheme.
+    xfaces: Vec<[f64; 6]>,
     amax: f64,
     speed_max: f64,
 }
@@ -79,6 +87,39 @@ impl Solver {
         physics: Physics,
         numerics: Numerics,
         bed: Vec<f64>,
+        state: State,
+    ) -> Result<Self, SolverError> {
+        Self::build(grid, boundaries, physics, numerics, bed, None, state)
+    }
+
+    /// A solver of the general-topography model over the bed geometry `topography`.
+    pub fn on_topography(
+        grid: Grid,
+        boundaries: Boundaries,
+        physics: Physics,
+        numerics: Numerics,
+        topography: Topography,
+        state: State,
+    ) -> Result<Self, SolverError> {
+        let bed = topography.b.clone();
+        Self::build(
+            grid,
+            boundaries,
+            physics,
+            numerics,
+            bed,
+            Some(topography),
+            state,
+        )
+    }
+
+    fn build(
+        grid: Grid,
+        boundaries: Boundaries,
+        physics: Physics,
+        numerics: Numerics,
+        bed: Vec<f64>,
+        topography: Option<Topography>,
         state: State,
     ) -> Result<Self, SolverError> {
         let n = grid.cells();
@@ -109,8 +150,13 @@ impl Solver {
         if !grid.is_2d() {
             state.qy.clear();
         }
-        let (amax, speed_max) = scheme::wave_bound(&grid, &physics, &state);
+        let (amax, speed_max) = match &topography {
+            None => scheme::wave_bound(&grid, &physics, &state),
+            Some(t) => curved::wave_bound(&grid, &physics, t, &state),
+        };
         let mut solver = Solver {
+            topography,
+            xfaces: Vec::new(),
             jacobian: vec![1.0; n],
             correction: vec![1.0; n],
             moving: state.qx.iter().map(|&q| (q != 0.0) as u8).collect(),
@@ -153,14 +199,41 @@ impl Solver {
         self.speed_max
     }
 
-    /// Area of one cell in the reference plane (ΔX̂ ΔY).
+    /// Area of one cell in the reference plane (ΔX̂ ΔY); for the general model, the
+    /// horizontal area ΔX ΔY (the volume of cell k is then H_k / c_k times it).
     pub fn cell_area(&self) -> f64 {
-        self.grid.dx / self.physics.plane.cos * self.grid.dy
+        match self.topography {
+            None => self.grid.dx / self.physics.plane.cos * self.grid.dy,
+            Some(_) => self.grid.dx * self.grid.dy,
+        }
     }
 
     /// Volume of material in the domain.
     pub fn mass(&self) -> f64 {
-        self.state.h.iter().sum::<f64>() * self.cell_area()
+        let sum = match &self.topography {
+            None => self.state.h.iter().sum::<f64>(),
+            Some(t) => self.state.h.iter().zip(&t.c).map(|(h, c)| h / c).sum(),
+        };
+        sum * self.cell_area()
+    }
+
+    /// Whether this is the general-topography model (eq. 32) rather than RPθ.
+    pub fn is_general(&self) -> bool {
+        self.topography.is_some()
+    }
+
+    /// Cartesian position (x, z, y), z up, of the point at normal distance `w` above the bed
+    /// of cell (i, j): eq. (5) for RPθ, eq. (30) for the general model.
+    pub fn point(&self, i: usize, j: usize, w: f64) -> (f64, f64, f64) {
+        let k = self.grid.idx(i, j);
+        let (x, y) = (self.grid.x(i), self.grid.y(j));
+        match &self.topography {
+            None => {
+                let (cx, cz) = self.physics.plane.to_cartesian(x, self.bed[k] + w);
+                (cx, cz, y)
+            }
+            Some(t) => (x - t.sx[k] * w, t.b[k] + t.c[k] * w, y - t.sy[k] * w),
+        }
     }
 
     fn stage(&mut self, from_stage1: bool, dt: f64, speed_max: f64) -> Stats {
@@ -169,6 +242,35 @@ impl Solver {
         } else {
             (&self.state, &mut self.stage1)
         };
+        let coulomb_mu = match self.physics.friction {
+            crate::physics::friction::FrictionLaw::Coulomb { delta0 } => Some(delta0.tan()),
+            _ => None,
+        };
+        if let Some(topo) = &self.topography {
+            let kernel = curved::CurvedKernel {
+                grid: &self.grid,
+                bc: self.boundaries,
+                ph: self.physics,
+                second: self.numerics.order == Order::Second,
+                topo,
+                input,
+                speed_max,
+                dt,
+                coulomb_mu,
+            };
+            let st = kernel.run(
+                Out {
+                    state: output,
+                    j: &mut self.jacobian,
+                    c: &mut self.correction,
+                    moving: &mut self.moving,
+                },
+                &mut self.xfaces,
+                &mut self.yfaces,
+            );
+            output.t = input.t + dt;
+            return st;
+        }
         let kernel = Kernel {
             grid: &self.grid,
             bc: self.boundaries,
@@ -178,10 +280,7 @@ impl Solver {
             input,
             speed_max,
             dt,
-            coulomb_mu: match self.physics.friction {
-                crate::physics::friction::FrictionLaw::Coulomb { delta0 } => Some(delta0.tan()),
-                _ => None,
-            },
+            coulomb_mu,
         };
         let st = kernel.run(
             Out {
@@ -226,13 +325,16 @@ impl Solver {
                         continue;
                     }
                     // Heun: average of the initial state and the second stage.
-                    let (a, s) = scheme::heun_average(
+                    let (mut a, mut s) = scheme::heun_average(
                         &self.grid,
                         &self.physics,
                         &mut self.state,
                         &self.stage2,
                         &mut self.moving,
                     );
+                    if let Some(t) = &self.topography {
+                        (a, s) = curved::wave_bound(&self.grid, &self.physics, t, &self.state);
+                    }
                     self.state.t = self.stage1.t; // t + Δt: Heun's two stages span one step
                     self.finish(dt, 0.5 * (s1.outflow_rate + s2.outflow_rate), a, s)?;
                     return Ok(dt);

@@ -108,6 +108,8 @@ pub struct Physics {
     pub plane: ReferencePlane,
     pub friction: FrictionLaw,
     pub correction: Correction,
+    /// General-topography model only: 𝓗 in the friction's bed pressure (false: 𝓗 = 0 there).
+    pub curvature: bool,
 }
 
 /// Spatial order of the scheme.
@@ -186,7 +188,7 @@ pub(crate) struct Stats {
 }
 
 impl Stats {
-    fn merge(self, o: Stats) -> Stats {
+    pub(crate) fn merge(self, o: Stats) -> Stats {
         Stats {
             amax: self.amax.max(o.amax),
             speed_max: self.speed_max.max(o.speed_max),
@@ -243,7 +245,7 @@ impl Kernel<'_> {
     }
 
     #[inline(always)]
-    fn map(n: usize, lo: Boundary, hi: Boundary, i: isize) -> (usize, bool) {
+    pub(crate) fn map(n: usize, lo: Boundary, hi: Boundary, i: isize) -> (usize, bool) {
         let n = n as isize;
         if i >= 0 && i < n {
             return (i as usize, false);

@@ -44,3 +44,29 @@ pub fn rear_of_row(s: &Solver, j: usize) -> f64 {
         .map(|i| g.x(i))
         .fold(f64::NEG_INFINITY, f64::max)
 }
+
+/// Takes `n` steps and asserts that nothing changed, bit for bit.
+pub fn assert_exact_rest(mut s: Solver, n: usize) {
+    let h0 = s.state.h.clone();
+    let wet = h0.iter().filter(|&&h| h > 0.0).count();
+    assert!(wet > 50, "the test needs a real pile, got {wet} wet cells");
+    for step in 0..n {
+        s.step(f64::INFINITY).unwrap();
+        if step % 1000 == 0 || step + 1 == n {
+            assert!(s.state.qx.iter().all(|&q| q == 0.0), "moved at step {step}");
+            assert!(
+                s.state.qy.iter().all(|&q| q == 0.0),
+                "moved across at step {step}"
+            );
+            let changed = s
+                .state
+                .h
+                .iter()
+                .zip(&h0)
+                .filter(|(a, b)| a.to_bits() != b.to_bits())
+                .count();
+            assert_eq!(changed, 0, "H changed in {changed} cells at step {step}");
+        }
+    }
+    assert_eq!(s.steps as usize, n);
+}

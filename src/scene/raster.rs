@@ -1,0 +1,300 @@
+//! ESRI ASCII grids (`.asc`): beds and initial masses from real rasters.
+//!
+//! Header keys (any case, any order, one per line): `ncols`, `nrows`, `xllcorner` or
+//! `xllcenter`, `yllcorner` or `yllcenter`, `cellsize`, optional `NODATA_value`. Then `nrows`
+//! lines of `ncols` numbers, the first line being the northern row (largest y). With
+//! `xllcenter` the given point is the centre of the lower-left cell, with `xllcorner` its
+//! lower-left corner. Every error names the file and the line.
+
+use std::fmt;
+use std::path::Path;
+
+/// A raster read from a file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Raster {
+    pub file: String,
+    pub ncols: usize,
+    pub nrows: usize,
+    /// Lower-left corner of the lower-left cell.
+    pub x0: f64,
+    pub y0: f64,
+    pub cellsize: f64,
+    pub nodata: Option<f64>,
+    /// Row-major from the *southern* row: value(i, j) = values[j * ncols + i], j = 0 at the
+    /// smallest y. No-data cells are `None`.
+    pub values: Vec<Option<f64>>,
+}
+
+/// An error in a raster file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RasterError {
+    pub file: String,
+    /// 1-based; 0 when not tied to a line.
+    pub line: usize,
+    pub message: String,
+}
+
+impl fmt::Display for RasterError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.line > 0 {
+            write!(f, "{}:{}: {}", self.file, self.line, self.message)
+        } else {
+            write!(f, "{}: {}", self.file, self.message)
+        }
+    }
+}
+
+impl std::error::Error for RasterError {}
+
+impl Raster {
+    /// Reads a raster file.
+    pub fn load(path: &Path) -> Result<Raster, RasterError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| RasterError {
+            file: file.clone(),
+            line: 0,
+            message: format!("cannot read the raster: {e}"),
+        })?;
+        Self::parse(&text, &file)
+    }
+
+    /// Parses raster text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Raster, RasterError> {
+        let err = |line: usize, message: String| RasterError {
+            file: file.to_string(),
+            line,
+            message,
+        };
+        let mut lines = text.lines().enumerate().map(|(n, l)| (n + 1, l));
+        let (mut ncols, mut nrows, mut cellsize, mut nodata) = (None, None, None, None);
+        let (mut x, mut y) = (None, None);
+        let mut first_data = None;
+        for (n, line) in lines.by_ref() {
+            let t = line.trim();
+            if t.is_empty() {
+                continue;
+            }
+            let mut parts = t.split_whitespace();
+            let key = parts.next().unwrap_or("").to_ascii_lowercase();
+            if key.parse::<f64>().is_ok() || key == "nan" || key.starts_with('-') {
+                first_data = Some((n, line));
+                break;
+            }
+            let value = parts
+                .next()
+                .ok_or_else(|| err(n, format!("expected a value after the header key `{key}`")))?;
+            if parts.next().is_some() {
+                return Err(err(n, format!("expected one value after `{key}`")));
+            }
+            let num = || {
+                value
+                    .parse::<f64>()
+                    .map_err(|_| err(n, format!("expected a number for `{key}`, found `{value}`")))
+            };
+            let count = || {
+                value
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&v| v > 0)
+                    .ok_or_else(|| {
+                        err(
+                            n,
+                            format!(
+                                "expected a positive whole number for `{key}`, found `{value}`"
+                            ),
+                        )
+                    })
+            };
+            match key.as_str() {
+                "ncols" => ncols = Some(count()?),
+                "nrows" => nrows = Some(count()?),
+                "xllcorner" => x = Some((num()?, false)),
+                "xllcenter" => x = Some((num()?, true)),
+                "yllcorner" => y = Some((num()?, false)),
+                "yllcenter" => y = Some((num()?, true)),
+                "cellsize" => {
+                    let v = num()?;
+                    if !(v > 0.0 && v.is_finite()) {
+                        return Err(err(n, format!("expected cellsize > 0, found {v}")));
+                    }
+                    cellsize = Some(v);
+                }
+                "nodata_value" => nodata = Some(num()?),
+                _ => {
+                    return Err(err(
+                        n,
+                        format!(
+                            "unknown header key `{key}` (expected ncols, nrows, xllcorner, \
+                             xllcenter, yllcorner, yllcenter, cellsize or NODATA_value)"
+                        ),
+                    ));
+                }
+            }
+        }
+        let missing = |what: &str| err(0, format!("the header has no `{what}`"));
+        let ncols = ncols.ok_or_else(|| missing("ncols"))?;
+        let nrows = nrows.ok_or_else(|| missing("nrows"))?;
+        let cellsize = cellsize.ok_or_else(|| missing("cellsize"))?;
+        let (x, xc) = x.ok_or_else(|| missing("xllcorner or xllcenter"))?;
+        let (y, yc) = y.ok_or_else(|| missing("yllcorner or yllcenter"))?;
+        let half = 0.5 * cellsize;
+        let (x0, y0) = (if xc { x - half } else { x }, if yc { y - half } else { y });
+        let mut rows: Vec<Vec<Option<f64>>> = Vec::with_capacity(nrows);
+        let mut last_line = 0;
+        for (n, line) in first_data.into_iter().chain(lines) {
+            last_line = n;
+            if line.trim().is_empty() {
+                continue;
+            }
+            if rows.len() == nrows {
+                return Err(err(n, format!("expected {nrows} rows of data, found more")));
+            }
+            let mut row = Vec::with_capacity(ncols);
+            for (c, tok) in line.split_whitespace().enumerate() {
+                let v: f64 = tok.parse().map_err(|_| {
+                    err(
+                        n,
+                        format!("expected a number in column {}, found `{tok}`", c + 1),
+                    )
+                })?;
+                if !v.is_finite() {
+                    return Err(err(
+                        n,
+                        format!(
+                            "expected a finite number in column {}, found `{tok}`",
+                            c + 1
+                        ),
+                    ));
+                }
+                row.push(if nodata == Some(v) { None } else { Some(v) });
+            }
+            if row.len() != ncols {
+                return Err(err(
+                    n,
+                    format!("expected {ncols} values in this row, found {}", row.len()),
+                ));
+            }
+            rows.push(row);
+        }
+        if rows.len() != nrows {
+            return Err(err(
+                last_line,
+                format!("expected {nrows} rows of data, found {}", rows.len()),
+            ));
+        }
+        rows.reverse();
+        Ok(Raster {
+            file: file.to_string(),
+            ncols,
+            nrows,
+            x0,
+            y0,
+            cellsize,
+            nodata,
+            values: rows.into_iter().flatten().collect(),
+        })
+    }
+
+    /// The value of cell (i, j), j = 0 the southern row.
+    pub fn value(&self, i: usize, j: usize) -> Option<f64> {
+        self.values[j * self.ncols + i]
+    }
+
+    /// The data line (1-based) of row j, for messages: header lines are not counted.
+    pub fn row_label(&self, j: usize) -> String {
+        format!("row {} from the top", self.nrows - j)
+    }
+
+    /// (x, y) extent: ((x_min, x_max), (y_min, y_max)).
+    pub fn extent(&self) -> ((f64, f64), (f64, f64)) {
+        let (w, h) = (
+            self.ncols as f64 * self.cellsize,
+            self.nrows as f64 * self.cellsize,
+        );
+        ((self.x0, self.x0 + w), (self.y0, self.y0 + h))
+    }
+
+    /// Bilinear interpolation between cell centres (clamped to the outer half cells);
+    /// `None` outside the raster or next to a no-data cell.
+    pub fn sample(&self, x: f64, y: f64) -> Option<f64> {
+        let ((xa, xb), (ya, yb)) = self.extent();
+        if !(x >= xa && x <= xb && y >= ya && y <= yb) {
+            return None;
+        }
+        let fx = ((x - self.x0) / self.cellsize - 0.5).clamp(0.0, (self.ncols - 1) as f64);
+        let fy = ((y - self.y0) / self.cellsize - 0.5).clamp(0.0, (self.nrows - 1) as f64);
+        let (i, j) = (
+            (fx.floor() as usize).min(self.ncols.saturating_sub(2)),
+            (fy.floor() as usize).min(self.nrows.saturating_sub(2)),
+        );
+        let (tx, ty) = (fx - i as f64, fy - j as f64);
+        let i1 = (i + 1).min(self.ncols - 1);
+        let j1 = (j + 1).min(self.nrows - 1);
+        let v00 = self.value(i, j)?;
+        let v10 = self.value(i1, j)?;
+        let v01 = self.value(i, j1)?;
+        let v11 = self.value(i1, j1)?;
+        Some((1.0 - ty) * ((1.0 - tx) * v00 + tx * v10) + ty * ((1.0 - tx) * v01 + tx * v11))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = "ncols 3\nnrows 2\nxllcorner 1.0\nyllcorner -1\ncellsize 0.5\n\
+                        NODATA_value -9999\n1 2 3\n4 5 -9999\n";
+
+    #[test]
+    fn reads_header_rows_and_nodata() {
+        let r = Raster::parse(GOOD, "t.asc").unwrap();
+        assert_eq!((r.ncols, r.nrows, r.x0, r.y0), (3, 2, 1.0, -1.0));
+        // The first data line is the northern row.
+        assert_eq!(r.value(0, 1), Some(1.0));
+        assert_eq!(r.value(0, 0), Some(4.0));
+        assert_eq!(r.value(2, 0), None);
+        assert_eq!(r.extent(), ((1.0, 2.5), (-1.0, 0.0)));
+    }
+
+    #[test]
+    fn center_registration_shifts_by_half_a_cell() {
+        let t = GOOD
+            .replace("xllcorner 1.0", "xllcenter 1.25")
+            .replace("yllcorner -1", "YLLCENTER -0.75");
+        let r = Raster::parse(&t, "t.asc").unwrap();
+        assert_eq!((r.x0, r.y0), (1.0, -1.0));
+    }
+
+    #[test]
+    fn bilinear_sampling_hits_cell_centres() {
+        let r = Raster::parse(GOOD, "t.asc").unwrap();
+        assert_eq!(r.sample(1.25, -0.25), Some(1.0));
+        assert_eq!(r.sample(1.5, -0.25), Some(1.5));
+        assert_eq!(r.sample(1.25, -0.5), Some(2.5));
+        assert_eq!(r.sample(3.0, 0.0), None);
+        assert_eq!(r.sample(2.4, -0.9), None, "next to the no-data cell");
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let cases = [
+            (GOOD.replace("ncols 3", "ncol 3"), 1, "unknown header key"),
+            (
+                GOOD.replace("cellsize 0.5", "cellsize x"),
+                5,
+                "expected a number",
+            ),
+            (GOOD.replace("4 5 -9999", "4 5"), 8, "expected 3 values"),
+            (GOOD.replace("1 2 3", "1 NaN 3"), 7, "finite"),
+            (GOOD.replace("4 5 -9999\n", ""), 7, "expected 2 rows"),
+            (GOOD.replace("1 2 3", "1 2 3\n7 8 9"), 9, "found more"),
+            (GOOD.replace("ncols 3\n", ""), 0, "no `ncols`"),
+        ];
+        for (text, line, what) in cases {
+            let e = Raster::parse(&text, "bed.asc").unwrap_err();
+            assert_eq!(e.line, line, "{e}");
+            assert!(e.message.contains(what), "{e}");
+            assert!(e.to_string().starts_with("bed.asc"), "{e}");
+        }
+    }
+}

@@ -1,0 +1,624 @@
+//! The finite-volume scheme for the general-topography model (eq. 32 in 2D, CURV in 1D):
+//! thickness H normal to an arbitrary bed B(X, Y), over horizontal coordinates X = (X, Y),
+//! with the curvature tensor 𝓗 = c³∇²B (eq. 33) and the corrected bed pressure
+//! P_b = C g H c (1 + U′ᵗ𝓗U′/(g c))₊ (section 5, eq. 43). Same properties as the RPθ scheme
+//! of [`super::scheme`]: positivity, mass to round-off, exact rest below the threshold, a
+//! second-order option.
+//!
+//! # The continuous system it discretises
+//!
+//! Per unit *horizontal* area the mass is m = H/c and the momentum P = m U′. Multiplying the
+//! velocity equation of (32) by m and using the mass equation gives
+//!
+//! ```text
+//! ∂t(H/c)    + ∇·(H U′)        = 0
+//! ∂t(H U′/c) + ∇·(H U′ ⊗ U′)   = −(g H / c²) (𝓘 − ssᵗ) ∇η  + (H/c) A(U′)  − (H/c) F
+//! η = H c + B,   A(U′) = [(sᵗ𝓗U′) U′ − (U′ᵗ𝓗U′) s] / c,
+//! F = μ_b C g c (1 + U′ᵗ𝓗U′/(g c))₊ · U′ / |U|,   |U|² = c²|U′|² + (s·U′)²
+//! ```
+//!
+//! |U| is the speed of the material (the norm of the 3D velocity of eq. 31) and η the
+//! elevation of the free surface to the model's order. At rest, friction holds the material
+//! where √(Gᵗ(𝓘 − ssᵗ)G) ≤ μ C c with G = ∇η: this is eq. (41) (its left side is
+//! ‖(𝓘 − ssᵗ)G/c‖_topo).
+//!
+//! The pressure matrix (𝓘 − ssᵗ)/c² splits into its diagonal, α_X = (1 − s_X²)/c² and
+//! α_Y = (1 − s_Y²)/c², which goes into the interface fluxes, and the off-diagonal
+//! −s_X s_Y / c², applied in each cell to the pressure that the faces of the other direction
+//! deliver. In 1D α_X = 1 exactly: CURV is Savage–Hutter with a variable slope angle, and 𝓗
+//! enters only through the friction (A = 0 in 1D, `physics::topography`).
+//!
+//! # Discrete equations (first order)
+//!
+//! Cells of ΔX × ΔY hold H_k and q_k = H_k U′_k (stored), with the bed geometry
+//! B_k, s_k, c_k, 𝓗_k of `physics::topography`. For a face f between L and R of normal
+//! direction n (spacing d):
+//!
+//! 1. **Static hold.** Both cells at rest (q = 0): the face is held when
+//!    √(Gᵗ(𝓘 − s_f s_fᵗ)G) / c_f ≤ μ_start(h̄) C_f, with G_n = (η_R − η_L)/d, G_t the mean of
+//!    the two cells' centred tangential differences, (−s_f, c_f) the unit normal of the mean
+//!    bed gradient of the two cells, and
+//!    J_f = 1 − ((s_n H)_R − (s_n H)_L)/d − mean ∂_t(s_t H) (the Jacobian of the map
+//!    x = X − sH of eq. 38; the paper's 1 − s·∇H to leading order), J_B̃ = 1 (the bed is its
+//!    own reference). In 1D, |G|/|J_f| is *exactly* the slope of the chord between the two
+//!    free-surface points (X − sH, B + cH) of eq. (30): with C = |J| a face is held iff that
+//!    chord is within the repose angle. A held face exchanges nothing.
+//! 2. **Moving faces** exchange the hydrostatic-reconstruction HLL flux (`solver::flux`) on
+//!    the potential η: with face values c_f, α_f, the two sides enter as h = c_k H_k / c_f,
+//!    z = B_k / c_f (so z* = max(B_L, B_R)/c_f and h* = (η_k − max B)₊ / c_f), and the
+//!    effective gravity is g c_f α_f. The face gives mass flux F_m and normal momentum
+//!    F_n − p(h*_k) to each side, tangential momentum F_t, and Π_k = (P̂ − p(h*_k))/α_f, the
+//!    isotropic pressure part (P̂ the HLL interface pressure).
+//!
+//! The residuals of cell k, per unit horizontal area, R_m, R_P (sums over faces as in the RPθ
+//! scheme) and Π (the pressure parts), give
+//!
+//! ```text
+//! R_Px += −(s_X s_Y / c²) Π_Y,   R_Py += −(s_X s_Y / c²) Π_X            (2D only)
+//! H^{n+1} = H^n + Δt c_k R_m
+//! q*      = q^n + Δt c_k R_P + Δt H^n A(U′^n)                              (2D only)
+//! q^{n+1} = q* · max(0, 1 − Δt μ_b C_k g c_k H^{n+1} (1 + U′ᵗ𝓗U′/(g c))₊ / |q*|_topo)
+//! ```
+//!
+//! with |q|²_topo = c²|q|² + (s·q)². The switch `Physics::curvature = false` sets 𝓗 = 0 in the
+//! friction factor (the paper's "SHALTOP (𝓗 = 0)", "CURV-J (𝓗 = 0)"). C_k is Table 1 at the
+//! cell with centred differences (J_k = 1 − ∇·(sH), J_B̃ = 1).
+//!
+//! **Exact rest**, **positivity** (halve-and-redo), **mass** (Σ H_k/c_k ΔXΔY changes only by
+//! the boundary fluxes) and the **second order** (minmod on H, η and the velocities, in-cell
+//! source −α g H σ_η / d half through each face, Heun) are as in `solver::scheme`.
+//!
+//! **Limitation of first order.** Hydrostatic reconstruction on the full bed keeps every
+//! lake at rest exactly, but at first order a layer thinner than the bed step between two
+//! cells (c H < |ΔB|) feels only part of its weight: on a slope it is driven by ~g H²/2
+//! instead of g H ΔB per face, and a film thinner than ~2 μ c ΔB stays on a slope steeper
+//! than the friction angle (measured on Test 2 at Δx = 5 mm: 1.8 mm on the 45° face). The
+//! second-order reconstruction of η removes this on smooth slopes: a linear bed is
+//! reconstructed exactly, no face sees a step, and the in-cell source carries the full
+//! weight (a uniform film accelerates at exactly g(sinθ − μ cosθ), `tests/topography.rs`).
+//! The general-topography scenes therefore run at second order.
+
+use rayon::prelude::*;
+
+use super::H_DRY;
+use super::flux::{Side, hydrostatic_hll};
+use super::grid::{Boundaries, Boundary, Grid};
+use super::scheme::{Kernel, Physics, Stats};
+use super::state::State;
+use crate::physics::correction::Local;
+use crate::physics::topography::{Topography, curvature_acceleration, pressure_factor};
+
+/// What a face gives its cells, per unit horizontal area: [mass flux (L −, R +), normal
+/// momentum to L, to R, tangential flux (L −, R +), isotropic pressure to L, to R].
+pub(crate) type FaceOut = [f64; 6];
+
+#[derive(Clone, Copy, Debug)]
+struct GCell {
+    h: f64,
+    qx: f64,
+    qy: f64,
+    b: f64,
+    sx: f64,
+    sy: f64,
+    c: f64,
+}
+
+impl GCell {
+    #[inline]
+    fn eta(&self) -> f64 {
+        self.c * self.h + self.b
+    }
+    #[inline]
+    fn vel(&self) -> (f64, f64) {
+        if self.h > H_DRY {
+            (self.qx / self.h, self.qy / self.h)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+    #[inline]
+    fn at_rest(&self) -> bool {
+        self.qx == 0.0 && self.qy == 0.0
+    }
+}
+
+/// A cell's two reconstructed face states along one direction and half its in-cell sources.
+#[derive(Clone, Copy, Debug)]
+struct Recon {
+    /// (H, η, u_n, u_t) at the low and high faces.
+    minus: (f64, f64, f64, f64),
+    plus: (f64, f64, f64, f64),
+    half_source: f64,
+    half_iso: f64,
+}
+
+#[inline]
+fn minmod(a: f64, b: f64) -> f64 {
+    if a * b <= 0.0 {
+        0.0
+    } else if a.abs() < b.abs() {
+        a
+    } else {
+        b
+    }
+}
+
+/// |q|_topo = √(c²|q|² + (s·q)²): H times the material speed.
+#[inline]
+fn topo_norm(c: f64, sx: f64, sy: f64, qx: f64, qy: f64) -> f64 {
+    let sq = sx * qx + sy * qy;
+    (c * c * (qx * qx + qy * qy) + sq * sq).sqrt()
+}
+
+/// √(Gᵗ(𝓘 − ssᵗ)G) / c: the driving slope compared with μ C at rest (eq. 41).
+#[inline]
+fn driving_slope(c: f64, sx: f64, sy: f64, gx: f64, gy: f64) -> f64 {
+    let sg = sx * gx + sy * gy;
+    (gx * gx + gy * gy - sg * sg).max(0.0).sqrt() / c
+}
+
+/// Everything one stage of the general-topography scheme reads.
+pub(crate) struct CurvedKernel<'a> {
+    pub grid: &'a Grid,
+    pub bc: Boundaries,
+    pub ph: Physics,
+    pub second: bool,
+    pub topo: &'a Topography,
+    pub input: &'a State,
+    pub speed_max: f64,
+    pub dt: f64,
+    pub coulomb_mu: Option<f64>,
+}
+
+impl CurvedKernel<'_> {
+    #[inline(always)]
+    fn cell<const TWO_D: bool>(&self, i: isize, j: isize) -> GCell {
+        let g = self.grid;
+        let (ii, wx) = Kernel::map(g.nx, self.bc.x_min, self.bc.x_max, i);
+        let (jj, wy) = if TWO_D {
+            Kernel::map(g.ny, self.bc.y_min, self.bc.y_max, j)
+        } else {
+            (0, false)
+        };
+        let k = jj * g.nx + ii;
+        let (s, t) = (self.input, self.topo);
+        let mut c = GCell {
+            h: s.h[k],
+            qx: s.qx[k],
+            qy: if TWO_D { s.qy[k] } else { 0.0 },
+            b: t.b[k],
+            sx: t.sx[k],
+            sy: if TWO_D { t.sy[k] } else { 0.0 },
+            c: t.c[k],
+        };
+        if wx {
+            c.qx = -c.qx;
+        }
+        if wy {
+            c.qy = -c.qy;
+        }
+        c
+    }
+
+    /// The neighbour of (i, j) at offset `o` along the direction (X when `along_x`).
+    #[inline(always)]
+    fn nb<const TWO_D: bool>(&self, along_x: bool, i: isize, j: isize, o: isize) -> GCell {
+        if along_x {
+            self.cell::<TWO_D>(i + o, j)
+        } else {
+            self.cell::<TWO_D>(i, j + o)
+        }
+    }
+
+    #[inline]
+    fn recon(&self, m: GCell, c: GCell, p: GCell, along_x: bool, d: f64) -> Recon {
+        let (u, v) = c.vel();
+        let (un, ut) = if along_x { (u, v) } else { (v, u) };
+        if !self.second || c.h <= H_DRY {
+            let s = (c.h, c.eta(), un, ut);
+            return Recon {
+                minus: s,
+                plus: s,
+                half_source: 0.0,
+                half_iso: 0.0,
+            };
+        }
+        let (um, vm) = m.vel();
+        let (up, vp) = p.vel();
+        let (unm, utm, unp, utp) = if along_x {
+            (um, vm, up, vp)
+        } else {
+            (vm, um, vp, up)
+        };
+        let sh = minmod(c.h - m.h, p.h - c.h);
+        let se = minmod(c.eta() - m.eta(), p.eta() - c.eta());
+        let sun = minmod(un - unm, unp - un);
+        let sut = minmod(ut - utm, utp - ut);
+        let sn = if along_x { c.sx } else { c.sy };
+        let alpha = (1.0 - sn * sn) / (c.c * c.c);
+        let iso = -0.5 * self.ph.g * c.h * se / d;
+        Recon {
+            minus: (
+                c.h - 0.5 * sh,
+                c.eta() - 0.5 * se,
+                un - 0.5 * sun,
+                ut - 0.5 * sut,
+            ),
+            plus: (
+                c.h + 0.5 * sh,
+                c.eta() + 0.5 * se,
+                un + 0.5 * sun,
+                ut + 0.5 * sut,
+            ),
+            half_source: alpha * iso,
+            half_iso: iso,
+        }
+    }
+
+    /// Centred tangential differences at (i, j): (∂_t η, ∂_t(s_t H)).
+    #[inline]
+    fn tangential<const TWO_D: bool>(&self, along_x: bool, i: isize, j: isize) -> (f64, f64) {
+        if !TWO_D {
+            return (0.0, 0.0);
+        }
+        let (a, b) = (
+            self.nb::<TWO_D>(!along_x, i, j, 1),
+            self.nb::<TWO_D>(!along_x, i, j, -1),
+        );
+        let d = if along_x { self.grid.dy } else { self.grid.dx };
+        let st = |c: &GCell| if along_x { c.sy } else { c.sx };
+        (
+            (a.eta() - b.eta()) / (2.0 * d),
+            (st(&a) * a.h - st(&b) * b.h) / (2.0 * d),
+        )
+    }
+
+    /// The face between cell `l` = (i, j) and its neighbour at +1 along the direction.
+    /// Returns what it gives (see [`FaceOut`]) and its mass flux × face length.
+    #[inline]
+    fn face<const TWO_D: bool>(
+        &self,
+        along_x: bool,
+        i: isize,
+        j: isize,
+        wall: bool,
+    ) -> (FaceOut, f64) {
+        let cl = self.cell::<TWO_D>(i, j);
+        let cr = self.nb::<TWO_D>(along_x, i, j, 1);
+        if cl.h <= 0.0 && cr.h <= 0.0 {
+            return ([0.0; 6], 0.0);
+        }
+        let (d, len) = if along_x {
+            (self.grid.dx, if TWO_D { self.grid.dy } else { 1.0 })
+        } else {
+            (self.grid.dy, self.grid.dx)
+        };
+        let sn = |c: &GCell| if along_x { c.sx } else { c.sy };
+        let st = |c: &GCell| if along_x { c.sy } else { c.sx };
+        // The face's normal from the mean bed gradient ∇B = s/c of its two cells, so that
+        // s_f and c_f are those of one unit normal (in 1D 1 − s_f² = c_f² and α_f = 1).
+        let gn_b = 0.5 * (sn(&cl) / cl.c + sn(&cr) / cr.c);
+        let gt_b = 0.5 * (st(&cl) / cl.c + st(&cr) / cr.c);
+        let c_f = 1.0 / (1.0 + gn_b * gn_b + gt_b * gt_b).sqrt();
+        let (sn_f, st_f) = (gn_b * c_f, gt_b * c_f);
+        if cl.at_rest() && cr.at_rest() {
+            let held = wall || {
+                let (el, hl) = self.tangential::<TWO_D>(along_x, i, j);
+                let (i2, j2) = if along_x { (i + 1, j) } else { (i, j + 1) };
+                let (er, hr) = self.tangential::<TWO_D>(along_x, i2, j2);
+                let g_n = (cr.eta() - cl.eta()) / d;
+                let g_t = 0.5 * (el + er);
+                let slope = driving_slope(c_f, sn_f, st_f, g_n, g_t);
+                let jac = 1.0 - (sn(&cr) * cr.h - sn(&cl) * cl.h) / d - 0.5 * (hl + hr);
+                let mu = self
+                    .coulomb_mu
+                    .unwrap_or_else(|| self.ph.friction.mu_start(0.5 * (cl.h + cr.h)));
+                let corr = self.ph.correction.factor(&Local {
+                    j: jac,
+                    j_b: 1.0,
+                    slope,
+                    mu,
+                    speed: 0.0,
+                    speed_max: self.speed_max,
+                });
+                slope <= mu * corr
+            };
+            if held {
+                return ([0.0; 6], 0.0);
+            }
+        }
+        let (lm, rp) = if self.second {
+            (
+                self.nb::<TWO_D>(along_x, i, j, -1),
+                self.nb::<TWO_D>(along_x, i, j, 2),
+            )
+        } else {
+            (cl, cr)
+        };
+        let lrec = self.recon(lm, cl, cr, along_x, d);
+        let rrec = self.recon(cl, cr, rp, along_x, d);
+        let alpha = (1.0 - sn_f * sn_f) / (c_f * c_f);
+        let side = |c: &GCell, (h, eta, un, ut): (f64, f64, f64, f64)| Side {
+            h: c.c * h / c_f,
+            z: (eta - c.c * h) / c_f,
+            un,
+            ut,
+        };
+        let fl = hydrostatic_hll(
+            side(&cl, lrec.plus),
+            side(&cr, rrec.minus),
+            self.ph.g * c_f * alpha,
+        );
+        (
+            [
+                fl.mass / d,
+                -fl.mom_l / d + lrec.half_source,
+                fl.mom_r / d + rrec.half_source,
+                fl.tang / d,
+                -fl.pres_l / (alpha * d) + lrec.half_iso,
+                fl.pres_r / (alpha * d) + rrec.half_iso,
+            ],
+            fl.mass * len,
+        )
+    }
+
+    /// X faces of row j (nx + 1 of them); returns the outflow rate through X sides.
+    fn x_faces<const TWO_D: bool>(&self, j: usize, out: &mut [FaceOut]) -> f64 {
+        let nx = self.grid.nx;
+        let mut outflow = 0.0;
+        for (f, o) in out.iter_mut().enumerate() {
+            let wall = (f == 0 && self.bc.x_min == Boundary::Wall)
+                || (f == nx && self.bc.x_max == Boundary::Wall);
+            let (v, q) = self.face::<TWO_D>(true, f as isize - 1, j as isize, wall);
+            *o = v;
+            if f == 0 {
+                outflow -= q;
+            } else if f == nx {
+                outflow += q;
+            }
+        }
+        outflow
+    }
+
+    /// Y faces between rows fj − 1 and fj; returns the outflow rate through Y sides.
+    fn y_faces(&self, fj: usize, out: &mut [FaceOut]) -> f64 {
+        let ny = self.grid.ny;
+        let wall = (fj == 0 && self.bc.y_min == Boundary::Wall)
+            || (fj == ny && self.bc.y_max == Boundary::Wall);
+        let mut outflow = 0.0;
+        for (i, o) in out.iter_mut().enumerate() {
+            let (v, q) = self.face::<true>(false, i as isize, fj as isize - 1, wall);
+            *o = v;
+            if fj == 0 {
+                outflow -= q;
+            } else if fj == ny {
+                outflow += q;
+            }
+        }
+        outflow
+    }
+
+    /// The update of row j from its faces, with the friction projection.
+    #[allow(clippy::too_many_arguments)]
+    fn update_row<const TWO_D: bool>(
+        &self,
+        j: usize,
+        xf: &[FaceOut],
+        yf: &[FaceOut],
+        oh: &mut [f64],
+        oqx: &mut [f64],
+        oqy: &mut [f64],
+        oj: &mut [f64],
+        oc: &mut [f64],
+        om: &mut [u8],
+    ) -> Stats {
+        let (nx, dt, g) = (self.grid.nx, self.dt, self.ph.g);
+        let (dx, dy) = (self.grid.dx, self.grid.dy);
+        let jj = j as isize;
+        let xrow = &xf[j * (nx + 1)..(j + 1) * (nx + 1)];
+        let mut st = Stats::default();
+        for i in 0..nx {
+            let ii = i as isize;
+            let k = j * nx + i;
+            let c = self.cell::<TWO_D>(ii, jj);
+            let (lo, hi) = (xrow[i], xrow[i + 1]);
+            // This cell is the right side of its low face and the left side of its high face.
+            let mut rm = lo[0] - hi[0];
+            let mut rx = lo[2] + hi[1];
+            let mut ry = lo[3] - hi[3];
+            let pix = lo[5] + hi[4];
+            if TWO_D {
+                let (ylo, yhi) = (yf[j * nx + i], yf[(j + 1) * nx + i]);
+                rm += ylo[0] - yhi[0];
+                ry += ylo[2] + yhi[1];
+                rx += ylo[3] - yhi[3];
+                let piy = ylo[5] + yhi[4];
+                let off = -c.sx * c.sy / (c.c * c.c);
+                rx += off * piy;
+                ry += off * pix;
+            }
+            let mut hn = c.h + dt * c.c * rm;
+            if hn < 0.0 {
+                if hn > -1e-13 * c.h.max(1e-3) {
+                    hn = 0.0;
+                } else {
+                    st.negative = true;
+                }
+            }
+            let (u0, v0) = c.vel();
+            let mut qxs = c.qx + dt * c.c * rx;
+            let mut qys = if TWO_D { c.qy + dt * c.c * ry } else { 0.0 };
+            let t = self.topo;
+            if TWO_D && c.h > H_DRY {
+                let (ax, ay) = curvature_acceleration(
+                    (c.sx, c.sy),
+                    c.c,
+                    (t.hxx[k], t.hxy[k], t.hyy[k]),
+                    (u0, v0),
+                );
+                qxs += dt * c.h * ax;
+                qys += dt * c.h * ay;
+            }
+            // Centred J = 1 − ∇·(sH) and driving slope √(Gᵗ(𝓘 − ssᵗ)G)/c at the cell.
+            let (xp, xm) = (
+                self.cell::<TWO_D>(ii + 1, jj),
+                self.cell::<TWO_D>(ii - 1, jj),
+            );
+            let mut jac = 1.0 - (xp.sx * xp.h - xm.sx * xm.h) / (2.0 * dx);
+            let gx = (xp.eta() - xm.eta()) / (2.0 * dx);
+            let mut gy = 0.0;
+            if TWO_D {
+                let (yp, ym) = (
+                    self.cell::<TWO_D>(ii, jj + 1),
+                    self.cell::<TWO_D>(ii, jj - 1),
+                );
+                jac -= (yp.sy * yp.h - ym.sy * ym.h) / (2.0 * dy);
+                gy = (yp.eta() - ym.eta()) / (2.0 * dy);
+            }
+            let (mut qx, mut qy) = (0.0, 0.0);
+            let mut corr = 1.0;
+            if hn > H_DRY {
+                let speed_old = if c.h > H_DRY {
+                    topo_norm(c.c, c.sx, c.sy, c.qx, c.qy) / c.h
+                } else {
+                    0.0
+                };
+                let mu = self
+                    .coulomb_mu
+                    .unwrap_or_else(|| self.ph.friction.mu(hn, speed_old, g));
+                corr = self.ph.correction.factor(&Local {
+                    j: jac,
+                    j_b: 1.0,
+                    slope: driving_slope(c.c, c.sx, c.sy, gx, gy),
+                    mu,
+                    speed: speed_old,
+                    speed_max: self.speed_max,
+                });
+                let curv = if self.ph.curvature {
+                    pressure_factor(t.quadratic(k, u0, v0), g, c.c)
+                } else {
+                    1.0
+                };
+                let qn = topo_norm(c.c, c.sx, c.sy, qxs, qys);
+                let cap = dt * mu * corr * g * c.c * hn * curv;
+                if qn > cap {
+                    let f = 1.0 - cap / qn;
+                    qx = qxs * f;
+                    qy = qys * f;
+                }
+            }
+            oh[i] = hn;
+            oqx[i] = qx;
+            if TWO_D {
+                oqy[i] = qy;
+            }
+            oj[i] = jac;
+            oc[i] = corr;
+            om[i] = (qx != 0.0 || qy != 0.0) as u8;
+            let (a, s) = cell_bound(self.grid, &self.ph, t, k, hn, qx, qy);
+            st.amax = st.amax.max(a);
+            st.speed_max = st.speed_max.max(s);
+        }
+        st
+    }
+
+    /// Runs the stage over the whole grid; `xf`, `yf` are face buffers kept between stages.
+    pub(crate) fn run(
+        &self,
+        out: super::scheme::Out<'_>,
+        xf: &mut Vec<FaceOut>,
+        yf: &mut Vec<FaceOut>,
+    ) -> Stats {
+        let (nx, ny) = (self.grid.nx, self.grid.ny);
+        let s = out.state;
+        xf.resize(ny * (nx + 1), [0.0; 6]);
+        if !self.grid.is_2d() {
+            let outflow = self.x_faces::<false>(0, xf);
+            let st = self.update_row::<false>(
+                0,
+                xf,
+                &[],
+                &mut s.h,
+                &mut s.qx,
+                &mut [],
+                out.j,
+                out.c,
+                out.moving,
+            );
+            return Stats {
+                outflow_rate: outflow,
+                ..st
+            };
+        }
+        yf.resize((ny + 1) * nx, [0.0; 6]);
+        let x_out: f64 = xf
+            .par_chunks_mut(nx + 1)
+            .enumerate()
+            .map(|(j, row)| self.x_faces::<true>(j, row))
+            .sum();
+        let y_out: f64 = yf
+            .par_chunks_mut(nx)
+            .enumerate()
+            .map(|(fj, row)| self.y_faces(fj, row))
+            .sum();
+        let (xf, yf): (&[FaceOut], &[FaceOut]) = (xf, yf);
+        let st = (
+            s.h.par_chunks_mut(nx),
+            s.qx.par_chunks_mut(nx),
+            s.qy.par_chunks_mut(nx),
+            out.j.par_chunks_mut(nx),
+            out.c.par_chunks_mut(nx),
+            out.moving.par_chunks_mut(nx),
+        )
+            .into_par_iter()
+            .enumerate()
+            .map(|(j, (h, qx, qy, jv, cv, mv))| {
+                self.update_row::<true>(j, xf, yf, h, qx, qy, jv, cv, mv)
+            })
+            .reduce(Stats::default, Stats::merge);
+        Stats {
+            outflow_rate: x_out + y_out,
+            ..st
+        }
+    }
+}
+
+/// The wave-speed bound c(|U′_n| + √(g c α_n H))/Δ summed over directions, and the speed.
+#[inline]
+pub(crate) fn cell_bound(
+    grid: &Grid,
+    ph: &Physics,
+    t: &Topography,
+    k: usize,
+    h: f64,
+    qx: f64,
+    qy: f64,
+) -> (f64, f64) {
+    if h <= H_DRY {
+        return (0.0, 0.0);
+    }
+    let two_d = grid.is_2d();
+    let (c, sx) = (t.c[k], t.sx[k]);
+    let sy = if two_d { t.sy[k] } else { 0.0 };
+    let (u, v) = (qx / h, qy / h);
+    let ax = (1.0 - sx * sx) / (c * c);
+    let mut a = c * (u.abs() + (ph.g * c * ax * h).sqrt()) / grid.dx;
+    if two_d {
+        let ay = (1.0 - sy * sy) / (c * c);
+        a += c * (v.abs() + (ph.g * c * ay * h).sqrt()) / grid.dy;
+    }
+    (a, topo_norm(c, sx, sy, qx, qy) / h)
+}
+
+/// The wave-speed bound and maximum speed of a state.
+pub(crate) fn wave_bound(grid: &Grid, ph: &Physics, t: &Topography, s: &State) -> (f64, f64) {
+    let two_d = grid.is_2d();
+    let (mut amax, mut smax) = (0.0f64, 0.0f64);
+    for k in 0..s.h.len() {
+        let qy = if two_d { s.qy[k] } else { 0.0 };
+        let (a, sp) = cell_bound(grid, ph, t, k, s.h[k], s.qx[k], qy);
+        amax = amax.max(a);
+        smax = smax.max(sp);
+    }
+    (amax, smax)
+}

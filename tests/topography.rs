@@ -1,0 +1,434 @@
+//! The general-topography model (eq. 32, CURV in 1D): reduction to RPθ on a plane, exact rest
+//! on a curved bed, rotation invariance, lakes at rest, conservation, exact acceleration of a
+//! thin layer, the curvature term, and scene/raster errors.
+
+mod common;
+
+use common::{assert_exact_rest, solver_from};
+use repose::scene::LoadedScene;
+use repose::solver::Solver;
+use repose::solver::diagnostics::cartesian_slope;
+
+/// A general-model scene.
+fn scene(domain: &str, bed: &str, mass: &str, friction: &str, order: u8, extra: &str) -> String {
+    format!(
+        "Scene(name: \"t\", model: Topography(curvature: true), domain: {domain}, bed: {bed},
+          mass: {mass}, friction: {friction}, correction: J, cfl: 0.9, order: {order},
+          t_end: 1.0, {extra})"
+    )
+}
+
+/// Relative L1 distance between two thickness fields.
+fn rel_l1(a: &[f64], b: &[f64]) -> f64 {
+    let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum();
+    d / b.iter().map(|v| v.abs()).sum::<f64>()
+}
+
+mod plane {
+    use super::*;
+
+    fn pair(cells: usize, order: u8) -> (Solver, Solver) {
+        let domain = format!("Line(x: (50.0, 63.0), cells: {cells})");
+        let mass = "Paraboloid(center: (60.0, 0.0), amplitude: 5.0, radius: 1.0)";
+        let rp = format!(
+            "Scene(name: \"rp\", model: ReferencePlane(theta: 45.0), domain: {domain},
+              mass: {mass}, friction: Coulomb(delta0: 30.0), correction: NC, cfl: 0.9,
+              order: {order}, t_end: 1.0)"
+        );
+        let general = scene(
+            &domain,
+            "Cartesian(\"x\")",
+            mass,
+            "Coulomb(delta0: 30.0)",
+            order,
+            "",
+        )
+        .replace("correction: J", "correction: NC");
+        (solver_from(&rp), solver_from(&general))
+    }
+
+    #[test]
+    fn the_general_model_on_a_plane_is_rp_theta_to_discretisation_error() {
+        // Same equations on a plane (s = (sinθ, 0), c = cosθ, 𝓗 = 0); the schemes differ
+        // only in where the plane's weight enters (a source for RPθ, the reconstruction for
+        // the general model), so the distance must shrink with Δx. Without correction: with
+        // C = |J| = |1 − sinθ ∂X H| the friction grows like 1/Δx inside a shock, and neither
+        // model's first-order solution of this test converges in L1 (measured: 0.6 %, 1.0 %,
+        // 3.9 % from a fine second-order run on 1300/2600/5200 cells).
+        for order in [1u8, 2] {
+            let mut d = Vec::new();
+            for cells in [1300, 2600, 5200] {
+                let (mut rp, mut general) = pair(cells, order);
+                rp.advance_to(0.25).unwrap();
+                general.advance_to(0.25).unwrap();
+                d.push(rel_l1(&general.state.h, &rp.state.h));
+                assert!((general.mass() - rp.mass()).abs() < 1e-12 * rp.mass());
+            }
+            println!(
+                "order {order}: relative L1 distance RP45 vs general on 1300/2600/5200 cells: {d:?}"
+            );
+            assert!(
+                d[1] < 0.6 * d[0] && d[2] < 0.6 * d[1],
+                "no convergence: {d:?}"
+            );
+            assert!(d[2] < 2e-3, "{d:?}");
+        }
+    }
+
+    #[test]
+    fn the_same_threshold_of_motion_as_rp_theta() {
+        // A low parabola on 45° (∂X H ≤ 0.4, so that its surface does not fold: J > 0): both
+        // models hold it exactly when δ0 exceeds the steepest chord of the discrete free
+        // surface (≈ 60.8° at the front, arctan((1 + 0.4c)/(1 − 0.4s))), and move it below.
+        let domain = "Line(x: (55.0, 63.0), cells: 800)";
+        let mass = "Paraboloid(center: (60.0, 0.0), amplitude: 0.2, radius: 1.0)";
+        let rp = |d: f64| {
+            solver_from(&format!(
+                "Scene(name: \"rp\", model: ReferencePlane(theta: 45.0), domain: {domain},
+                  mass: {mass}, friction: Coulomb(delta0: {d}), correction: J, cfl: 0.9,
+                  t_end: 1.0)"
+            ))
+        };
+        let general = |d: f64| {
+            solver_from(&scene(
+                domain,
+                "Cartesian(\"x\")",
+                mass,
+                &format!("Coulomb(delta0: {d})"),
+                1,
+                "",
+            ))
+        };
+        let (a, b) = (steepest_chord(&rp(80.0)), steepest_chord(&general(80.0)));
+        println!("steepest chord: RP45 {a:.4}°, general {b:.4}°");
+        assert!((a - 60.8).abs() < 0.2 && (a - b).abs() < 1e-6, "{a} {b}");
+        assert_exact_rest(rp(a + 0.01), 2000);
+        assert_exact_rest(general(a + 0.01), 2000);
+        for s in [rp(a - 0.01), general(a - 0.01)] {
+            assert!(changes_in_one_step(s));
+        }
+    }
+}
+
+/// Whether one step changes the state (momentum, or mass moved by a face no longer held).
+fn changes_in_one_step(mut s: Solver) -> bool {
+    let h0 = s.state.h.clone();
+    s.step(f64::INFINITY).unwrap();
+    s.moving.iter().any(|&m| m == 1) || s.state.h != h0
+}
+
+/// The steepest chord, in degrees, between the Cartesian free-surface points of two
+/// neighbouring cells of a 1D solver (the bed point where a cell is dry): with C = |J| the
+/// discrete threshold of motion (`solver::scheme`, `solver::curved`).
+fn steepest_chord(s: &Solver) -> f64 {
+    let h = &s.state.h;
+    (0..s.grid.nx - 1)
+        .filter(|&i| h[i] > 0.0 || h[i + 1] > 0.0)
+        .map(|i| {
+            let (xl, zl, _) = s.point(i, 0, h[i]);
+            let (xr, zr, _) = s.point(i + 1, 0, h[i + 1]);
+            ((zr - zl) / (xr - xl)).abs().atan().to_degrees()
+        })
+        .fold(0.0, f64::max)
+}
+
+mod rest {
+    use super::*;
+
+    /// A low mound in the bend of Test 3 (slopes 15° to 45°).
+    fn mound(delta: f64, order: u8) -> Solver {
+        solver_from(&scene(
+            "Line(x: (40.0, 60.0), cells: 2000)",
+            "Bend(corner: (50.0, 13.397459621556135), angles: (15.0, 45.0), tangent: 5.0)",
+            "Paraboloid(center: (50.0, 0.0), amplitude: 0.1, radius: 2.0)",
+            &format!("Coulomb(delta0: {delta})"),
+            order,
+            "",
+        ))
+    }
+
+    #[test]
+    fn a_pile_on_the_curved_test3_bed_below_the_threshold_stays_exactly_at_rest() {
+        let s = mound(80.0, 1);
+        let max = steepest_chord(&s);
+        let centred = (0..s.grid.nx)
+            .filter(|&i| s.state.h[i] > 0.0)
+            .map(|i| cartesian_slope(&s, i, 0).atan().to_degrees())
+            .fold(0.0, f64::max);
+        println!("mound in the bend: steepest chord {max:.4}°, centred {centred:.4}°");
+        assert!(max > 30.0 && max < 50.0, "{max}");
+        for order in [1, 2] {
+            assert_exact_rest(mound(max + 0.01, order), 5000);
+            // …and it is the threshold that holds it: just below, it moves.
+            assert!(
+                changes_in_one_step(mound(max - 0.01, order)),
+                "order {order}"
+            );
+        }
+    }
+}
+
+mod symmetry {
+    use super::*;
+
+    fn release(bed: &str) -> Solver {
+        let mut s = solver_from(&scene(
+            "Plane(x: (-1.0, 1.0), y: (-1.0, 1.0), cells: (48, 48))",
+            &format!("Cartesian(\"{bed}\")"),
+            "Cap(center: (0.0, 0.0), radius: 0.35, height: 0.12)",
+            "Coulomb(delta0: 20.0)",
+            2,
+            "",
+        ));
+        s.advance_to(0.15).unwrap();
+        s
+    }
+
+    #[test]
+    fn the_same_release_along_plus_x_minus_x_and_plus_y_agrees_to_round_off() {
+        let t = 30f64.to_radians().tan();
+        let px = release(&format!("{t:?}*x"));
+        let mx = release(&format!("-{t:?}*x"));
+        let py = release(&format!("{t:?}*y"));
+        let n = 48;
+        let hmax = px.state.h.iter().cloned().fold(0.0, f64::max);
+        let moved = px.moving.iter().filter(|&&m| m == 1).count();
+        assert!(moved > 100, "the release must flow: {moved} moving cells");
+        let (mut dm, mut dt) = (0.0f64, 0.0f64);
+        for j in 0..n {
+            for i in 0..n {
+                let h = px.state.h[j * n + i];
+                dm = dm.max((h - mx.state.h[j * n + (n - 1 - i)]).abs());
+                dt = dt.max((h - py.state.h[i * n + j]).abs());
+            }
+        }
+        println!(
+            "max |ΔH| / max H: mirrored {:.2e}, transposed {:.2e}",
+            dm / hmax,
+            dt / hmax
+        );
+        assert!(dm <= 1e-11 * hmax && dt <= 1e-11 * hmax, "{dm:e} {dt:e}");
+    }
+}
+
+mod lake {
+    use super::*;
+
+    #[test]
+    fn a_frictionless_lake_in_a_bowl_stays_at_rest() {
+        for order in [1, 2] {
+            let mut s = solver_from(&scene(
+                "Plane(x: (-1.0, 1.0), y: (-1.0, 1.0), cells: (40, 40))",
+                "Cartesian(\"0.6*(x*x + y*y) + 0.2*x*y\")",
+                "Surface(\"0.25\")",
+                "Coulomb(delta0: 0.0)",
+                order,
+                "",
+            ));
+            let h0 = s.state.h.clone();
+            let wet = h0.iter().filter(|&&h| h > 0.0).count();
+            assert!(wet > 300, "{wet}");
+            for _ in 0..1000 {
+                s.step(f64::INFINITY).unwrap();
+            }
+            let dh = s
+                .state
+                .h
+                .iter()
+                .zip(&h0)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            println!(
+                "order {order}: max speed {:.2e} m/s, max |ΔH| {dh:.2e} m",
+                s.max_speed()
+            );
+            // Round-off of the initial surface (bisection) only.
+            assert!(s.max_speed() < 1e-9, "{}", s.max_speed());
+            assert!(dh < 1e-12, "{dh}");
+        }
+    }
+}
+
+mod conservation {
+    use super::*;
+
+    #[test]
+    fn mass_to_round_off_with_walls_on_a_curved_bed() {
+        let mut s = solver_from(&scene(
+            "Plane(x: (-1.0, 1.0), y: (-1.0, 1.0), cells: (40, 40))",
+            "Cartesian(\"0.4*(x*x + y*y) + 0.3*x\")",
+            "Cap(center: (0.4, 0.2), radius: 0.4, height: 0.2)",
+            "Coulomb(delta0: 10.0)",
+            2,
+            "boundaries: (x_min: Wall, x_max: Wall, y_min: Wall, y_max: Wall),",
+        ));
+        let m0 = s.mass();
+        s.advance_to(0.5).unwrap();
+        assert!(s.moving.iter().any(|&m| m == 1));
+        assert!(s.state.h.iter().all(|&h| h >= 0.0));
+        assert!((s.mass() - m0).abs() < 1e-12 * m0, "{} {}", s.mass(), m0);
+        assert_eq!(s.outflow, 0.0);
+    }
+}
+
+mod slope {
+    use super::*;
+
+    #[test]
+    fn a_thin_layer_on_a_slope_accelerates_as_g_sin_minus_mu_cos() {
+        // 2 mm on a 45° plane with 1 cm cells: c H = 1.4 mm is below the bed step between
+        // cells (1 cm), the case hydrostatic reconstruction handles worst. At second order
+        // the interior of the layer must accelerate exactly at g (sinθ − tanδ cosθ).
+        let mut s = solver_from(&scene(
+            "Line(x: (0.0, 10.0), cells: 1000)",
+            "Cartesian(\"x\")",
+            "Thickness(\"0.002*clamp(10*min(X - 3, 7 - X), 0, 1)\")",
+            "Coulomb(delta0: 30.0)",
+            2,
+            "",
+        ));
+        s.advance_to(0.2).unwrap();
+        let th = 45f64.to_radians();
+        let exact = 9.81 * (th.sin() - 30f64.to_radians().tan() * th.cos()) * 0.2;
+        let (u, _) = s.state.velocity(500);
+        println!("U′ at X = 5: {u} m/s, exact −{exact}");
+        assert!((u + exact).abs() < 1e-9 * exact, "{u} vs −{exact}");
+    }
+}
+
+mod curvature {
+    use super::*;
+
+    fn test3(curvature: bool) -> Solver {
+        let l = common::load(
+            "test3-bend-15-45.ron",
+            &["cells=1750", &format!("curvature={curvature}")],
+        );
+        let mut s = l.build().unwrap();
+        s.advance_to(4.0).unwrap();
+        s
+    }
+
+    fn front(s: &Solver) -> f64 {
+        (0..s.grid.nx)
+            .filter(|&i| s.state.h[i] > 1e-3)
+            .map(|i| s.grid.x(i))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn curvature_slows_the_flow_through_the_concave_bend() {
+        // ∂²B > 0 in the bend: (1 + U′²𝓗/(g c)) > 1 raises the friction (section 5.3).
+        let (with, without) = (test3(true), test3(false));
+        let (fw, fo) = (front(&with), front(&without));
+        println!("Test 3 at t = 4 s: front with 𝓗 {fw:.3}, with 𝓗 = 0 {fo:.3}");
+        assert!(fw > fo + 0.5, "{fw} vs {fo}");
+    }
+
+    #[test]
+    fn on_a_plane_the_curvature_switch_changes_nothing() {
+        let run = |c: bool| {
+            let text = scene(
+                "Line(x: (55.0, 63.0), cells: 800)",
+                "Cartesian(\"x\")",
+                "Paraboloid(center: (60.0, 0.0), amplitude: 5.0, radius: 1.0)",
+                "Coulomb(delta0: 30.0)",
+                2,
+                "",
+            )
+            .replace("curvature: true", &format!("curvature: {c}"));
+            let mut s = solver_from(&text);
+            s.advance_to(0.2).unwrap();
+            s.state.h
+        };
+        // 𝓗 from second differences of a sampled plane is round-off (~1e-13), not 0.
+        let (a, b) = (run(true), run(false));
+        assert!(rel_l1(&a, &b) < 1e-10, "{}", rel_l1(&a, &b));
+    }
+}
+
+mod errors {
+    use super::*;
+
+    const RASTER: &str = "ncols 4\nnrows 3\nxllcorner 0\nyllcorner 0\ncellsize 0.5\n\
+                          1 1 1 1\n2 2 2 2\n3 3 3 3\n";
+
+    fn load_with(raster: &str, cells: &str) -> String {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("bed.asc"), raster).unwrap();
+        let text = format!(
+            "Scene(name: \"r\", model: Topography(curvature: true),\n\
+             domain: Plane(x: (0.0, 2.0), y: (0.0, 1.5), cells: {cells}),\n\
+             bed: Raster(\"bed.asc\"),\n\
+             mass: Cap(center: (1.0, 0.75), radius: 0.5, height: 0.1),\n\
+             friction: Coulomb(delta0: 30.0), correction: J, cfl: 0.5, t_end: 1.0)"
+        );
+        let path = dir.path().join("scene.ron");
+        std::fs::write(&path, text).unwrap();
+        match LoadedScene::load(&path).and_then(|l| l.build().map(|_| ())) {
+            Ok(()) => "ok".into(),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn a_good_raster_loads() {
+        assert_eq!(load_with(RASTER, "(4, 3)"), "ok");
+    }
+
+    #[test]
+    fn malformed_rasters_name_the_file_and_the_line() {
+        let cases = [
+            (
+                RASTER.replace("cellsize", "cellsise"),
+                "bed.asc:5:",
+                "unknown header key",
+            ),
+            (
+                RASTER.replace("2 2 2 2", "2 2 2"),
+                "bed.asc:7:",
+                "expected 4 values",
+            ),
+            (
+                RASTER.replace("3 3 3 3", "3 nan 3 3"),
+                "bed.asc:8:",
+                "finite",
+            ),
+            (
+                RASTER.replace("nrows 3", "nrows 4"),
+                "bed.asc:8:",
+                "expected 4 rows",
+            ),
+        ];
+        for (text, place, what) in cases {
+            let e = load_with(&text, "(4, 3)");
+            assert!(e.contains(place) && e.contains(what), "{e}");
+            assert!(e.contains("raster named at"), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_raster_that_does_not_match_the_domain_is_an_error() {
+        let e = load_with(RASTER, "(8, 6)");
+        assert!(
+            e.contains("scene.ron:3:") && e.contains("4 × 3 cells"),
+            "{e}"
+        );
+        assert!(e.contains("must be the same"), "{e}");
+    }
+
+    #[test]
+    fn the_general_model_needs_a_bed_elevation() {
+        let e = LoadedScene::parse(
+            "Scene(name: \"x\", model: Topography(curvature: true),
+              domain: Line(x: (0.0, 1.0), cells: 10), mass: Thickness(\"0.1\"),
+              friction: Coulomb(delta0: 30.0), correction: J, cfl: 0.5, t_end: 1.0)",
+            "s.ron",
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().starts_with("s.ron:1:") && e.message.contains("needs the bed"),
+            "{e}"
+        );
+    }
+}
