@@ -30,6 +30,44 @@ pub struct RunSummary {
     pub wall_s: f64,
     pub cell_updates_per_s: f64,
     pub diagnostics: Vec<Diagnostics>,
+    /// When the avalanche stopped: the first time after which the kinetic energy stayed
+    /// below [`STOPPED`] × its peak (checked after every step); `None` if it did not.
+    pub stop_time: Option<f64>,
+    /// The peak kinetic energy and its time.
+    pub peak: (f64, f64),
+}
+
+/// The fraction of its peak kinetic energy below which a run counts as stopped.
+pub const STOPPED: f64 = 1e-3;
+
+/// Tracks the kinetic energy after every step to find when the flow stops.
+#[derive(Clone, Copy, Debug, Default)]
+struct StopWatch {
+    peak: (f64, f64),
+    below_since: Option<f64>,
+}
+
+impl StopWatch {
+    fn record(&mut self, t: f64, ke: f64) {
+        if ke > self.peak.0 {
+            self.peak = (ke, t);
+        }
+        if ke < STOPPED * self.peak.0 {
+            self.below_since.get_or_insert(t);
+        } else {
+            self.below_since = None;
+        }
+    }
+}
+
+/// ∑ ½ volume · speed² over the domain.
+fn kinetic_energy(s: &crate::solver::Solver) -> f64 {
+    (0..s.grid.cells())
+        .map(|k| {
+            let v = s.speed(k);
+            0.5 * s.volume(k) * v * v
+        })
+        .sum()
 }
 
 /// Loads a scene file and applies `--set` overrides.
@@ -104,6 +142,7 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
     stops.push(t_end);
     let start = Instant::now();
     let cells = solver.grid.cells();
+    let mut watch = StopWatch::default();
     for (n, &stop) in stops.iter().enumerate() {
         while solver.time() < stop {
             solver
@@ -112,6 +151,7 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
             if stop - solver.time() <= 1e-12 * stop.max(1.0) {
                 solver.state.t = stop;
             }
+            watch.record(solver.time(), kinetic_energy(&solver));
             if let Some(b) = &bar {
                 b.set_position((1000.0 * solver.time() / t_end.max(f64::MIN_POSITIVE)) as u64);
                 b.set_message(format!(
@@ -172,9 +212,24 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
                 d.mass, solver.outflow, d.max_speed, d.x_min_wet, d.x_max_wet, d.moving_cells
             );
         }
+        match watch.below_since {
+            Some(t) => println!(
+                "at rest from t = {t:.4} s (kinetic energy below {STOPPED:e} of its peak {:.3e} at t = {:.4} s)",
+                watch.peak.0, watch.peak.1
+            ),
+            None if watch.peak.0 > 0.0 => println!(
+                "still moving at t = {} s (kinetic energy peak {:.3e} at t = {:.4} s)",
+                solver.time(),
+                watch.peak.0,
+                watch.peak.1
+            ),
+            None => {}
+        }
         println!("wrote {}", out.display());
     }
     Ok(RunSummary {
+        stop_time: watch.below_since,
+        peak: watch.peak,
         out,
         steps: solver.steps,
         cells,

@@ -16,13 +16,15 @@
 
 use std::fmt;
 
-/// A reference plane of slope θ.
+/// A reference plane of slope θ: B̄(X) = z0 + X tanθ (eq. 34 with x̄ = 0).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReferencePlane {
     pub theta: f64,
     pub sin: f64,
     pub cos: f64,
     pub tan: f64,
+    /// Elevation of the plane at X = 0.
+    pub z0: f64,
 }
 
 /// A conversion from Cartesian terms that has no answer.
@@ -46,21 +48,27 @@ impl ReferencePlane {
             sin: theta.sin(),
             cos: theta.cos(),
             tan: theta.tan(),
+            z0: 0.0,
         }
+    }
+
+    /// The same plane raised to elevation `z0` at X = 0.
+    pub fn through(self, z0: f64) -> Self {
+        ReferencePlane { z0, ..self }
     }
 
     /// Cartesian (x, z) of the point at distance `z_normal` above plane abscissa `x_model` (eq. 5).
     pub fn to_cartesian(&self, x_model: f64, z_normal: f64) -> (f64, f64) {
         (
             x_model - z_normal * self.sin,
-            x_model * self.tan + z_normal * self.cos,
+            x_model * self.tan + z_normal * self.cos + self.z0,
         )
     }
 
     /// Elevation B̄(X) + cosθ · w of the point at distance `w` above the plane at `x_model`:
     /// the bed elevation for w = B̃, the free-surface elevation η for w = B̃ + H.
     pub fn elevation(&self, x_model: f64, w: f64) -> f64 {
-        x_model * self.tan + w * self.cos
+        x_model * self.tan + w * self.cos + self.z0
     }
 
     /// B̃ at `x_model` for a Cartesian bed z = b(x): the root of X tanθ + Z cosθ = b(X − Z sinθ).

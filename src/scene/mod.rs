@@ -83,8 +83,13 @@ fn default_wet() -> f64 {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum Model {
-    /// RPθ: thickness normal to a reference plane z = X tanθ (θ in degrees).
-    ReferencePlane { theta: f64 },
+    /// RPθ: thickness normal to a reference plane z = z0 + X tanθ (θ in degrees, z0 in
+    /// metres, default 0). θ < 0 is a plane that descends towards +X.
+    ReferencePlane {
+        theta: f64,
+        #[serde(default)]
+        z0: f64,
+    },
     /// The general-topography model (eq. 32; CURV in 1D): thickness normal to the bed, over
     /// horizontal coordinates. `curvature: false` sets 𝓗 = 0 in the friction's bed pressure.
     Topography { curvature: bool },
@@ -299,7 +304,10 @@ impl LoadedScene {
     pub fn validate(&self) -> Result<(), SceneError> {
         let s = &self.scene;
         match s.model {
-            Model::ReferencePlane { theta } => {
+            Model::ReferencePlane { theta, z0 } => {
+                if !z0.is_finite() {
+                    return Err(self.error_at("z0", format!("expected a finite z0, found {z0}")));
+                }
                 if !(theta.is_finite() && theta.abs() < 90.0) {
                     return Err(self.error_at(
                         "theta",
@@ -485,13 +493,13 @@ impl LoadedScene {
     /// The physics of the scene.
     pub fn physics(&self) -> Physics {
         let s = &self.scene;
-        let (theta, curvature) = match s.model {
-            Model::ReferencePlane { theta } => (theta, true),
-            Model::Topography { curvature } => (0.0, curvature),
+        let (theta, z0, curvature) = match s.model {
+            Model::ReferencePlane { theta, z0 } => (theta, z0, true),
+            Model::Topography { curvature } => (0.0, 0.0, curvature),
         };
         Physics {
             g: s.gravity,
-            plane: ReferencePlane::new(theta.to_radians()),
+            plane: ReferencePlane::new(theta.to_radians()).through(z0),
             friction: s.friction.law(),
             correction: s.correction,
             curvature,
@@ -732,6 +740,16 @@ impl LoadedScene {
                     for (i, j) in cells() {
                         h[grid.idx(i, j)] = r.value(i, j).unwrap_or(0.0);
                     }
+                } else if let Measured::Normal = measured {
+                    // RPθ: the thickness normal to the bed, taken as normal to the plane, at
+                    // the foot of the plane's normal on the bed (exact where the bed is
+                    // parallel to the plane; a geometric conversion through a free surface
+                    // would lose the volume of steep-sided masses).
+                    for (i, j) in cells() {
+                        let k = grid.idx(i, j);
+                        let (x, _) = plane.to_cartesian(grid.x(i), bed[k]);
+                        h[k] = r.sample(x, grid.y(j)).unwrap_or(0.0);
+                    }
                 } else {
                     let b = self.cartesian_bed()?.map(Ok).unwrap_or_else(|| {
                         if matches!(s.bed, Bed::Plane) {
@@ -752,9 +770,18 @@ impl LoadedScene {
                         let hv = match measured {
                             Measured::Vertical => thick(x, y),
                             Measured::Normal => {
-                                // Normal → vertical with the bed's local slope.
-                                let gx = (b(x + d, y) - b(x - d, y)) / (2.0 * d);
-                                let gy = (b(x, y + d) - b(x, y - d)) / (2.0 * d);
+                                // Normal → vertical with the bed's local slope
+                                // (one-sided at the raster's edges).
+                                let diff =
+                                    |p: f64, m: f64, z: f64| match (p.is_finite(), m.is_finite()) {
+                                        (true, true) => (p - m) / (2.0 * d),
+                                        (true, false) => (p - z) / d,
+                                        (false, true) => (z - m) / d,
+                                        _ => 0.0,
+                                    };
+                                let z = b(x, y);
+                                let gx = diff(b(x + d, y), b(x - d, y), z);
+                                let gy = diff(b(x, y + d), b(x, y - d), z);
                                 thick(x, y) * (1.0 + gx * gx + gy * gy).sqrt()
                             }
                         };

@@ -135,7 +135,9 @@ pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
                 .map_err(|_| format!("--set order: expected 1 or 2, found '{value}'"))?
         }
         "theta" => match scene.model {
-            Model::ReferencePlane { .. } => scene.model = Model::ReferencePlane { theta: num()? },
+            Model::ReferencePlane { z0, .. } => {
+                scene.model = Model::ReferencePlane { theta: num()?, z0 }
+            }
             Model::Topography { .. } => {
                 return Err("--set theta applies to reference-plane scenes; this scene uses the general-topography model".into());
             }

@@ -7,10 +7,11 @@ use super::Solver;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Diagnostics {
     pub t: f64,
-    /// Volume of material ∑ H ΔX̂ ΔY (per unit width in 1D).
+    /// Volume of material ∑ H ΔX̂ ΔY (∑ H/c ΔX ΔY for the general model; per unit width in
+    /// 1D).
     pub mass: f64,
     pub max_speed: f64,
-    /// ∑ ½ H |U|² ΔX̂ ΔY (per unit density).
+    /// ∑ ½ volume · speed² (per unit density; speed as `Solver::speed`).
     pub kinetic_energy: f64,
     /// Smallest and largest X of a cell centre with H above the wet threshold (NaN if none).
     pub x_min_wet: f64,
@@ -22,16 +23,14 @@ impl Diagnostics {
     /// Diagnostics of `s`, counting cells with H > `wet_threshold` as wet.
     pub fn of(s: &Solver, wet_threshold: f64) -> Self {
         let g = &s.grid;
-        let area = s.cell_area();
         let (mut ke, mut vmax) = (0.0, 0.0f64);
         let (mut xmin, mut xmax) = (f64::INFINITY, f64::NEG_INFINITY);
         for j in 0..g.ny {
             for i in 0..g.nx {
                 let k = g.idx(i, j);
-                let (u, v) = s.state.velocity(k);
-                let sp2 = u * u + v * v;
-                ke += 0.5 * s.state.h[k] * sp2 * area;
-                vmax = vmax.max(sp2.sqrt());
+                let sp = s.speed(k);
+                ke += 0.5 * s.volume(k) * sp * sp;
+                vmax = vmax.max(sp);
                 if s.state.h[k] > wet_threshold {
                     let x = g.x(i);
                     xmin = xmin.min(x);

@@ -217,6 +217,29 @@ impl Solver {
         sum * self.cell_area()
     }
 
+    /// Volume of material in cell k (H ΔX̂ ΔY, or H/c ΔX ΔY for the general model).
+    #[inline]
+    pub fn volume(&self, k: usize) -> f64 {
+        match &self.topography {
+            None => self.state.h[k] * self.cell_area(),
+            Some(t) => self.state.h[k] / t.c[k] * self.cell_area(),
+        }
+    }
+
+    /// Speed of the material in cell k: |(U, V)| for RPθ, the norm of the 3D velocity of
+    /// eq. (31), √(c²|U′|² + (s·U′)²), for the general model.
+    #[inline]
+    pub fn speed(&self, k: usize) -> f64 {
+        let (u, v) = self.state.velocity(k);
+        match &self.topography {
+            None => u.hypot(v),
+            Some(t) => {
+                let su = t.sx[k] * u + t.sy[k] * v;
+                (t.c[k] * t.c[k] * (u * u + v * v) + su * su).sqrt()
+            }
+        }
+    }
+
     /// Whether this is the general-topography model (eq. 32) rather than RPθ.
     pub fn is_general(&self) -> bool {
         self.topography.is_some()
