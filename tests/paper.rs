@@ -222,3 +222,127 @@ fn test6_delta58_j_moves_at_front_nc_at_rear() {
         }
     }
 }
+
+/// The downslope end (smallest Cartesian x of a bed point under H > 1 mm) of a 1D deposit.
+fn cartesian_front(s: &Solver) -> f64 {
+    (0..s.grid.nx)
+        .filter(|&i| s.state.h[i] > 1e-3)
+        .map(|i| s.point(i, 0, 0.0).0)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Test 2 (Fig. 13), δ0 = 30°, second order, Δx = 5 mm on the slope: the RP45-J deposit is
+/// close to the general model's with 𝓗 = 0 (the paper's SHALTOP reference); RP45-NC runs far
+/// beyond it.
+#[test]
+fn test2_rp45_j_deposit_is_close_to_the_reference_and_nc_is_not() {
+    let run = |scene: &str, set: &[&str]| {
+        let mut s = solver(scene, set);
+        s.advance_to(8.0).unwrap();
+        s
+    };
+    let reference = run("test2-wedge-shaltop.ron", &["cells=5000"]);
+    let j = run(
+        "test2-wedge-45-to-horizontal.ron",
+        &["cells=3500", "order=2"],
+    );
+    let nc = run(
+        "test2-wedge-45-to-horizontal.ron",
+        &["cells=3500", "order=2", "correction=NC"],
+    );
+    let (fr, fj, fnc) = (
+        cartesian_front(&reference),
+        cartesian_front(&j),
+        cartesian_front(&nc),
+    );
+    println!(
+        "Test 2 deposit fronts (x, m): general 𝓗 = 0 {fr:.3}, RP45-J {fj:.3} (distance {:.3}), \
+         RP45-NC {fnc:.3} (distance {:.3}, outflow {:.2e} of {:.3})",
+        (fj - fr).abs(),
+        (fnc - fr).abs(),
+        nc.outflow,
+        nc.mass() + nc.outflow
+    );
+    assert!((fj - fr).abs() < 0.5, "RP45-J {fj} vs reference {fr}");
+    assert!(fr - fnc > 5.0, "RP45-NC {fnc} vs reference {fr}");
+    // The reference leaves nothing on the 45° face (δ0 = 30° < 45°).
+    let on_slope: f64 = (0..reference.grid.nx)
+        .filter(|&i| reference.grid.x(i) > 0.01)
+        .map(|i| reference.state.h[i])
+        .sum();
+    assert!(on_slope * reference.grid.dx < 1e-6, "{on_slope}");
+}
+
+/// Test 3 (Fig. 19), δ0 = 30°, CURV with 𝓗: with C = J the rear barely moves upslope while
+/// the uncorrected rear climbs; the front with C = J runs ahead (downslope is −X).
+#[test]
+fn test3_rear_stays_with_j_climbs_with_nc_and_j_front_is_ahead() {
+    let wet = |s: &Solver| -> Vec<f64> {
+        (0..s.grid.nx)
+            .filter(|&i| s.state.h[i] > 1e-3)
+            .map(|i| s.grid.x(i))
+            .collect()
+    };
+    // The highest rear (H > 1 mm) over the first 2 s, and the front at 6 s.
+    let run = |c: &str| {
+        let mut s = solver(
+            "test3-bend-15-45.ron",
+            &["cells=3500", &format!("correction={c}")],
+        );
+        let mut rear = f64::NEG_INFINITY;
+        for n in 1..=40 {
+            s.advance_to(0.05 * n as f64).unwrap();
+            rear = rear.max(*wet(&s).last().unwrap());
+        }
+        s.advance_to(6.0).unwrap();
+        (wet(&s)[0], rear)
+    };
+    let ((fj, rj), (fnc, rnc)) = (run("J"), run("NC"));
+    println!(
+        "Test 3 (H > 1 mm): highest rear over 0–2 s CURV-J {rj:.3}, CURV-NC {rnc:.3} \
+         (initial 60.995); front at 6 s CURV-J {fj:.3}, CURV-NC {fnc:.3}"
+    );
+    assert!(rj - 61.0 < 0.5, "CURV-J rear climbed to {rj}");
+    assert!(rnc - 61.0 > 1.5, "CURV-NC rear only at {rnc}");
+    assert!(fj < fnc - 2.0, "fronts J {fj} NC {fnc}");
+}
+
+/// Test 8 (section 5.8) on the analytic chute, Coulomb δ0 = 30°: when RP40-J and RP40-NC
+/// stop (kinetic energy below 0.1 % of its peak) and how far they run. The experiment stops
+/// at 1.79 s; RP40-NC overshoots.
+#[test]
+fn test8_rp40_stop_time_and_run_out() {
+    use repose::cli::run::{RunOptions, run_loaded};
+    let go = |c: &str| {
+        let l = load(
+            "test8-gray99-rp40-analytic.ron",
+            &[&format!("correction={c}")],
+        );
+        let out = tempfile::tempdir().unwrap();
+        let opts = RunOptions {
+            scene: common::scene_path("test8-gray99-rp40-analytic.ron"),
+            until: Some(3.0),
+            out: Some(out.path().to_path_buf()),
+            quiet: true,
+            ..Default::default()
+        };
+        let sum = run_loaded(&l, &opts).unwrap();
+        let last = *sum.diagnostics.last().unwrap();
+        (sum.stop_time, last)
+    };
+    let ((tj, dj), (tnc, dnc)) = (go("J"), go("NC"));
+    println!(
+        "Test 8 RP40 (analytic chute): J at rest from {tj:?} s, mass in the domain {:.4}; \
+         NC at rest from {tnc:?} s, mass in the domain {:.4} (initial 0.0410)",
+        dj.mass, dnc.mass
+    );
+    let tj = tj.expect("RP40-J stops");
+    assert!(tj > 1.5 && tj < 3.0, "{tj}");
+    // NC runs past the end of the run-out (X = 2.3 m, x ≈ 2.8 m): a quarter of the mass leaves.
+    assert!(
+        dj.mass > 0.99 * 0.0409 && dnc.mass < 0.9 * 0.0409,
+        "{} {}",
+        dj.mass,
+        dnc.mass
+    );
+}

@@ -84,6 +84,27 @@ const CASES: &[(&str, &str, &[&str])] = &[
         ],
     ),
     (
+        "curv1d-test3-thickness-side",
+        "test3-bend-15-45.ron",
+        &[
+            "--at",
+            "2.0",
+            "--set",
+            "cells=3500",
+            "--field",
+            "thickness",
+            "--view",
+            "side",
+            "--size",
+            "480x320",
+        ],
+    ),
+    (
+        "general2d-test8-analytic-speed",
+        "test8-gray99-analytic.ron",
+        &["--at", "0.5", "--field", "speed", "--size", "480x320"],
+    ),
+    (
         "compare-teaching-threshold",
         "teaching-rear-threshold.ron",
         &[

@@ -164,12 +164,13 @@ fn layout(s: &Solver) -> Layout {
     }
 }
 
-/// World position of the point at distance `w` above the reference plane at cell (i, j).
-fn point(s: &Solver, i: usize, w: f64, z: f32) -> [f32; 3] {
-    let p = s.physics.plane;
-    let x = s.grid.x(i);
-    let (xc, zc) = p.to_cartesian(x, w);
-    [xc as f32, zc as f32, z]
+/// World position of the point at normal distance `h` above the bed of cell (i, j), drawn at
+/// depth `z` (Y in 2D, the strip's edge in 1D): eq. (5) for RPθ, eq. (30) for the general
+/// model (`Solver::point`).
+fn point(s: &Solver, i: usize, j: usize, h: f64, z: f32) -> [f32; 3] {
+    let (x, zc, y) = s.point(i, j, h);
+    let shift = (y - s.grid.y(j)) as f32;
+    [x as f32, zc as f32, z + shift]
 }
 
 fn normals(pos: &[[f32; 3]], ni: usize, nj: usize) -> Vec<[f32; 3]> {
@@ -226,7 +227,7 @@ pub fn bed_mesh(s: &Solver) -> MeshData {
     let mut positions = Vec::with_capacity(ni * nj);
     for (jn, &j) in l.js.iter().enumerate() {
         for &i in &l.is {
-            positions.push(point(s, i, s.bed[s.grid.idx(i, j)], l.zs[jn]));
+            positions.push(point(s, i, j, 0.0, l.zs[jn]));
         }
     }
     let normals = normals(&positions, ni, nj);
@@ -258,7 +259,7 @@ pub fn surface_mesh(s: &Solver, field: Field, range: Range, wet: f64) -> MeshDat
     for (jn, &j) in l.js.iter().enumerate() {
         for &i in &l.is {
             let k = g.idx(i, j);
-            positions.push(point(s, i, s.bed[k] + s.state.h[k], l.zs[jn]));
+            positions.push(point(s, i, j, s.state.h[k], l.zs[jn]));
             wet_v.push(s.state.h[k] > wet);
             let c = if field == Field::Threshold {
                 threshold_class(s, i, j, wet)
@@ -282,10 +283,10 @@ pub fn surface_mesh(s: &Solver, field: Field, range: Range, wet: f64) -> MeshDat
         let base = positions.len() as u32;
         let z = l.zs[1];
         for &i in &l.is {
-            positions.push(point(s, i, s.bed[i], z));
+            positions.push(point(s, i, 0, 0.0, z));
         }
         for &i in &l.is {
-            positions.push(point(s, i, s.bed[i] + s.state.h[i], z));
+            positions.push(point(s, i, 0, s.state.h[i], z));
         }
         let wall: Vec<[f32; 4]> = colors[..ni].to_vec();
         colors.extend_from_slice(&wall);
@@ -340,8 +341,8 @@ pub fn mass_bounds(s: &Solver, wet: f64) -> ([f32; 3], [f32; 3]) {
                 continue;
             }
             let z = g.y(j) as f32;
-            for w in [s.bed[k], s.bed[k] + s.state.h[k]] {
-                let p = point(s, i, w, z);
+            for w in [0.0, s.state.h[k]] {
+                let p = point(s, i, j, w, z);
                 for a in 0..3 {
                     lo[a] = lo[a].min(p[a] - if a == 2 { half } else { 0.0 });
                     hi[a] = hi[a].max(p[a] + if a == 2 { half } else { 0.0 });

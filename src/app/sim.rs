@@ -367,6 +367,18 @@ impl Simulation {
         }
     }
 
+    /// Switches 𝓗 in the friction's bed pressure of run `k` (general model), effective on its
+    /// next step.
+    pub fn set_curvature(&mut self, k: usize, on: bool) {
+        self.settle();
+        if let Some(r) = self.runs.get_mut(k) {
+            r.solver.physics.curvature = on;
+            if let crate::scene::Model::Topography { curvature } = &mut r.loaded.scene.model {
+                *curvature = on;
+            }
+        }
+    }
+
     /// Sets the CFL number of every run, effective on the next step.
     pub fn set_cfl(&mut self, cfl: f64) {
         self.settle();

@@ -195,21 +195,42 @@ pub fn playback_ui(ui: &mut egui::Ui, sim: &mut Simulation, frame_ms: f64) {
 pub fn physics_ui(ui: &mut egui::Ui, sim: &mut Simulation, k: usize, controls: &mut Controls) {
     let Some(run) = sim.runs.get(k) else { return };
     let plane = run.solver.physics.plane;
-    ui.label(format!(
-        "model: RP{:.0} (reference plane θ = {:.2}°)",
-        plane.theta.to_degrees(),
-        plane.theta.to_degrees()
-    ));
-    let mut curvature = false;
-    ui.add_enabled(
-        false,
-        egui::Checkbox::new(
-            &mut curvature,
-            "curvature 𝓗 (general-topography model only)",
-        ),
+    let (general, two_d, on) = (
+        run.solver.is_general(),
+        run.solver.grid.is_2d(),
+        run.solver.physics.curvature,
     );
+    if general {
+        ui.label(if two_d {
+            "model: general topography (SHALTOP-like, eq. 32)"
+        } else {
+            "model: CURV (general 1D topography, eq. 32)"
+        });
+        let mut curvature = on;
+        if ui
+            .checkbox(&mut curvature, "curvature 𝓗 in the bed pressure (eq. 43)")
+            .on_hover_text("off: 𝓗 = 0 in the friction, as the paper's \"SHALTOP (𝓗 = 0)\"")
+            .changed()
+        {
+            sim.set_curvature(k, curvature);
+        }
+    } else {
+        ui.label(format!(
+            "model: RP{:.0} (reference plane θ = {:.2}°)",
+            plane.theta.to_degrees().abs(),
+            plane.theta.to_degrees()
+        ));
+        let mut curvature = false;
+        ui.add_enabled(
+            false,
+            egui::Checkbox::new(
+                &mut curvature,
+                "curvature 𝓗 (general-topography model only)",
+            ),
+        );
+    }
     ui.label("correction (Table 1)");
-    let mut c = run.solver.physics.correction;
+    let mut c = sim.runs[k].solver.physics.correction;
     if correction_ui(ui, &mut c) {
         sim.set_correction(k, c);
     }
@@ -415,15 +436,14 @@ pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, controls: &mut Controls) {
             .show(&mut cols[0], |p| {
                 for (n, r) in sim.runs.iter().enumerate() {
                     let s = &r.solver;
-                    let plane = s.physics.plane;
                     let row = |f: &dyn Fn(usize, usize) -> [f64; 2]| -> PlotPoints {
                         (0..g.nx).map(|i| f(i, g.idx(i, j))).collect()
                     };
                     if n == 0 {
                         p.line(Line::new(
                             "bed",
-                            row(&|i, k| {
-                                let (x, z) = plane.to_cartesian(g.x(i), s.bed[k]);
+                            row(&|i, _| {
+                                let (x, z, _) = s.point(i, j, 0.0);
                                 [x, z]
                             }),
                         ));
@@ -431,7 +451,7 @@ pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, controls: &mut Controls) {
                     p.line(Line::new(
                         format!("free surface {}", r.label),
                         row(&|i, k| {
-                            let (x, z) = plane.to_cartesian(g.x(i), s.bed[k] + s.state.h[k]);
+                            let (x, z, _) = s.point(i, j, s.state.h[k]);
                             [x, z]
                         }),
                     ));
