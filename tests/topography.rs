@@ -432,3 +432,61 @@ mod errors {
         );
     }
 }
+
+mod reference_path {
+    //! The RPθ kernel (`solver::scheme`) is the optimised one: fused sweeps, Y faces computed
+    //! once into a buffer, cached differences. The general-topography kernel
+    //! (`solver::curved`) is a plain face-by-face implementation of the same hydrostatic
+    //! reconstruction, hold and projection. On a flat horizontal bed the two models are the
+    //! same equations (c = 1, s = 0, 𝓗 = 0; on any other bed H is measured differently) and
+    //! the two schemes the same arithmetic, so they must agree to round-off: this checks the
+    //! optimised path against the reference one on a few hundred steps.
+    use super::*;
+
+    fn pair(domain: &str, mass: &str, order: u8) -> (Solver, Solver) {
+        let common = format!(
+            "domain: {domain}, mass: {mass}, friction: Coulomb(delta0: 5.0), correction: J,
+             cfl: 0.8, order: {order}, t_end: 1.0,
+             boundaries: (x_min: Wall, x_max: Open, y_min: Open, y_max: Wall)"
+        );
+        let rp =
+            format!("Scene(name: \"rp\", model: ReferencePlane(theta: 0.0), bed: Plane, {common})");
+        let general = format!(
+            "Scene(name: \"g\", model: Topography(curvature: true), bed: Cartesian(\"0\"), {common})"
+        );
+        (solver_from(&rp), solver_from(&general))
+    }
+
+    #[test]
+    fn optimised_rp_kernel_equals_the_plain_general_kernel_on_a_horizontal_bed() {
+        for (domain, mass) in [
+            (
+                "Line(x: (-2.0, 2.0), cells: 400)",
+                "Paraboloid(center: (0.3, 0.0), amplitude: 0.5, radius: 1.0)",
+            ),
+            (
+                "Plane(x: (-2.0, 2.0), y: (-1.5, 1.5), cells: (80, 60))",
+                "Paraboloid(center: (0.3, -0.2), amplitude: 2.0, radius: 0.8)",
+            ),
+        ] {
+            for order in [1u8, 2] {
+                let (mut rp, mut general) = pair(domain, mass, order);
+                let mut worst = 0.0f64;
+                for _ in 0..200 {
+                    rp.step(f64::INFINITY).unwrap();
+                    general.step(f64::INFINITY).unwrap();
+                    for k in 0..rp.grid.cells() {
+                        worst = worst.max((rp.state.h[k] - general.state.h[k]).abs());
+                    }
+                }
+                let moving = rp.moving.iter().filter(|&&m| m == 1).count();
+                println!(
+                    "{domain}, order {order}: max |ΔH| {worst:.2e} over 200 steps, {moving} moving cells"
+                );
+                assert!(moving > 20, "the test needs a flow");
+                assert!(worst < 1e-12, "{worst:e}");
+                assert!((rp.state.t - general.state.t).abs() < 1e-12 * rp.state.t);
+            }
+        }
+    }
+}

@@ -1,6 +1,7 @@
 //! `repose bench [--quick] [--csv]`: cell updates per second of the solver on the paper's
-//! grids (Test 1 in 1D, Test 5 in 2D at 480 × 320) and a 512 × 512 dam break with a wet/dry
-//! front, first and second order. `RAYON_NUM_THREADS=1` measures one thread.
+//! grids (Test 1 in 1D, Test 5 in 2D at 480 × 320, Test 8's chute at 8.5 mm with the general
+//! model) and a 512 × 512 dam break with a wet/dry front, first and second order, with RPθ
+//! and with the general-topography model (model `GEN`). `RAYON_NUM_THREADS=1` measures one thread.
 //!
 //! Each case builds the scene and runs it to t = 0.25 s, so that the pile is flowing; every
 //! batch then starts from that same state and runs 100 steps. The table gives
@@ -40,10 +41,25 @@ const DAM_512: &str = r#"Scene(
     t_end: 1.0,
 )"#;
 
+/// The same dam break with the general-topography model (eq. 32) over the bed
+/// z = X tan30°: same physics, so the two rows compare the schemes' costs.
+const DAM_512_GENERAL: &str = r#"Scene(
+    name: "bench: dam break 512 x 512, general model",
+    model: Topography(curvature: true),
+    domain: Plane(x: (-4.0, 4.0), y: (-4.0, 4.0), cells: (512, 512)),
+    bed: Cartesian("tan(rad(30)) * x"),
+    mass: Thickness("if(X > 1.0, 1.0, 0.0) * if(abs(Y) < 2.0, 1.0, 0.0)"),
+    friction: Coulomb(delta0: 20.0),
+    correction: J,
+    cfl: 0.9,
+    t_end: 1.0,
+)"#;
+
 /// The cases, embedded so that `repose bench` runs from anywhere.
 pub fn cases() -> Vec<Case> {
     const TEST1: &str = include_str!("../../scenes/test1-parabola-45.ron");
     const TEST5: &str = include_str!("../../scenes/test5-parabola-45-2d.ron");
+    const TEST8: &str = include_str!("../../scenes/test8-gray99-analytic.ron");
     vec![
         Case {
             name: "dam-2d-512x512",
@@ -84,6 +100,27 @@ pub fn cases() -> Vec<Case> {
             name: "test5-2d-480x320",
             model: "RP45",
             scene: TEST5,
+            set: &["order=2"],
+            order: 2,
+        },
+        Case {
+            name: "dam-2d-512x512",
+            model: "GEN",
+            scene: DAM_512_GENERAL,
+            set: &["order=1"],
+            order: 1,
+        },
+        Case {
+            name: "dam-2d-512x512",
+            model: "GEN",
+            scene: DAM_512_GENERAL,
+            set: &["order=2"],
+            order: 2,
+        },
+        Case {
+            name: "test8-2d-361x118",
+            model: "GEN",
+            scene: TEST8,
             set: &["order=2"],
             order: 2,
         },
