@@ -31,7 +31,8 @@ pub struct RunSummary {
     pub cell_updates_per_s: f64,
     pub diagnostics: Vec<Diagnostics>,
     /// When the avalanche stopped: the first time after which the kinetic energy stayed
-    /// below [`STOPPED`] × its peak (checked after every step); `None` if it did not.
+    /// below [`STOPPED`] × its peak (checked every [`STOP_CHECK_EVERY`] steps and at each
+    /// output time); `None` if it did not.
     pub stop_time: Option<f64>,
     /// The peak kinetic energy and its time.
     pub peak: (f64, f64),
@@ -39,6 +40,10 @@ pub struct RunSummary {
 
 /// The fraction of its peak kinetic energy below which a run counts as stopped.
 pub const STOPPED: f64 = 1e-3;
+
+/// Steps between two checks of the kinetic energy (a check costs a pass over the cells,
+/// 6 % of a 2D first-order step when done every step).
+pub const STOP_CHECK_EVERY: u64 = 4;
 
 /// Tracks the kinetic energy after every step to find when the flow stops.
 #[derive(Clone, Copy, Debug, Default)]
@@ -151,7 +156,9 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
             if stop - solver.time() <= 1e-12 * stop.max(1.0) {
                 solver.state.t = stop;
             }
-            watch.record(solver.time(), kinetic_energy(&solver));
+            if solver.steps % STOP_CHECK_EVERY == 0 || solver.time() >= stop {
+                watch.record(solver.time(), kinetic_energy(&solver));
+            }
             if let Some(b) = &bar {
                 b.set_position((1000.0 * solver.time() / t_end.max(f64::MIN_POSITIVE)) as u64);
                 b.set_message(format!(

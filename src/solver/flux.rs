@@ -43,7 +43,7 @@ pub struct FaceFlux {
 }
 
 /// Hydrostatic reconstruction + HLL, with effective gravity `gn`.
-#[inline]
+#[inline(always)]
 pub fn hydrostatic_hll(l: Side, r: Side, gn: f64) -> FaceFlux {
     let zs = l.z.max(r.z);
     let hl = (l.h + l.z - zs).max(0.0);

@@ -232,7 +232,7 @@ impl Solver {
     pub fn speed(&self, k: usize) -> f64 {
         let (u, v) = self.state.velocity(k);
         match &self.topography {
-            None => u.hypot(v),
+            None => scheme::norm(u, v),
             Some(t) => {
                 let su = t.sx[k] * u + t.sy[k] * v;
                 (t.c[k] * t.c[k] * (u * u + v * v) + su * su).sqrt()

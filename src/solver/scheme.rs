@@ -154,6 +154,40 @@ impl Cell {
     }
 }
 
+/// One boundary-mapped row of the input (see `Kernel::view`).
+#[derive(Clone, Copy)]
+struct RowView<'a> {
+    h: &'a [f64],
+    b: &'a [f64],
+    qx: &'a [f64],
+    qy: &'a [f64],
+    /// The row is a wall's mirror image: its V is reversed.
+    flip_y: bool,
+    lo: Boundary,
+    hi: Boundary,
+}
+
+impl RowView<'_> {
+    /// Cell i of the row, mapped through the X boundary.
+    #[inline(always)]
+    fn get<const TWO_D: bool>(&self, i: isize) -> Cell {
+        let (ii, flip_x) = Kernel::map(self.h.len(), self.lo, self.hi, i);
+        let mut c = Cell {
+            h: self.h[ii],
+            b: self.b[ii],
+            qx: self.qx[ii],
+            qy: if TWO_D { self.qy[ii] } else { 0.0 },
+        };
+        if flip_x {
+            c.qx = -c.qx;
+        }
+        if self.flip_y {
+            c.qy = -c.qy;
+        }
+        c
+    }
+}
+
 /// A cell's reconstructed states on its low (`minus`) and high (`plus`) faces in one
 /// direction, and half its in-cell source in that direction.
 #[derive(Clone, Copy, Debug)]
@@ -161,6 +195,14 @@ struct Recon {
     minus: Side,
     plus: Side,
     half_source: f64,
+}
+
+/// √(a² + b²): `hypot` guards against overflow that thicknesses and speeds never reach, at
+/// several times the cost (11 % of a 2D step when it was used). In 1D (b = 0) it is |a|
+/// exactly, as `hypot` was.
+#[inline(always)]
+pub(crate) fn norm(a: f64, b: f64) -> f64 {
+    (a * a + b * b).sqrt()
 }
 
 #[inline]
@@ -261,30 +303,27 @@ impl Kernel<'_> {
         }
     }
 
+    /// Row `j` of the input, mapped through the Y boundary once, so that its cells are
+    /// fetched by column alone.
     #[inline(always)]
-    fn cell<const TWO_D: bool>(&self, i: isize, j: isize) -> Cell {
+    fn view<const TWO_D: bool>(&self, j: isize) -> RowView<'_> {
         let g = self.grid;
-        let (ii, wx) = Self::map(g.nx, self.bc.x_min, self.bc.x_max, i);
-        let (jj, wy) = if TWO_D {
+        let (jj, flip_y) = if TWO_D {
             Self::map(g.ny, self.bc.y_min, self.bc.y_max, j)
         } else {
             (0, false)
         };
-        let k = jj * g.nx + ii;
+        let r = jj * g.nx..(jj + 1) * g.nx;
         let s = self.input;
-        let mut c = Cell {
-            h: s.h[k],
-            b: self.bed[k],
-            qx: s.qx[k],
-            qy: if TWO_D { s.qy[k] } else { 0.0 },
-        };
-        if wx {
-            c.qx = -c.qx;
+        RowView {
+            h: &s.h[r.clone()],
+            b: &self.bed[r.clone()],
+            qx: &s.qx[r.clone()],
+            qy: if TWO_D { &s.qy[r] } else { &[] },
+            flip_y,
+            lo: self.bc.x_min,
+            hi: self.bc.x_max,
         }
-        if wy {
-            c.qy = -c.qy;
-        }
-        c
     }
 
     /// Reconstruction of `c` between neighbours `m` and `p` along X (`along_x`) or Y.
@@ -339,7 +378,7 @@ impl Kernel<'_> {
     /// Whether a face between two cells at rest is held by friction (see module docs).
     #[inline]
     fn held(&self, hl: f64, hr: f64, s_n: f64, s_t: f64, j: f64, j_b: f64) -> bool {
-        let slope = s_n.hypot(s_t);
+        let slope = norm(s_n, s_t);
         let mu = self
             .coulomb_mu
             .unwrap_or_else(|| self.ph.friction.mu_start(0.5 * (hl + hr)));
@@ -352,22 +391,6 @@ impl Kernel<'_> {
             speed_max: self.speed_max,
         });
         slope <= mu * c
-    }
-
-    /// ∂Yζ at (i, j), centred.
-    #[inline]
-    fn dy_zeta<const TWO_D: bool>(&self, k: &Consts, i: isize, j: isize) -> f64 {
-        if !TWO_D {
-            return 0.0;
-        }
-        (self.cell::<TWO_D>(i, j + 1).zeta() - self.cell::<TWO_D>(i, j - 1).zeta()) / (2.0 * k.dy)
-    }
-
-    /// Centred X differences of ζ and B̃ at (i, j): (ζ_{i+1} − ζ_{i−1}, B̃_{i+1} − B̃_{i−1}).
-    #[inline]
-    fn dx_diffs<const TWO_D: bool>(&self, i: isize, j: isize) -> (f64, f64) {
-        let (a, b) = (self.cell::<TWO_D>(i + 1, j), self.cell::<TWO_D>(i - 1, j));
-        (a.zeta() - b.zeta(), a.b - b.b)
     }
 
     /// One stage on row `j`: residuals, update and friction projection into `out` rows.
@@ -386,6 +409,20 @@ impl Kernel<'_> {
         let k = self.consts();
         let nx = self.grid.nx;
         let jj = j as isize;
+        let v0 = self.view::<TWO_D>(jj);
+        let (vm, vp) = if TWO_D {
+            (self.view::<TWO_D>(jj - 1), self.view::<TWO_D>(jj + 1))
+        } else {
+            (v0, v0)
+        };
+        // ∂Yζ at column i of this row, centred.
+        let dyz = |i: isize| {
+            if TWO_D {
+                (vp.get::<TWO_D>(i).zeta() - vm.get::<TWO_D>(i).zeta()) / (2.0 * k.dy)
+            } else {
+                0.0
+            }
+        };
         let mut st = Stats::default();
         oh.fill(0.0);
         oqx.fill(0.0);
@@ -395,11 +432,11 @@ impl Kernel<'_> {
         let ylen = if TWO_D { k.dy } else { 1.0 };
 
         // --- X faces ---
-        let mut c0 = self.cell::<TWO_D>(-1, jj);
-        let mut c1 = self.cell::<TWO_D>(0, jj);
-        let mut left = self.recon(&k, self.cell::<TWO_D>(-2, jj), c0, c1, true);
+        let mut c0 = v0.get::<TWO_D>(-1);
+        let mut c1 = v0.get::<TWO_D>(0);
+        let mut left = self.recon(&k, v0.get::<TWO_D>(-2), c0, c1, true);
         for f in 0..=nx {
-            let c2 = self.cell::<TWO_D>(f as isize + 1, jj);
+            let c2 = v0.get::<TWO_D>(f as isize + 1);
             let right = self.recon(&k, c0, c1, c2, true);
             let (cl, cr) = (c0, c1);
             if f < nx {
@@ -422,8 +459,7 @@ impl Kernel<'_> {
                 let held = wall || {
                     let fi = f as isize;
                     let s_t = if TWO_D {
-                        0.5 * (self.dy_zeta::<TWO_D>(&k, fi - 1, jj)
-                            + self.dy_zeta::<TWO_D>(&k, fi, jj))
+                        0.5 * (dyz(fi - 1) + dyz(fi))
                     } else {
                         0.0
                     };
@@ -481,7 +517,7 @@ impl Kernel<'_> {
         let dt = self.dt;
         for i in 0..nx {
             let ii = i as isize;
-            let c = self.cell::<TWO_D>(ii, jj);
+            let c = v0.get::<TWO_D>(ii);
             let mut hn = c.h + dt * oh[i];
             if hn < 0.0 {
                 if hn > -1e-13 * c.h.max(1e-3) {
@@ -498,15 +534,15 @@ impl Kernel<'_> {
             let mut corr = 1.0;
             if hn > H_DRY {
                 let speed_old = if c.h > H_DRY {
-                    c.qx.hypot(c.qy) / c.h
+                    norm(c.qx, c.qy) / c.h
                 } else {
                     0.0
                 };
                 let mu = self
                     .coulomb_mu
                     .unwrap_or_else(|| self.ph.friction.mu(hn, speed_old, k.g));
-                let s_y = self.dy_zeta::<TWO_D>(&k, ii, jj);
-                let slope = (k.tan + dzx / (2.0 * k.dxh)).hypot(s_y);
+                let s_y = dyz(ii);
+                let slope = norm(k.tan + dzx / (2.0 * k.dxh), s_y);
                 corr = self.ph.correction.factor(&Local {
                     j: jac,
                     j_b: 1.0 - k.sin * dbx / (2.0 * k.dx),
@@ -515,7 +551,7 @@ impl Kernel<'_> {
                     speed: speed_old,
                     speed_max: self.speed_max,
                 });
-                let qn = qxs.hypot(qys);
+                let qn = norm(qxs, qys);
                 let cap = dt * mu * corr * k.gn * hn;
                 if qn > cap {
                     let f = 1.0 - cap / qn;
@@ -540,7 +576,7 @@ impl Kernel<'_> {
                     (u.abs() + cw) / k.dxh
                 };
                 st.amax = st.amax.max(a);
-                st.speed_max = st.speed_max.max(u.hypot(v));
+                st.speed_max = st.speed_max.max(norm(u, v));
             }
         }
         st
@@ -556,18 +592,29 @@ impl Kernel<'_> {
         let wall = (fj == 0 && self.bc.y_min == Boundary::Wall)
             || (fj == ny && self.bc.y_max == Boundary::Wall);
         let mut outflow = 0.0;
+        let (vl, vr) = (self.view::<true>(jl), self.view::<true>(jr));
+        let (vll, vrr) = if self.second {
+            (self.view::<true>(jl - 1), self.view::<true>(jr + 1))
+        } else {
+            (vl, vr)
+        };
+        // Centred X differences of ζ and B̃ at column i of a row.
+        let dx_diffs = |v: &RowView, i: isize| {
+            let (a, b) = (v.get::<true>(i + 1), v.get::<true>(i - 1));
+            (a.zeta() - b.zeta(), a.b - b.b)
+        };
         for (i, o) in out.iter_mut().enumerate().take(nx) {
             let ii = i as isize;
             *o = [0.0; 6];
-            let cl = self.cell::<true>(ii, jl);
-            let cr = self.cell::<true>(ii, jr);
+            let cl = vl.get::<true>(ii);
+            let cr = vr.get::<true>(ii);
             if cl.h <= 0.0 && cr.h <= 0.0 {
                 continue;
             }
             if cl.at_rest() && cr.at_rest() {
                 let held = wall || {
-                    let (dzl, dbl) = self.dx_diffs::<true>(ii, jl);
-                    let (dzr, dbr) = self.dx_diffs::<true>(ii, jr);
+                    let (dzl, dbl) = dx_diffs(&vl, ii);
+                    let (dzr, dbr) = dx_diffs(&vr, ii);
                     let dz = 0.5 * (dzl + dzr);
                     let db = 0.5 * (dbl + dbr);
                     self.held(
@@ -585,7 +632,7 @@ impl Kernel<'_> {
             }
             // Second neighbours matter only to the second-order reconstruction.
             let (lm, rp) = if self.second {
-                (self.cell::<true>(ii, jl - 1), self.cell::<true>(ii, jr + 1))
+                (vll.get::<true>(ii), vrr.get::<true>(ii))
             } else {
                 (cl, cr)
             };
@@ -665,7 +712,7 @@ fn cell_bound(two_d: bool, gn: f64, dxh: f64, dy: f64, h: f64, qx: f64, qy: f64)
     } else {
         (u.abs() + c) / dxh
     };
-    (a, u.hypot(v))
+    (a, norm(u, v))
 }
 
 /// Heun's average `state = (state + stage2) / 2`, with the moving flags and the wave-speed

@@ -32,7 +32,7 @@ impl State {
             return 0.0;
         }
         let qy = if self.qy.is_empty() { 0.0 } else { self.qy[k] };
-        self.qx[k].hypot(qy) / h
+        (self.qx[k] * self.qx[k] + qy * qy).sqrt() / h
     }
 
     /// Velocity (U, V) of cell `k`.
