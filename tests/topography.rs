@@ -490,3 +490,68 @@ mod reference_path {
         }
     }
 }
+
+mod thickness {
+    //! Initial thickness given vertically or normal to the bed, converted by geometry.
+    use super::*;
+
+    const SLOPE: f64 = 0.5;
+
+    #[test]
+    fn a_uniform_vertical_layer_on_a_plane_is_h_cos_theta_normal_to_it() {
+        // Free surface 0.2 m above the bed z = 0.5 x, vertically: H = 0.2 cosθ, tanθ = 0.5.
+        let s = solver_from(&scene(
+            "Line(x: (0.0, 4.0), cells: 40)",
+            &format!("Cartesian(\"{SLOPE}*x\")"),
+            &format!("Surface(\"{SLOPE}*x + 0.2\")"),
+            "Coulomb(delta0: 30.0)",
+            1,
+            "",
+        ));
+        let want = 0.2 * SLOPE.atan().cos();
+        for (i, &h) in s.state.h.iter().enumerate() {
+            assert!((h - want).abs() < 1e-12, "cell {i}: {h} vs {want}");
+        }
+    }
+
+    fn raster(value: f64) -> String {
+        let mut t = String::from("ncols 8\nnrows 4\nxllcorner 0\nyllcorner 0\ncellsize 0.5\n");
+        for _ in 0..4 {
+            t.push_str(&vec![value.to_string(); 8].join(" "));
+            t.push('\n');
+        }
+        t
+    }
+
+    fn raster_scene(measured: &str) -> Solver {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("mass.asc"), raster(0.2)).unwrap();
+        let text = scene(
+            "Plane(x: (0.0, 4.0), y: (0.0, 2.0), cells: (8, 4))",
+            &format!("Cartesian(\"{SLOPE}*x\")"),
+            &format!("Raster(path: \"mass.asc\", measured: {measured})"),
+            "Coulomb(delta0: 30.0)",
+            1,
+            "",
+        );
+        let path = dir.path().join("s.ron");
+        std::fs::write(&path, text).unwrap();
+        LoadedScene::load(&path).unwrap().build().unwrap()
+    }
+
+    #[test]
+    fn raster_thickness_vertical_or_normal() {
+        let c = SLOPE.atan().cos();
+        let normal = raster_scene("Normal");
+        assert!(normal.state.h.iter().all(|&h| h == 0.2));
+        // Vertical: converted along the normals; the raster ends at x = 4, so the last column
+        // (whose normal leaves the raster) is left out of the check.
+        let vertical = raster_scene("Vertical");
+        for j in 0..4 {
+            for i in 0..7 {
+                let h = vertical.state.h[j * 8 + i];
+                assert!((h - 0.2 * c).abs() < 1e-12, "({i}, {j}): {h} vs {}", 0.2 * c);
+            }
+        }
+    }
+}
