@@ -550,7 +550,11 @@ mod thickness {
         for j in 0..4 {
             for i in 0..7 {
                 let h = vertical.state.h[j * 8 + i];
-                assert!((h - 0.2 * c).abs() < 1e-12, "({i}, {j}): {h} vs {}", 0.2 * c);
+                assert!(
+                    (h - 0.2 * c).abs() < 1e-12,
+                    "({i}, {j}): {h} vs {}",
+                    0.2 * c
+                );
             }
         }
     }

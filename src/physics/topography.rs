@@ -22,6 +22,9 @@ pub struct Topography {
     pub sy: Vec<f64>,
     /// c = 1 / √(1 + |∇B|²), the cosine of the local slope angle.
     pub c: Vec<f64>,
+    /// ∇B = s / c, X and Y components.
+    pub bx: Vec<f64>,
+    pub by: Vec<f64>,
     /// 𝓗 = c³ ∇²B: the XX, XY and YY entries.
     pub hxx: Vec<f64>,
     pub hxy: Vec<f64>,
@@ -61,6 +64,8 @@ impl Topography {
             sx: vec![0.0; n],
             sy: vec![0.0; n],
             c: vec![1.0; n],
+            bx: vec![0.0; n],
+            by: vec![0.0; n],
             hxx: vec![0.0; n],
             hxy: vec![0.0; n],
             hyy: vec![0.0; n],
@@ -80,6 +85,8 @@ impl Topography {
                 t.sx[k] = bx * c;
                 t.sy[k] = by * c;
                 t.c[k] = c;
+                t.bx[k] = bx;
+                t.by[k] = by;
                 t.hxx[k] = c3 * bxx;
                 t.hxy[k] = c3 * bxy;
                 t.hyy[k] = c3 * byy;

@@ -101,6 +101,9 @@ struct GCell {
     sx: f64,
     sy: f64,
     c: f64,
+    /// ∇B.
+    bx: f64,
+    by: f64,
 }
 
 impl GCell {
@@ -190,6 +193,8 @@ impl CurvedKernel<'_> {
             sx: t.sx[k],
             sy: if TWO_D { t.sy[k] } else { 0.0 },
             c: t.c[k],
+            bx: t.bx[k],
+            by: if TWO_D { t.by[k] } else { 0.0 },
         };
         if wx {
             c.qx = -c.qx;
@@ -210,7 +215,7 @@ impl CurvedKernel<'_> {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn recon(&self, m: GCell, c: GCell, p: GCell, along_x: bool, d: f64) -> Recon {
         let (u, v) = c.vel();
         let (un, ut) = if along_x { (u, v) } else { (v, u) };
@@ -275,16 +280,15 @@ impl CurvedKernel<'_> {
 
     /// The face between cell `l` = (i, j) and its neighbour at +1 along the direction.
     /// Returns what it gives (see [`FaceOut`]) and its mass flux × face length.
-    #[inline]
+    #[inline(always)]
     fn face<const TWO_D: bool>(
         &self,
         along_x: bool,
         i: isize,
         j: isize,
         wall: bool,
+        [lm, cl, cr, rp]: [GCell; 4],
     ) -> (FaceOut, f64) {
-        let cl = self.cell::<TWO_D>(i, j);
-        let cr = self.nb::<TWO_D>(along_x, i, j, 1);
         if cl.h <= 0.0 && cr.h <= 0.0 {
             return ([0.0; 6], 0.0);
         }
@@ -294,13 +298,16 @@ impl CurvedKernel<'_> {
             (self.grid.dy, self.grid.dx)
         };
         let sn = |c: &GCell| if along_x { c.sx } else { c.sy };
-        let st = |c: &GCell| if along_x { c.sy } else { c.sx };
-        // The face's normal from the mean bed gradient ∇B = s/c of its two cells, so that
-        // s_f and c_f are those of one unit normal (in 1D 1 − s_f² = c_f² and α_f = 1).
-        let gn_b = 0.5 * (sn(&cl) / cl.c + sn(&cr) / cr.c);
-        let gt_b = 0.5 * (st(&cl) / cl.c + st(&cr) / cr.c);
+        // The face's normal from the mean bed gradient ∇B of its two cells, so that s_f and
+        // c_f are those of one unit normal, and α_f = (1 − s_n,f²)/c_f² = 1 + (∂_t B)_f²
+        // (exactly 1 in 1D).
+        let pick = |c: &GCell| if along_x { (c.bx, c.by) } else { (c.by, c.bx) };
+        let ((bnl, btl), (bnr, btr)) = (pick(&cl), pick(&cr));
+        let gn_b = 0.5 * (bnl + bnr);
+        let gt_b = 0.5 * (btl + btr);
         let c_f = 1.0 / (1.0 + gn_b * gn_b + gt_b * gt_b).sqrt();
         let (sn_f, st_f) = (gn_b * c_f, gt_b * c_f);
+        let alpha = 1.0 + gt_b * gt_b;
         if cl.at_rest() && cr.at_rest() {
             let held = wall || {
                 let (el, hl) = self.tangential::<TWO_D>(along_x, i, j);
@@ -327,17 +334,8 @@ impl CurvedKernel<'_> {
                 return ([0.0; 6], 0.0);
             }
         }
-        let (lm, rp) = if self.second {
-            (
-                self.nb::<TWO_D>(along_x, i, j, -1),
-                self.nb::<TWO_D>(along_x, i, j, 2),
-            )
-        } else {
-            (cl, cr)
-        };
         let lrec = self.recon(lm, cl, cr, along_x, d);
         let rrec = self.recon(cl, cr, rp, along_x, d);
-        let alpha = (1.0 - sn_f * sn_f) / (c_f * c_f);
         let side = |c: &GCell, (h, eta, un, ut): (f64, f64, f64, f64)| Side {
             h: c.c * h / c_f,
             z: (eta - c.c * h) / c_f,
@@ -365,11 +363,22 @@ impl CurvedKernel<'_> {
     /// X faces of row j (nx + 1 of them); returns the outflow rate through X sides.
     fn x_faces<const TWO_D: bool>(&self, j: usize, out: &mut [FaceOut]) -> f64 {
         let nx = self.grid.nx;
+        let jj = j as isize;
         let mut outflow = 0.0;
+        // A window of four cells slides along the row: each is fetched once.
+        let mut w = [
+            self.cell::<TWO_D>(-2, jj),
+            self.cell::<TWO_D>(-1, jj),
+            self.cell::<TWO_D>(0, jj),
+            self.cell::<TWO_D>(1, jj),
+        ];
         for (f, o) in out.iter_mut().enumerate() {
             let wall = (f == 0 && self.bc.x_min == Boundary::Wall)
                 || (f == nx && self.bc.x_max == Boundary::Wall);
-            let (v, q) = self.face::<TWO_D>(true, f as isize - 1, j as isize, wall);
+            if f > 0 {
+                w = [w[1], w[2], w[3], self.cell::<TWO_D>(f as isize + 1, jj)];
+            }
+            let (v, q) = self.face::<TWO_D>(true, f as isize - 1, jj, wall, w);
             *o = v;
             if f == 0 {
                 outflow -= q;
@@ -386,8 +395,21 @@ impl CurvedKernel<'_> {
         let wall = (fj == 0 && self.bc.y_min == Boundary::Wall)
             || (fj == ny && self.bc.y_max == Boundary::Wall);
         let mut outflow = 0.0;
+        let (jl, second) = (fj as isize - 1, self.second);
         for (i, o) in out.iter_mut().enumerate() {
-            let (v, q) = self.face::<true>(false, i as isize, fj as isize - 1, wall);
+            let ii = i as isize;
+            let (cl, cr) = (self.cell::<true>(ii, jl), self.cell::<true>(ii, jl + 1));
+            let w = if second {
+                [
+                    self.cell::<true>(ii, jl - 1),
+                    cl,
+                    cr,
+                    self.cell::<true>(ii, jl + 2),
+                ]
+            } else {
+                [cl, cl, cr, cr]
+            };
+            let (v, q) = self.face::<true>(false, ii, jl, wall, w);
             *o = v;
             if fj == 0 {
                 outflow -= q;
@@ -417,10 +439,12 @@ impl CurvedKernel<'_> {
         let jj = j as isize;
         let xrow = &xf[j * (nx + 1)..(j + 1) * (nx + 1)];
         let mut st = Stats::default();
+        // The cells i − 1, i, i + 1 of the row, slid along it.
+        let (mut xm, mut c) = (self.cell::<TWO_D>(-1, jj), self.cell::<TWO_D>(0, jj));
         for i in 0..nx {
             let ii = i as isize;
             let k = j * nx + i;
-            let c = self.cell::<TWO_D>(ii, jj);
+            let xp = self.cell::<TWO_D>(ii + 1, jj);
             let (lo, hi) = (xrow[i], xrow[i + 1]);
             // This cell is the right side of its low face and the left side of its high face.
             let mut rm = lo[0] - hi[0];
@@ -460,10 +484,6 @@ impl CurvedKernel<'_> {
                 qys += dt * c.h * ay;
             }
             // Centred J = 1 − ∇·(sH) and driving slope √(Gᵗ(𝓘 − ssᵗ)G)/c at the cell.
-            let (xp, xm) = (
-                self.cell::<TWO_D>(ii + 1, jj),
-                self.cell::<TWO_D>(ii - 1, jj),
-            );
             let mut jac = 1.0 - (xp.sx * xp.h - xm.sx * xm.h) / (2.0 * dx);
             let gx = (xp.eta() - xm.eta()) / (2.0 * dx);
             let mut gy = 0.0;
@@ -518,6 +538,7 @@ impl CurvedKernel<'_> {
             let (a, s) = cell_bound(self.grid, &self.ph, t, k, hn, qx, qy);
             st.amax = st.amax.max(a);
             st.speed_max = st.speed_max.max(s);
+            (xm, c) = (c, xp);
         }
         st
     }
