@@ -153,3 +153,41 @@ fn background_stepping_advances_and_takes_live_changes() {
         "NC climbs after the switch"
     );
 }
+
+#[test]
+fn the_curvature_switch_changes_a_general_topography_run() {
+    // Test 3 (CURV) with and without 𝓗 in the friction, stepped by the plugin side by side:
+    // in the concave bend 𝓗 > 0 raises the friction, so the run with it is slower.
+    let mut app = App::new();
+    app.add_plugins(MinimalPlugins)
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+            50,
+        )))
+        .insert_resource(
+            Simulation::new(
+                load("test3-bend-15-45.ron", &["cells=1750"]),
+                Some(&["curvature=true".to_string()]),
+            )
+            .unwrap(),
+        )
+        .add_plugins(SimulationPlugin);
+    app.update();
+    sim(&mut app).set_curvature(1, false);
+    assert!(!sim(&mut app).runs[1].solver.physics.curvature);
+    assert!(sim(&mut app).runs[0].solver.physics.curvature);
+    sim(&mut app).run_to(3.0).unwrap();
+    let s = sim(&mut app);
+    let ke = |k: usize| {
+        let r = &s.runs[k].solver;
+        (0..r.grid.cells())
+            .map(|c| r.volume(c) * r.speed(c).powi(2))
+            .sum::<f64>()
+    };
+    assert!((s.time() - 3.0).abs() < 1e-9, "{}", s.time());
+    println!(
+        "kinetic energy at 3 s: with 𝓗 {:.4e}, without {:.4e}",
+        ke(0),
+        ke(1)
+    );
+    assert!(ke(1) > 1.2 * ke(0), "with 𝓗 {}, without {}", ke(0), ke(1));
+}

@@ -208,8 +208,8 @@ pub fn physics_ui(ui: &mut egui::Ui, sim: &mut Simulation, k: usize, controls: &
         });
         let mut curvature = on;
         if ui
-            .checkbox(&mut curvature, "curvature 𝓗 in the bed pressure (eq. 43)")
-            .on_hover_text("off: 𝓗 = 0 in the friction, as the paper's \"SHALTOP (𝓗 = 0)\"")
+            .checkbox(&mut curvature, "curvature term in the bed pressure (eq. 43)")
+            .on_hover_text("off: the curvature tensor is set to 0 in the friction, as the paper's \"SHALTOP (H = 0)\"")
             .changed()
         {
             sim.set_curvature(k, curvature);
@@ -225,7 +225,7 @@ pub fn physics_ui(ui: &mut egui::Ui, sim: &mut Simulation, k: usize, controls: &
             false,
             egui::Checkbox::new(
                 &mut curvature,
-                "curvature 𝓗 (general-topography model only)",
+                "curvature term (general-topography model only)",
             ),
         );
     }
