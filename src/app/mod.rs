@@ -107,7 +107,13 @@ fn setup_scene(
     mut commands: Commands,
     mut ambient: ResMut<GlobalAmbientLight>,
     target: Option<Res<capture::CaptureTarget>>,
+    adapter: Option<Res<bevy::render::renderer::RenderAdapterInfo>>,
 ) {
+    // On a software renderer (Mesa's lavapipe) multisampling costs a third of each frame
+    // (measured on Test 5 in a 1400 × 900 window: 1.0 s → 0.65–0.74 s), time taken from the
+    // solver on the same cores: the window drops it there. Captures keep it, so that golden
+    // images do not depend on the display.
+    let software = adapter.is_some_and(|a| format!("{:?}", a.device_type) == "Cpu");
     let mut camera = commands.spawn((
         Camera3d::default(),
         MainCamera,
@@ -116,6 +122,8 @@ fn setup_scene(
     if let Some(t) = target {
         // Headless: render into the capture image instead of a window.
         camera.insert(bevy::camera::RenderTarget::Image(t.image.clone().into()));
+    } else if software {
+        camera.insert(Msaa::Off);
     }
     commands.spawn((
         DirectionalLight {
