@@ -425,6 +425,7 @@ impl CurvedKernel<'_> {
     fn update_row<const TWO_D: bool>(
         &self,
         j: usize,
+        // The X faces of this row (nx + 1).
         xf: &[FaceOut],
         yf: &[FaceOut],
         oh: &mut [f64],
@@ -437,7 +438,7 @@ impl CurvedKernel<'_> {
         let (nx, dt, g) = (self.grid.nx, self.dt, self.ph.g);
         let (dx, dy) = (self.grid.dx, self.grid.dy);
         let jj = j as isize;
-        let xrow = &xf[j * (nx + 1)..(j + 1) * (nx + 1)];
+        let xrow = xf;
         let mut st = Stats::default();
         // The cells i − 1, i, i + 1 of the row, slid along it.
         let (mut xm, mut c) = (self.cell::<TWO_D>(-1, jj), self.cell::<TWO_D>(0, jj));
@@ -552,8 +553,8 @@ impl CurvedKernel<'_> {
     ) -> Stats {
         let (nx, ny) = (self.grid.nx, self.grid.ny);
         let s = out.state;
-        xf.resize(ny * (nx + 1), [0.0; 6]);
         if !self.grid.is_2d() {
+            xf.resize(nx + 1, [0.0; 6]);
             let outflow = self.x_faces::<false>(0, xf);
             let st = self.update_row::<false>(
                 0,
@@ -572,17 +573,13 @@ impl CurvedKernel<'_> {
             };
         }
         yf.resize((ny + 1) * nx, [0.0; 6]);
-        let x_out: f64 = xf
-            .par_chunks_mut(nx + 1)
-            .enumerate()
-            .map(|(j, row)| self.x_faces::<true>(j, row))
-            .sum();
         let y_out: f64 = yf
             .par_chunks_mut(nx)
             .enumerate()
             .map(|(fj, row)| self.y_faces(fj, row))
             .sum();
-        let (xf, yf): (&[FaceOut], &[FaceOut]) = (xf, yf);
+        let yf: &[FaceOut] = yf;
+        // The X faces of a row are computed next to its update, into a buffer per thread.
         let st = (
             s.h.par_chunks_mut(nx),
             s.qx.par_chunks_mut(nx),
@@ -593,12 +590,20 @@ impl CurvedKernel<'_> {
         )
             .into_par_iter()
             .enumerate()
-            .map(|(j, (h, qx, qy, jv, cv, mv))| {
-                self.update_row::<true>(j, xf, yf, h, qx, qy, jv, cv, mv)
-            })
+            .map_init(
+                || vec![[0.0; 6]; nx + 1],
+                |xrow, (j, (h, qx, qy, jv, cv, mv))| {
+                    let x_out = self.x_faces::<true>(j, xrow);
+                    let st = self.update_row::<true>(j, xrow, yf, h, qx, qy, jv, cv, mv);
+                    Stats {
+                        outflow_rate: st.outflow_rate + x_out,
+                        ..st
+                    }
+                },
+            )
             .reduce(Stats::default, Stats::merge);
         Stats {
-            outflow_rate: x_out + y_out,
+            outflow_rate: st.outflow_rate + y_out,
             ..st
         }
     }
