@@ -627,10 +627,12 @@ pub(crate) fn cell_bound(
     let (c, sx) = (t.c[k], t.sx[k]);
     let sy = if two_d { t.sy[k] } else { 0.0 };
     let (u, v) = (qx / h, qy / h);
-    let ax = (1.0 - sx * sx) / (c * c);
+    // α_X = (1 − s_X²)/c² = 1 + (∂Y B)², α_Y = 1 + (∂X B)².
+    let by = if two_d { t.by[k] } else { 0.0 };
+    let ax = 1.0 + by * by;
     let mut a = c * (u.abs() + (ph.g * c * ax * h).sqrt()) / grid.dx;
     if two_d {
-        let ay = (1.0 - sy * sy) / (c * c);
+        let ay = 1.0 + t.bx[k] * t.bx[k];
         a += c * (v.abs() + (ph.g * c * ay * h).sqrt()) / grid.dy;
     }
     (a, topo_norm(c, sx, sy, qx, qy) / h)
