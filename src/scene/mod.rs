@@ -123,6 +123,9 @@ pub enum Bed {
     /// A bed elevation raster (ESRI ASCII grid), path relative to the scene file. For the
     /// general model its cells must be the domain's cells; RPθ samples it bilinearly.
     Raster(String),
+    /// The same raster with its edge values continued outward (RPθ only: where the bed
+    /// bends away from the plane, the plane's normals can meet the bed beyond the raster).
+    RasterExtended(String),
     /// Two planes joined by a circular arc (Test 3).
     Bend(Bend),
     /// The Gray–Wieland–Hutter chute (Test 8), from its analytic description.
@@ -441,6 +444,15 @@ impl LoadedScene {
             Bed::Raster(path) => {
                 self.raster(path)?;
             }
+            Bed::RasterExtended(path) => {
+                self.raster(path)?;
+                if matches!(s.model, Model::Topography { .. }) {
+                    return Err(self.error_at(
+                        "RasterExtended",
+                        "the general model takes the raster's own cells: use Raster(…)",
+                    ));
+                }
+            }
             Bed::Bend(b) => b.check().map_err(|m| self.error_at("Bend", m))?,
             Bed::Chute(c) => c.check().map_err(|m| self.error_at("Chute", m))?,
             Bed::Offset(f) => {
@@ -581,6 +593,14 @@ impl LoadedScene {
             Bed::Raster(path) => {
                 let r = self.raster(path)?;
                 Some(Box::new(move |x, y| r.sample(x, y).unwrap_or(f64::NAN)))
+            }
+            Bed::RasterExtended(path) => {
+                let r = self.raster(path)?;
+                let ((xa, xb), (ya, yb)) = r.extent();
+                Some(Box::new(move |x, y| {
+                    r.sample(x.clamp(xa, xb), y.clamp(ya, yb))
+                        .unwrap_or(f64::NAN)
+                }))
             }
             Bed::Bend(b) => {
                 let b = *b;
