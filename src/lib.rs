@@ -2,17 +2,20 @@
 //!
 //! Depth-averaged granular avalanche flows with the bed-pressure correction of the friction
 //! term of Bouchut, Delgado-Sánchez, Fernández-Nieto, Mangeney & Narbona-Reina: Savage–Hutter
-//! type models over a reference plane of slope θ (RPθ, eqs. 7, 21, 37), the corrections of
-//! Table 1 and Coulomb or Pouliquen–Forterre friction. The point is the threshold of motion:
+//! type models over a reference plane of slope θ (RPθ, eqs. 7, 21, 37) and over a general
+//! topography with curvature (eq. 32; CURV in 1D, SHALTOP-like in 2D; eqs. 33, 43), the
+//! corrections of Table 1 and Coulomb or Pouliquen–Forterre friction. The point is the threshold of motion:
 //! a pile whose free surface is below the repose angle stays exactly at rest.
 //!
 //! Module map (data flows one way: scene → solver → outputs):
 //!
 //! - [`physics`]: the paper's equations without numerics: [`physics::friction`] (eqs. 3, 4),
 //!   [`physics::correction`] (Table 1, eqs. 13, 15), [`physics::reference_plane`]
-//!   (eqs. 5, 6, 12, 34–36).
-//! - [`solver`]: the finite-volume scheme, [`solver::scheme`] states its discrete equations.
-//! - [`scene`]: RON scene files, validation, formulas, `--set` overrides.
+//!   (eqs. 5, 6, 12, 34–36), [`physics::topography`] (eqs. 28, 31, 33, 43).
+//! - [`solver`]: the finite-volume schemes; [`solver::scheme`] (RPθ) and [`solver::curved`]
+//!   (general topography) state their discrete equations.
+//! - [`scene`]: RON scene files, validation, formulas, rasters, analytic beds, `--set`
+//!   overrides.
 //! - [`output`]: CSV files written atomically.
 //! - [`cli`]: the `repose` command's subcommands (`run`, `bench`).
 //! - `app` (feature `gui`, on by default): the Bevy visualiser, plugins around the solver.

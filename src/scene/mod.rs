@@ -1,15 +1,16 @@
 //! Scene files: the RON schema, its validation, and building a [`Solver`] from it.
 //!
-//! A scene names the model (a reference plane of slope θ), the domain and its cells, the
-//! boundaries, the bed, the initial mass, the friction law, the correction of Table 1, the
-//! CFL number, the order, the end time and the output times. Angles are in degrees,
-//! lengths in metres, times in seconds. Unknown fields are errors. Every error names the
-//! file, the line and column, and what was expected.
+//! A scene names the model (a reference plane of slope θ, or the general-topography model),
+//! the domain and its cells, the boundaries, the bed, the initial mass, the friction law, the
+//! correction of Table 1, the CFL number, the order, the end time and the output times.
+//! Angles are in degrees, lengths in metres, times in seconds. Unknown fields are errors.
+//! Every error names the file, the line and column, and what was expected.
 //!
 //! Beds and masses are given either in model terms (B̃ or H as formulas in `X`, `Y`, or the
-//! paper's analytic shapes) or in Cartesian terms (a bed b(x, y) and a free surface η(x, y),
-//! as in the paper's Tests 2 and 6), converted by geometry
-//! ([`crate::physics::reference_plane`]).
+//! paper's analytic shapes) or in Cartesian terms (a bed b(x, y) — a formula, an ESRI raster
+//! ([`raster`]) or an analytic shape ([`shapes`]) — and a free surface η(x, y) or a thickness
+//! raster), converted by geometry along the normals ([`crate::physics::reference_plane`],
+//! [`crate::physics::topography`]).
 
 pub mod expr;
 pub mod overrides;
