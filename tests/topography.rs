@@ -114,7 +114,7 @@ mod plane {
 fn changes_in_one_step(mut s: Solver) -> bool {
     let h0 = s.state.h.clone();
     s.step(f64::INFINITY).unwrap();
-    s.moving.iter().any(|&m| m == 1) || s.state.h != h0
+    s.moving.contains(&1) || s.state.h != h0
 }
 
 /// The steepest chord, in degrees, between the Cartesian free-surface points of two
@@ -264,7 +264,7 @@ mod conservation {
         ));
         let m0 = s.mass();
         s.advance_to(0.5).unwrap();
-        assert!(s.moving.iter().any(|&m| m == 1));
+        assert!(s.moving.contains(&1));
         assert!(s.state.h.iter().all(|&h| h >= 0.0));
         assert!((s.mass() - m0).abs() < 1e-12 * m0, "{} {}", s.mass(), m0);
         assert_eq!(s.outflow, 0.0);

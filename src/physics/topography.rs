@@ -179,7 +179,7 @@ mod tests {
 
     #[test]
     fn in_one_dimension_the_curvature_acceleration_cancels() {
-        for &(s, u, h) in &[(0.3, 2.0, 0.7), (-0.9, -5.5, 3.1), (0.7071, 13.0, -0.02)] {
+        for &(s, u, h) in &[(0.3, 2.0, 0.7), (-0.9, -5.5, 3.1), (0.6, 13.0, -0.02)] {
             let c = (1.0f64 - s * s).sqrt();
             let (ax, ay) = curvature_acceleration((s, 0.0), c, (h, 0.0, 0.0), (u, 0.0));
             assert!(ax.abs() <= 1e-15 * (u * u * h).abs().max(1.0), "{ax}");

@@ -80,6 +80,9 @@ fn default_wet() -> f64 {
     1e-6
 }
 
+/// A Cartesian elevation z(x, y).
+type Elevation = Box<dyn Fn(f64, f64) -> f64>;
+
 /// The depth-averaged model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -584,7 +587,7 @@ impl LoadedScene {
 
     /// The bed as a Cartesian elevation b(x, y), where the scene gives one (NaN outside a
     /// raster).
-    fn cartesian_bed(&self) -> Result<Option<Box<dyn Fn(f64, f64) -> f64>>, SceneError> {
+    fn cartesian_bed(&self) -> Result<Option<Elevation>, SceneError> {
         Ok(match &self.scene.bed {
             Bed::Plane | Bed::Offset(_) => None,
             Bed::Cartesian(f) => {

@@ -90,7 +90,7 @@ impl Chute {
                 self.bend.0, self.bend.1
             ));
         }
-        if !(self.channel_radius > 0.0) {
+        if self.channel_radius.is_nan() || self.channel_radius <= 0.0 {
             return Err(format!(
                 "expected channel_radius > 0, found {}",
                 self.channel_radius
