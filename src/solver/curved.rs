@@ -83,7 +83,7 @@ use rayon::prelude::*;
 use super::H_DRY;
 use super::flux::{Side, hydrostatic_hll};
 use super::grid::{Boundaries, Boundary, Grid};
-use super::scheme::{Kernel, Physics, Stats};
+use super::scheme::{Kernel, Physics, Stats, minmod};
 use super::state::State;
 use crate::physics::correction::Local;
 use crate::physics::topography::{Topography, curvature_acceleration, pressure_factor};
@@ -133,17 +133,6 @@ struct Recon {
     plus: (f64, f64, f64, f64),
     half_source: f64,
     half_iso: f64,
-}
-
-#[inline]
-fn minmod(a: f64, b: f64) -> f64 {
-    if a * b <= 0.0 {
-        0.0
-    } else if a.abs() < b.abs() {
-        a
-    } else {
-        b
-    }
 }
 
 /// |q|_topo = √(c²|q|² + (s·q)²): H times the material speed.
@@ -239,8 +228,9 @@ impl CurvedKernel<'_> {
         let se = minmod(c.eta() - m.eta(), p.eta() - c.eta());
         let sun = minmod(un - unm, unp - un);
         let sut = minmod(ut - utm, utp - ut);
-        let sn = if along_x { c.sx } else { c.sy };
-        let alpha = (1.0 - sn * sn) / (c.c * c.c);
+        // α = (1 − s_n²)/c² = 1 + (∂_t B)², as at the faces.
+        let bt = if along_x { c.by } else { c.bx };
+        let alpha = 1.0 + bt * bt;
         let iso = -0.5 * self.ph.g * c.h * se / d;
         Recon {
             minus: (

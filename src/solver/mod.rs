@@ -73,7 +73,7 @@ pub struct Solver {
     stage2: State,
     /// What each Y face gives its two cells, computed once per face (2D only).
     yfaces: Vec<[f64; 6]>,
-    /// X faces of the general-topography scheme.
+    /// X faces of the general-topography scheme in 1D (2D computes them per row).
     xfaces: Vec<[f64; 6]>,
     amax: f64,
     speed_max: f64,
@@ -269,51 +269,39 @@ impl Solver {
             crate::physics::friction::FrictionLaw::Coulomb { delta0 } => Some(delta0.tan()),
             _ => None,
         };
-        if let Some(topo) = &self.topography {
-            let kernel = curved::CurvedKernel {
+        let out = Out {
+            state: &mut *output,
+            j: &mut self.jacobian,
+            c: &mut self.correction,
+            moving: &mut self.moving,
+        };
+        let second = self.numerics.order == Order::Second;
+        let st = match &self.topography {
+            Some(topo) => curved::CurvedKernel {
                 grid: &self.grid,
                 bc: self.boundaries,
                 ph: self.physics,
-                second: self.numerics.order == Order::Second,
+                second,
                 topo,
                 input,
                 speed_max,
                 dt,
                 coulomb_mu,
-            };
-            let st = kernel.run(
-                Out {
-                    state: output,
-                    j: &mut self.jacobian,
-                    c: &mut self.correction,
-                    moving: &mut self.moving,
-                },
-                &mut self.xfaces,
-                &mut self.yfaces,
-            );
-            output.t = input.t + dt;
-            return st;
-        }
-        let kernel = Kernel {
-            grid: &self.grid,
-            bc: self.boundaries,
-            ph: self.physics,
-            second: self.numerics.order == Order::Second,
-            bed: &self.bed,
-            input,
-            speed_max,
-            dt,
-            coulomb_mu,
+            }
+            .run(out, &mut self.xfaces, &mut self.yfaces),
+            None => Kernel {
+                grid: &self.grid,
+                bc: self.boundaries,
+                ph: self.physics,
+                second,
+                bed: &self.bed,
+                input,
+                speed_max,
+                dt,
+                coulomb_mu,
+            }
+            .run(out, &mut self.yfaces),
         };
-        let st = kernel.run(
-            Out {
-                state: output,
-                j: &mut self.jacobian,
-                c: &mut self.correction,
-                moving: &mut self.moving,
-            },
-            &mut self.yfaces,
-        );
         output.t = input.t + dt;
         st
     }

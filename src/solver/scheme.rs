@@ -205,8 +205,9 @@ pub(crate) fn norm(a: f64, b: f64) -> f64 {
     (a * a + b * b).sqrt()
 }
 
+/// The minmod limiter of two one-sided differences.
 #[inline]
-fn minmod(a: f64, b: f64) -> f64 {
+pub(crate) fn minmod(a: f64, b: f64) -> f64 {
     if a * b <= 0.0 {
         0.0
     } else if a.abs() < b.abs() {
