@@ -57,6 +57,10 @@ enum Command {
         /// Print CSV.
         #[arg(long)]
         csv: bool,
+        /// Only the cases whose `case/model/order` contains this text, e.g.
+        /// `--only dam-2d-512x512/RP30/1` or `--only GEN` (repeatable: any of them).
+        #[arg(long, value_name = "TEXT")]
+        only: Vec<String>,
     },
 }
 
@@ -212,7 +216,9 @@ fn main() -> ExitCode {
             quiet,
         })
         .map(|_| ()),
-        Some(Command::Bench { quick, csv }) => cli::bench::bench(quick, csv).map(|_| ()),
+        Some(Command::Bench { quick, csv, only }) => {
+            cli::bench::bench(quick, csv, &only).map(|_| ())
+        }
         Some(Command::Gui { scene, compare }) => gui(scene, compare),
         Some(Command::Screenshot(args)) => screenshot(args),
         None => gui(None, Vec::new()),

@@ -212,8 +212,28 @@ pub fn measure(
     })
 }
 
-/// Runs all cases and prints the table (or CSV).
-pub fn bench(quick: bool, csv: bool) -> Result<Vec<Measurement>, CliError> {
+impl Case {
+    /// The case's key, `case/model/order`, as `--only` matches it.
+    pub fn key(&self) -> String {
+        format!("{}/{}/{}", self.name, self.model, self.order)
+    }
+}
+
+/// Runs the cases (those whose key contains one of `only`, or all when it is empty) and
+/// prints the table (or CSV).
+pub fn bench(quick: bool, csv: bool, only: &[String]) -> Result<Vec<Measurement>, CliError> {
+    let selected: Vec<Case> = cases()
+        .into_iter()
+        .filter(|c| only.is_empty() || only.iter().any(|o| c.key().contains(o.as_str())))
+        .collect();
+    if selected.is_empty() {
+        let keys: Vec<String> = cases().iter().map(Case::key).collect();
+        return Err(CliError::input(format!(
+            "no benchmark case matches --only {}; the cases are: {}",
+            only.join(", "),
+            keys.join(", ")
+        )));
+    }
     // (batches at least, seconds per batch on average): about 1 s per case with --quick.
     let (batches, batch_s) = if quick { (5, 0.2) } else { (11, 1.0) };
     if csv {
@@ -233,7 +253,7 @@ pub fn bench(quick: bool, csv: bool) -> Result<Vec<Measurement>, CliError> {
         );
     }
     let mut all = Vec::new();
-    for case in cases() {
+    for case in selected {
         let batch_steps = if quick {
             STEPS_PER_BATCH / 5
         } else {

@@ -143,7 +143,8 @@ impl Cell {
     #[inline]
     fn vel(&self) -> (f64, f64) {
         if self.h > H_DRY {
-            (self.qx / self.h, self.qy / self.h)
+            let inv = 1.0 / self.h;
+            (self.qx * inv, self.qy * inv)
         } else {
             (0.0, 0.0)
         }
@@ -263,27 +264,42 @@ pub(crate) struct Kernel<'a> {
     pub coulomb_mu: Option<f64>,
 }
 
+/// Constants of a stage. Divisions by the grid spacings are multiplications by their
+/// reciprocals: the divider is the kernel's bottleneck (a third of its cycles went to
+/// divisions by constants).
 struct Consts {
     gn: f64,
     g: f64,
-    dxh: f64,
-    dx: f64,
     dy: f64,
     sin: f64,
     tan: f64,
+    /// 1/ΔX̂, 1/ΔY.
+    inv_dxh: f64,
+    inv_dy: f64,
+    /// 1/(2ΔX̂), 1/(2ΔX), 1/(2ΔY) (centred differences), 1/ΔX.
+    inv_2dxh: f64,
+    inv_2dx: f64,
+    inv_2dy: f64,
+    inv_dx: f64,
 }
 
 impl Kernel<'_> {
     fn consts(&self) -> Consts {
         let p = self.ph.plane;
+        let (dx, dy) = (self.grid.dx, self.grid.dy);
+        let dxh = dx / p.cos;
         Consts {
             gn: self.ph.g * p.cos,
             g: self.ph.g,
-            dxh: self.grid.dx / p.cos,
-            dx: self.grid.dx,
-            dy: self.grid.dy,
+            dy,
             sin: p.sin,
             tan: p.tan,
+            inv_dxh: 1.0 / dxh,
+            inv_dy: 1.0 / dy,
+            inv_2dxh: 0.5 / dxh,
+            inv_2dx: 0.5 / dx,
+            inv_2dy: 0.5 / dy,
+            inv_dx: 1.0 / dx,
         }
     }
 
@@ -358,7 +374,7 @@ impl Kernel<'_> {
         let sut = minmod(ut - utm, utp - ut);
         let (hm, hp) = (c.h - 0.5 * sh, c.h + 0.5 * sh);
         let (zm, zp) = (c.zeta() - 0.5 * sz, c.zeta() + 0.5 * sz);
-        let d = if along_x { k.dxh } else { k.dy };
+        let inv_d = if along_x { k.inv_dxh } else { k.inv_dy };
         Recon {
             minus: Side {
                 h: hm,
@@ -372,7 +388,7 @@ impl Kernel<'_> {
                 un: un + 0.5 * sun,
                 ut: ut + 0.5 * sut,
             },
-            half_source: -0.5 * k.gn * c.h * sz / d,
+            half_source: -0.5 * k.gn * c.h * sz * inv_d,
         }
     }
 
@@ -419,7 +435,7 @@ impl Kernel<'_> {
         // ∂Yζ at column i of this row, centred.
         let dyz = |i: isize| {
             if TWO_D {
-                (vp.get::<TWO_D>(i).zeta() - vm.get::<TWO_D>(i).zeta()) / (2.0 * k.dy)
+                (vp.get::<TWO_D>(i).zeta() - vm.get::<TWO_D>(i).zeta()) * k.inv_2dy
             } else {
                 0.0
             }
@@ -467,10 +483,10 @@ impl Kernel<'_> {
                     self.held(
                         cl.h,
                         cr.h,
-                        k.tan + dz / k.dxh,
+                        k.tan + dz * k.inv_dxh,
                         s_t,
-                        1.0 - k.sin * dz / k.dx,
-                        1.0 - k.sin * (cr.b - cl.b) / k.dx,
+                        1.0 - k.sin * dz * k.inv_dx,
+                        1.0 - k.sin * (cr.b - cl.b) * k.inv_dx,
                     )
                 };
                 if held {
@@ -480,19 +496,19 @@ impl Kernel<'_> {
             let fl: FaceFlux = hydrostatic_hll(lrec.plus, rrec.minus, k.gn);
             if f > 0 {
                 let i = f - 1;
-                oh[i] -= fl.mass / k.dxh;
-                oqx[i] += -fl.mom_l / k.dxh - 0.5 * k.g * k.sin * cl.h + lrec.half_source;
+                oh[i] -= fl.mass * k.inv_dxh;
+                oqx[i] += -fl.mom_l * k.inv_dxh - 0.5 * k.g * k.sin * cl.h + lrec.half_source;
                 if TWO_D {
-                    oqy[i] -= fl.tang / k.dxh;
+                    oqy[i] -= fl.tang * k.inv_dxh;
                 }
             } else {
                 st.outflow_rate -= fl.mass * ylen;
             }
             if f < nx {
-                oh[f] += fl.mass / k.dxh;
-                oqx[f] += fl.mom_r / k.dxh - 0.5 * k.g * k.sin * cr.h + rrec.half_source;
+                oh[f] += fl.mass * k.inv_dxh;
+                oqx[f] += fl.mom_r * k.inv_dxh - 0.5 * k.g * k.sin * cr.h + rrec.half_source;
                 if TWO_D {
-                    oqy[f] += fl.tang / k.dxh;
+                    oqy[f] += fl.tang * k.inv_dxh;
                 }
             } else {
                 st.outflow_rate += fl.mass * ylen;
@@ -530,12 +546,12 @@ impl Kernel<'_> {
             let qxs = c.qx + dt * oqx[i];
             let qys = if TWO_D { c.qy + dt * oqy[i] } else { 0.0 };
             let (dzx, dbx) = (oj[i], oc[i]);
-            let jac = 1.0 - k.sin * dzx / (2.0 * k.dx);
+            let jac = 1.0 - k.sin * dzx * k.inv_2dx;
             let (mut qx, mut qy) = (0.0, 0.0);
             let mut corr = 1.0;
             if hn > H_DRY {
                 let speed_old = if c.h > H_DRY {
-                    norm(c.qx, c.qy) / c.h
+                    norm(c.qx, c.qy) * (1.0 / c.h)
                 } else {
                     0.0
                 };
@@ -543,10 +559,10 @@ impl Kernel<'_> {
                     .coulomb_mu
                     .unwrap_or_else(|| self.ph.friction.mu(hn, speed_old, k.g));
                 let s_y = dyz(ii);
-                let slope = norm(k.tan + dzx / (2.0 * k.dxh), s_y);
+                let slope = norm(k.tan + dzx * k.inv_2dxh, s_y);
                 corr = self.ph.correction.factor(&Local {
                     j: jac,
-                    j_b: 1.0 - k.sin * dbx / (2.0 * k.dx),
+                    j_b: 1.0 - k.sin * dbx * k.inv_2dx,
                     slope,
                     mu,
                     speed: speed_old,
@@ -570,11 +586,12 @@ impl Kernel<'_> {
             om[i] = (qx != 0.0 || qy != 0.0) as u8;
             if hn > H_DRY {
                 let cw = (k.gn * hn).sqrt();
-                let (u, v) = (qx / hn, qy / hn);
+                let inv_h = 1.0 / hn;
+                let (u, v) = (qx * inv_h, qy * inv_h);
                 let a = if TWO_D {
-                    (u.abs() + cw) / k.dxh + (v.abs() + cw) / k.dy
+                    (u.abs() + cw) * k.inv_dxh + (v.abs() + cw) * k.inv_dy
                 } else {
-                    (u.abs() + cw) / k.dxh
+                    (u.abs() + cw) * k.inv_dxh
                 };
                 st.amax = st.amax.max(a);
                 st.speed_max = st.speed_max.max(norm(u, v));
@@ -593,6 +610,7 @@ impl Kernel<'_> {
         let wall = (fj == 0 && self.bc.y_min == Boundary::Wall)
             || (fj == ny && self.bc.y_max == Boundary::Wall);
         let mut outflow = 0.0;
+        let dxh = self.grid.dx / self.ph.plane.cos;
         let (vl, vr) = (self.view::<true>(jl), self.view::<true>(jr));
         let (vll, vrr) = if self.second {
             (self.view::<true>(jl - 1), self.view::<true>(jr + 1))
@@ -621,10 +639,10 @@ impl Kernel<'_> {
                     self.held(
                         cl.h,
                         cr.h,
-                        (cr.zeta() - cl.zeta()) / k.dy,
-                        k.tan + dz / (2.0 * k.dxh),
-                        1.0 - k.sin * dz / (2.0 * k.dx),
-                        1.0 - k.sin * db / (2.0 * k.dx),
+                        (cr.zeta() - cl.zeta()) * k.inv_dy,
+                        k.tan + dz * k.inv_2dxh,
+                        1.0 - k.sin * dz * k.inv_2dx,
+                        1.0 - k.sin * db * k.inv_2dx,
                     )
                 };
                 if held {
@@ -640,18 +658,19 @@ impl Kernel<'_> {
             let lrec = self.recon(&k, lm, cl, cr, false);
             let rrec = self.recon(&k, cl, cr, rp, false);
             let fl = hydrostatic_hll(lrec.plus, rrec.minus, k.gn);
+            let (m, t) = (fl.mass * k.inv_dy, fl.tang * k.inv_dy);
             *o = [
-                fl.mass / k.dy,
-                fl.mom_r / k.dy + rrec.half_source,
-                fl.tang / k.dy,
-                fl.mass / k.dy,
-                -fl.mom_l / k.dy + lrec.half_source,
-                fl.tang / k.dy,
+                m,
+                fl.mom_r * k.inv_dy + rrec.half_source,
+                t,
+                m,
+                -fl.mom_l * k.inv_dy + lrec.half_source,
+                t,
             ];
             if fj == 0 {
-                outflow -= fl.mass * k.dxh;
+                outflow -= fl.mass * dxh;
             } else if fj == ny {
-                outflow += fl.mass * k.dxh;
+                outflow += fl.mass * dxh;
             }
         }
         outflow
