@@ -52,9 +52,9 @@ pub fn hydrostatic_hll(l: Side, r: Side, gn: f64) -> FaceFlux {
     let pr = 0.5 * gn * hr * hr;
     let wet_l = hl > 0.0;
     let wet_r = hr > 0.0;
-    if !wet_l && !wet_r {
-        return FaceFlux::default();
-    }
+    // No early return for two dry sides: every choice below is a select, so that a loop of
+    // faces vectorises (`solver::lanes`). Dry on both sides gives h = u = 0 and s_L = s_R = 0,
+    // so the upwind branch returns the zero flux.
     let cl = (gn * hl).sqrt();
     let cr = (gn * hr).sqrt();
     let (ul, ur) = (

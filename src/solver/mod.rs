@@ -17,6 +17,7 @@ pub mod curved;
 pub mod diagnostics;
 pub mod flux;
 pub mod grid;
+mod lanes;
 pub mod scheme;
 pub mod state;
 
@@ -71,8 +72,10 @@ pub struct Solver {
     pub last_dt: f64,
     stage1: State,
     stage2: State,
-    /// What each Y face gives its two cells, computed once per face (2D only).
+    /// What each Y face gives its two cells, computed once per face (general model, 2D).
     yfaces: Vec<[f64; 6]>,
+    /// The RPθ sweep's buffers, one per band of rows.
+    scratch: Vec<scheme::Scratch>,
     /// X faces of the general-topography scheme in 1D (2D computes them per row).
     xfaces: Vec<[f64; 6]>,
     amax: f64,
@@ -163,6 +166,7 @@ impl Solver {
             stage1: state.clone(),
             stage2: state.clone(),
             yfaces: Vec::new(),
+            scratch: Vec::new(),
             grid,
             boundaries,
             physics,
@@ -300,7 +304,7 @@ impl Solver {
                 dt,
                 coulomb_mu,
             }
-            .run(out, &mut self.yfaces),
+            .run(out, &mut self.scratch),
         };
         output.t = input.t + dt;
         st

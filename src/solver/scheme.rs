@@ -94,8 +94,8 @@
 use rayon::prelude::*;
 
 use super::H_DRY;
-use super::flux::{FaceFlux, Side, hydrostatic_hll};
 use super::grid::{Boundaries, Boundary, Grid};
+use super::lanes::{Extras, FaceSide, Faces, G, Lane, Padded, Recons, RowIn};
 use super::state::State;
 use crate::physics::correction::{Correction, Local};
 use crate::physics::friction::FrictionLaw;
@@ -124,78 +124,6 @@ pub enum Order {
 pub struct Numerics {
     pub cfl: f64,
     pub order: Order,
-}
-
-/// One cell as the kernel sees it (after boundary mapping).
-#[derive(Clone, Copy, Debug)]
-struct Cell {
-    h: f64,
-    b: f64,
-    qx: f64,
-    qy: f64,
-}
-
-impl Cell {
-    #[inline]
-    fn zeta(&self) -> f64 {
-        self.h + self.b
-    }
-    #[inline]
-    fn vel(&self) -> (f64, f64) {
-        if self.h > H_DRY {
-            let inv = 1.0 / self.h;
-            (self.qx * inv, self.qy * inv)
-        } else {
-            (0.0, 0.0)
-        }
-    }
-    #[inline]
-    fn at_rest(&self) -> bool {
-        self.qx == 0.0 && self.qy == 0.0
-    }
-}
-
-/// One boundary-mapped row of the input (see `Kernel::view`).
-#[derive(Clone, Copy)]
-struct RowView<'a> {
-    h: &'a [f64],
-    b: &'a [f64],
-    qx: &'a [f64],
-    qy: &'a [f64],
-    /// The row is a wall's mirror image: its V is reversed.
-    flip_y: bool,
-    lo: Boundary,
-    hi: Boundary,
-}
-
-impl RowView<'_> {
-    /// Cell i of the row, mapped through the X boundary.
-    #[inline(always)]
-    fn get<const TWO_D: bool>(&self, i: isize) -> Cell {
-        let (ii, flip_x) = Kernel::map(self.h.len(), self.lo, self.hi, i);
-        let mut c = Cell {
-            h: self.h[ii],
-            b: self.b[ii],
-            qx: self.qx[ii],
-            qy: if TWO_D { self.qy[ii] } else { 0.0 },
-        };
-        if flip_x {
-            c.qx = -c.qx;
-        }
-        if self.flip_y {
-            c.qy = -c.qy;
-        }
-        c
-    }
-}
-
-/// A cell's reconstructed states on its low (`minus`) and high (`plus`) faces in one
-/// direction, and half its in-cell source in that direction.
-#[derive(Clone, Copy, Debug)]
-struct Recon {
-    minus: Side,
-    plus: Side,
-    half_source: f64,
 }
 
 /// √(a² + b²): `hypot` guards against overflow that thicknesses and speeds never reach, at
@@ -250,6 +178,83 @@ pub(crate) struct Out<'a> {
     pub moving: &'a mut [u8],
 }
 
+/// One band's (or one row's) slices of the stage's outputs.
+pub(crate) struct RowOut<'a> {
+    pub h: &'a mut [f64],
+    pub qx: &'a mut [f64],
+    /// Empty in 1D.
+    pub qy: &'a mut [f64],
+    pub j: &'a mut [f64],
+    pub c: &'a mut [f64],
+    pub moving: &'a mut [u8],
+}
+
+impl<'a> RowOut<'a> {
+    /// The first `n` cells, and the rest.
+    fn split(self, n: usize) -> (RowOut<'a>, RowOut<'a>) {
+        let (h, h2) = self.h.split_at_mut(n);
+        let (qx, qx2) = self.qx.split_at_mut(n);
+        let (qy, qy2) = if self.qy.is_empty() {
+            (self.qy, &mut [][..])
+        } else {
+            self.qy.split_at_mut(n)
+        };
+        let (j, j2) = self.j.split_at_mut(n);
+        let (c, c2) = self.c.split_at_mut(n);
+        let (m, m2) = self.moving.split_at_mut(n);
+        (
+            RowOut {
+                h,
+                qx,
+                qy,
+                j,
+                c,
+                moving: m,
+            },
+            RowOut {
+                h: h2,
+                qx: qx2,
+                qy: qy2,
+                j: j2,
+                c: c2,
+                moving: m2,
+            },
+        )
+    }
+}
+
+/// Padded rows a band keeps: the second-order stencil of row j reaches rows j − 2..=j + 2.
+const RING: usize = 5;
+
+/// Bands have at least this many rows (each band recomputes one row of Y faces).
+const MIN_BAND_ROWS: usize = 8;
+
+/// Ring slot of row `r`.
+#[inline(always)]
+fn slot(r: isize) -> usize {
+    r.rem_euclid(RING as isize) as usize
+}
+
+/// Slot of row `r` among the two Y reconstructions kept.
+#[inline(always)]
+fn slot2(r: isize) -> usize {
+    r.rem_euclid(2) as usize
+}
+
+/// A band's buffers, kept between stages (the solver holds one per band).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Scratch {
+    rows: [Padded; RING],
+    /// Y reconstructions of two consecutive rows (second order).
+    yrec: [Recons; 2],
+    /// X reconstruction of the current row (second order).
+    xrec: Recons,
+    /// X faces of the current row.
+    xf: Faces,
+    /// Y faces below and above the current row.
+    yf: [Faces; 2],
+}
+
 /// Everything one stage reads.
 pub(crate) struct Kernel<'a> {
     pub grid: &'a Grid,
@@ -281,6 +286,8 @@ struct Consts {
     inv_2dx: f64,
     inv_2dy: f64,
     inv_dx: f64,
+    /// ½ g sinθ: the tangential gravity an X face gives each neighbour, per unit H.
+    half_g_sin: f64,
 }
 
 impl Kernel<'_> {
@@ -300,6 +307,7 @@ impl Kernel<'_> {
             inv_2dx: 0.5 / dx,
             inv_2dy: 0.5 / dy,
             inv_dx: 1.0 / dx,
+            half_g_sin: 0.5 * self.ph.g * p.sin,
         }
     }
 
@@ -317,78 +325,6 @@ impl Kernel<'_> {
                 let m = if low { -1 - i } else { 2 * n - 1 - i };
                 (m.clamp(0, n - 1) as usize, true)
             }
-        }
-    }
-
-    /// Row `j` of the input, mapped through the Y boundary once, so that its cells are
-    /// fetched by column alone.
-    #[inline(always)]
-    fn view<const TWO_D: bool>(&self, j: isize) -> RowView<'_> {
-        let g = self.grid;
-        let (jj, flip_y) = if TWO_D {
-            Self::map(g.ny, self.bc.y_min, self.bc.y_max, j)
-        } else {
-            (0, false)
-        };
-        let r = jj * g.nx..(jj + 1) * g.nx;
-        let s = self.input;
-        RowView {
-            h: &s.h[r.clone()],
-            b: &self.bed[r.clone()],
-            qx: &s.qx[r.clone()],
-            qy: if TWO_D { &s.qy[r] } else { &[] },
-            flip_y,
-            lo: self.bc.x_min,
-            hi: self.bc.x_max,
-        }
-    }
-
-    /// Reconstruction of `c` between neighbours `m` and `p` along X (`along_x`) or Y.
-    #[inline]
-    fn recon(&self, k: &Consts, m: Cell, c: Cell, p: Cell, along_x: bool) -> Recon {
-        let (u, v) = c.vel();
-        let (un, ut) = if along_x { (u, v) } else { (v, u) };
-        if !self.second || c.h <= H_DRY {
-            let s = Side {
-                h: c.h,
-                z: c.b,
-                un,
-                ut,
-            };
-            return Recon {
-                minus: s,
-                plus: s,
-                half_source: 0.0,
-            };
-        }
-        let (um, vm) = m.vel();
-        let (up, vp) = p.vel();
-        let (unm, utm, unp, utp) = if along_x {
-            (um, vm, up, vp)
-        } else {
-            (vm, um, vp, up)
-        };
-        let sh = minmod(c.h - m.h, p.h - c.h);
-        let sz = minmod(c.zeta() - m.zeta(), p.zeta() - c.zeta());
-        let sun = minmod(un - unm, unp - un);
-        let sut = minmod(ut - utm, utp - ut);
-        let (hm, hp) = (c.h - 0.5 * sh, c.h + 0.5 * sh);
-        let (zm, zp) = (c.zeta() - 0.5 * sz, c.zeta() + 0.5 * sz);
-        let inv_d = if along_x { k.inv_dxh } else { k.inv_dy };
-        Recon {
-            minus: Side {
-                h: hm,
-                z: zm - hm,
-                un: un - 0.5 * sun,
-                ut: ut - 0.5 * sut,
-            },
-            plus: Side {
-                h: hp,
-                z: zp - hp,
-                un: un + 0.5 * sun,
-                ut: ut + 0.5 * sut,
-            },
-            half_source: -0.5 * k.gn * c.h * sz * inv_d,
         }
     }
 
@@ -410,155 +346,267 @@ impl Kernel<'_> {
         slope <= mu * c
     }
 
-    /// One stage on row `j`: residuals, update and friction projection into `out` rows.
-    #[allow(clippy::too_many_arguments)]
-    fn row<const TWO_D: bool>(
-        &self,
-        j: usize,
-        oh: &mut [f64],
-        oqx: &mut [f64],
-        oqy: &mut [f64],
-        oj: &mut [f64],
-        oc: &mut [f64],
-        om: &mut [u8],
-        yf: &[[f64; 6]],
-    ) -> Stats {
-        let k = self.consts();
-        let nx = self.grid.nx;
-        let jj = j as isize;
-        let v0 = self.view::<TWO_D>(jj);
-        let (vm, vp) = if TWO_D {
-            (self.view::<TWO_D>(jj - 1), self.view::<TWO_D>(jj + 1))
+    /// Row `r` of the input (any integer: mapped through the Y boundary).
+    #[inline(always)]
+    fn row_in<const TWO_D: bool>(&self, r: isize) -> RowIn<'_> {
+        let g = self.grid;
+        let (jj, flip_y) = if TWO_D {
+            Self::map(g.ny, self.bc.y_min, self.bc.y_max, r)
         } else {
-            (v0, v0)
+            (0, false)
         };
-        // ∂Yζ at column i of this row, centred.
-        let dyz = |i: isize| {
+        let span = jj * g.nx..(jj + 1) * g.nx;
+        let s = self.input;
+        RowIn {
+            h: &s.h[span.clone()],
+            b: &self.bed[span.clone()],
+            qx: &s.qx[span.clone()],
+            qy: if TWO_D { &s.qy[span] } else { &[] },
+            flip_y,
+            lo: self.bc.x_min,
+            hi: self.bc.x_max,
+        }
+    }
+
+    /// The Y reconstruction of row `r`, from the padded rows r − 1, r, r + 1.
+    #[inline(always)]
+    fn y_recon(&self, k: &Consts, rows: &[Padded; RING], r: isize, out: &mut Recons) {
+        let nx = self.grid.nx;
+        let lane = |r: isize| Lane::of(&rows[slot(r)], G..G + nx, false);
+        out.build(nx, lane(r - 1), lane(r), lane(r + 1), k.gn, k.inv_dy);
+    }
+
+    /// The Y faces between rows `fj − 1` and `fj` (`fj` in 0..=ny), held faces cleared.
+    /// Returns the outflow rate through the domain's Y sides.
+    #[inline(always)]
+    fn y_faces<const SECOND: bool>(
+        &self,
+        k: &Consts,
+        fj: usize,
+        rows: &[Padded; RING],
+        yrec: &[Recons; 2],
+        out: &mut Faces,
+    ) -> f64 {
+        let (nx, ny) = (self.grid.nx, self.grid.ny);
+        let (jl, jr) = (fj as isize - 1, fj as isize);
+        let (rl, rr) = (&rows[slot(jl)], &rows[slot(jr)]);
+        let int = G..G + nx;
+        let (el, er) = if SECOND {
+            let (ql, qr) = (&yrec[slot2(jl)], &yrec[slot2(jr)]);
+            let el = Extras {
+                h: &rl.h[int.clone()],
+                half_source: Some(&ql.half_source),
+            };
+            let er = Extras {
+                h: &rr.h[int.clone()],
+                half_source: Some(&qr.half_source),
+            };
+            out.compute(nx, ql.plus(), qr.minus(), el, er, k.gn, k.inv_dy, 0.0);
+            (el, er)
+        } else {
+            let el = Extras {
+                h: &rl.h[int.clone()],
+                half_source: None,
+            };
+            let er = Extras {
+                h: &rr.h[int.clone()],
+                half_source: None,
+            };
+            let l = FaceSide::cells(Lane::of(rl, int.clone(), false));
+            let r = FaceSide::cells(Lane::of(rr, int.clone(), false));
+            out.compute(nx, l, r, el, er, k.gn, k.inv_dy, 0.0);
+            (el, er)
+        };
+        let _ = (el, er);
+        // Faces between two cells at rest: held by a wall, or by friction (module docs).
+        let wall = (fj == 0 && self.bc.y_min == Boundary::Wall)
+            || (fj == ny && self.bc.y_max == Boundary::Wall);
+        for i in 0..nx {
+            let p = i + G;
+            if !(rl.rest[p] && rr.rest[p]) || (rl.h[p] <= 0.0 && rr.h[p] <= 0.0) {
+                continue;
+            }
+            let held = wall || {
+                // Centred X differences of ζ and B̃ on both rows.
+                let dz = 0.5 * ((rl.z[p + 1] - rl.z[p - 1]) + (rr.z[p + 1] - rr.z[p - 1]));
+                let db = 0.5 * ((rl.b[p + 1] - rl.b[p - 1]) + (rr.b[p + 1] - rr.b[p - 1]));
+                self.held(
+                    rl.h[p],
+                    rr.h[p],
+                    (rr.z[p] - rl.z[p]) * k.inv_dy,
+                    k.tan + dz * k.inv_2dxh,
+                    1.0 - k.sin * dz * k.inv_2dx,
+                    1.0 - k.sin * db * k.inv_2dx,
+                )
+            };
+            if held {
+                out.clear(i);
+            }
+        }
+        let dxh = self.grid.dx / self.ph.plane.cos;
+        let mut outflow = 0.0;
+        if fj == 0 {
+            for &m in &out.mass[..nx] {
+                outflow -= m * dxh;
+            }
+        } else if fj == ny {
+            for &m in &out.mass[..nx] {
+                outflow += m * dxh;
+            }
+        }
+        outflow
+    }
+
+    /// The X faces of row `j` (faces 0..=nx), held faces cleared. Returns the outflow rate
+    /// through the domain's X sides.
+    #[inline(always)]
+    fn x_faces<const TWO_D: bool, const SECOND: bool>(
+        &self,
+        k: &Consts,
+        j: usize,
+        rows: &[Padded; RING],
+        xrec: &mut Recons,
+        out: &mut Faces,
+    ) -> f64 {
+        let nx = self.grid.nx;
+        let w = nx + 2 * G;
+        let ji = j as isize;
+        let row = &rows[slot(ji)];
+        // Face f lies between padded cells f + 1 and f + 2.
+        let n = nx + 1;
+        let grav = k.half_g_sin;
+        if SECOND {
+            let lane = Lane::of(row, 0..w, true);
+            xrec.build(
+                w - 2,
+                lane,
+                lane.shift(1, w - 1),
+                lane.shift(2, w - 2),
+                k.gn,
+                k.inv_dxh,
+            );
+            let el = Extras {
+                h: &row.h[1..],
+                half_source: Some(&xrec.half_source[0..]),
+            };
+            let er = Extras {
+                h: &row.h[2..],
+                half_source: Some(&xrec.half_source[1..]),
+            };
+            let (l, r) = (xrec.plus(), xrec.minus().shift(1, n));
+            out.compute(n, l, r, el, er, k.gn, k.inv_dxh, grav);
+        } else {
+            let el = Extras {
+                h: &row.h[1..],
+                half_source: None,
+            };
+            let er = Extras {
+                h: &row.h[2..],
+                half_source: None,
+            };
+            let l = FaceSide::cells(Lane::of(row, 1..1 + n, true));
+            let r = FaceSide::cells(Lane::of(row, 2..2 + n, true));
+            out.compute(n, l, r, el, er, k.gn, k.inv_dxh, grav);
+        }
+        // ∂Yζ at padded column p of this row, centred.
+        let dyz = |p: usize| {
             if TWO_D {
-                (vp.get::<TWO_D>(i).zeta() - vm.get::<TWO_D>(i).zeta()) * k.inv_2dy
+                (rows[slot(ji + 1)].z[p] - rows[slot(ji - 1)].z[p]) * k.inv_2dy
             } else {
                 0.0
             }
         };
-        let mut st = Stats::default();
-        oh.fill(0.0);
-        oqx.fill(0.0);
-        if TWO_D {
-            oqy.fill(0.0);
-        }
-        let ylen = if TWO_D { k.dy } else { 1.0 };
-
-        // --- X faces ---
-        let mut c0 = v0.get::<TWO_D>(-1);
-        let mut c1 = v0.get::<TWO_D>(0);
-        let mut left = self.recon(&k, v0.get::<TWO_D>(-2), c0, c1, true);
-        for f in 0..=nx {
-            let c2 = v0.get::<TWO_D>(f as isize + 1);
-            let right = self.recon(&k, c0, c1, c2, true);
-            let (cl, cr) = (c0, c1);
-            if f < nx {
-                // Centred X differences of ζ and B̃ of cell f, kept for its update below
-                // (in the J and C buffers, which the update then overwrites).
-                oj[f] = c2.zeta() - cl.zeta();
-                oc[f] = c2.b - cl.b;
-            }
-            c0 = c1;
-            c1 = c2;
-            let (lrec, rrec) = (left, right);
-            left = right;
-            if cl.h <= 0.0 && cr.h <= 0.0 {
+        for f in 0..n {
+            let (pl, pr) = (f + 1, f + 2);
+            if !(row.rest[pl] && row.rest[pr]) || (row.h[pl] <= 0.0 && row.h[pr] <= 0.0) {
                 continue;
             }
-            if cl.at_rest() && cr.at_rest() {
-                let wall = (f == 0 && self.bc.x_min == Boundary::Wall)
-                    || (f == nx && self.bc.x_max == Boundary::Wall);
-                let dz = cr.zeta() - cl.zeta();
-                let held = wall || {
-                    let fi = f as isize;
-                    let s_t = if TWO_D {
-                        0.5 * (dyz(fi - 1) + dyz(fi))
-                    } else {
-                        0.0
-                    };
-                    self.held(
-                        cl.h,
-                        cr.h,
-                        k.tan + dz * k.inv_dxh,
-                        s_t,
-                        1.0 - k.sin * dz * k.inv_dx,
-                        1.0 - k.sin * (cr.b - cl.b) * k.inv_dx,
-                    )
+            let wall = (f == 0 && self.bc.x_min == Boundary::Wall)
+                || (f == nx && self.bc.x_max == Boundary::Wall);
+            let held = wall || {
+                let dz = row.z[pr] - row.z[pl];
+                let s_t = if TWO_D {
+                    0.5 * (dyz(pl) + dyz(pr))
+                } else {
+                    0.0
                 };
-                if held {
-                    continue;
-                }
-            }
-            let fl: FaceFlux = hydrostatic_hll(lrec.plus, rrec.minus, k.gn);
-            if f > 0 {
-                let i = f - 1;
-                oh[i] -= fl.mass * k.inv_dxh;
-                oqx[i] += -fl.mom_l * k.inv_dxh - 0.5 * k.g * k.sin * cl.h + lrec.half_source;
-                if TWO_D {
-                    oqy[i] -= fl.tang * k.inv_dxh;
-                }
-            } else {
-                st.outflow_rate -= fl.mass * ylen;
-            }
-            if f < nx {
-                oh[f] += fl.mass * k.inv_dxh;
-                oqx[f] += fl.mom_r * k.inv_dxh - 0.5 * k.g * k.sin * cr.h + rrec.half_source;
-                if TWO_D {
-                    oqy[f] += fl.tang * k.inv_dxh;
-                }
-            } else {
-                st.outflow_rate += fl.mass * ylen;
+                self.held(
+                    row.h[pl],
+                    row.h[pr],
+                    k.tan + dz * k.inv_dxh,
+                    s_t,
+                    1.0 - k.sin * dz * k.inv_dx,
+                    1.0 - k.sin * (row.b[pr] - row.b[pl]) * k.inv_dx,
+                )
+            };
+            if held {
+                out.clear(f);
             }
         }
+        let ylen = if TWO_D { k.dy } else { 1.0 };
+        out.mass[nx] * ylen - out.mass[0] * ylen
+    }
 
-        // --- Y faces, computed once per face by `y_face_row` ---
-        if TWO_D {
-            let (lo, hi) = (&yf[j * nx..(j + 1) * nx], &yf[(j + 1) * nx..(j + 2) * nx]);
-            for i in 0..nx {
-                // Low face: this cell is its high side; high face: this cell is its low side.
-                let (l, h) = (lo[i], hi[i]);
-                oh[i] += l[0];
-                oqy[i] += l[1];
-                oqx[i] += l[2];
-                oh[i] -= h[3];
-                oqy[i] += h[4];
-                oqx[i] -= h[5];
-            }
-        }
-
-        // --- Update and friction projection ---
+    /// Row `j`'s residual from its faces, the update and the friction projection, into
+    /// `out` (this row's slices).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn update<const TWO_D: bool>(
+        &self,
+        k: &Consts,
+        j: usize,
+        rows: &[Padded; RING],
+        xf: &Faces,
+        yf: &[Faces; 2],
+        out: RowOut,
+        st: &mut Stats,
+    ) {
+        let nx = self.grid.nx;
+        let ji = j as isize;
+        let row = &rows[slot(ji)];
+        let (low, high) = (&yf[0], &yf[1]);
         let dt = self.dt;
         for i in 0..nx {
-            let ii = i as isize;
-            let c = v0.get::<TWO_D>(ii);
-            let mut hn = c.h + dt * oh[i];
+            let p = i + G;
+            let mut rh = xf.mass[i] * k.inv_dxh - xf.mass[i + 1] * k.inv_dxh;
+            let mut rqx = xf.to_high[i] + xf.to_low[i + 1];
+            let mut rqy = xf.tang[i] - xf.tang[i + 1];
+            if TWO_D {
+                // Low face: this cell is its high side; high face: its low side.
+                rh = rh + low.mass[i] * k.inv_dy - high.mass[i] * k.inv_dy;
+                rqy = rqy + low.to_high[i] + high.to_low[i];
+                rqx = rqx + low.tang[i] - high.tang[i];
+            }
+            let (h, qx, qy) = (row.h[p], row.qx[p], row.qy[p]);
+            let mut hn = h + dt * rh;
             if hn < 0.0 {
-                if hn > -1e-13 * c.h.max(1e-3) {
+                if hn > -1e-13 * h.max(1e-3) {
                     hn = 0.0;
                 } else {
                     st.negative = true;
                 }
             }
-            let qxs = c.qx + dt * oqx[i];
-            let qys = if TWO_D { c.qy + dt * oqy[i] } else { 0.0 };
-            let (dzx, dbx) = (oj[i], oc[i]);
+            let qxs = qx + dt * rqx;
+            let qys = if TWO_D { qy + dt * rqy } else { 0.0 };
+            let dzx = row.z[p + 1] - row.z[p - 1];
+            let dbx = row.b[p + 1] - row.b[p - 1];
             let jac = 1.0 - k.sin * dzx * k.inv_2dx;
-            let (mut qx, mut qy) = (0.0, 0.0);
+            let (mut nqx, mut nqy) = (0.0, 0.0);
             let mut corr = 1.0;
             if hn > H_DRY {
-                let speed_old = if c.h > H_DRY {
-                    norm(c.qx, c.qy) * (1.0 / c.h)
+                let speed_old = if h > H_DRY {
+                    norm(qx, qy) * (1.0 / h)
                 } else {
                     0.0
                 };
                 let mu = self
                     .coulomb_mu
                     .unwrap_or_else(|| self.ph.friction.mu(hn, speed_old, k.g));
-                let s_y = dyz(ii);
+                let s_y = if TWO_D {
+                    (rows[slot(ji + 1)].z[p] - rows[slot(ji - 1)].z[p]) * k.inv_2dy
+                } else {
+                    0.0
+                };
                 let slope = norm(k.tan + dzx * k.inv_2dxh, s_y);
                 corr = self.ph.correction.factor(&Local {
                     j: jac,
@@ -572,22 +620,22 @@ impl Kernel<'_> {
                 let cap = dt * mu * corr * k.gn * hn;
                 if qn > cap {
                     let f = 1.0 - cap / qn;
-                    qx = qxs * f;
-                    qy = qys * f;
+                    nqx = qxs * f;
+                    nqy = qys * f;
                 }
             }
-            oh[i] = hn;
-            oqx[i] = qx;
+            out.h[i] = hn;
+            out.qx[i] = nqx;
             if TWO_D {
-                oqy[i] = qy;
+                out.qy[i] = nqy;
             }
-            oj[i] = jac;
-            oc[i] = corr;
-            om[i] = (qx != 0.0 || qy != 0.0) as u8;
+            out.j[i] = jac;
+            out.c[i] = corr;
+            out.moving[i] = (nqx != 0.0 || nqy != 0.0) as u8;
             if hn > H_DRY {
                 let cw = (k.gn * hn).sqrt();
                 let inv_h = 1.0 / hn;
-                let (u, v) = (qx * inv_h, qy * inv_h);
+                let (u, v) = (nqx * inv_h, nqy * inv_h);
                 let a = if TWO_D {
                     (u.abs() + cw) * k.inv_dxh + (v.abs() + cw) * k.inv_dy
                 } else {
@@ -597,125 +645,140 @@ impl Kernel<'_> {
                 st.speed_max = st.speed_max.max(norm(u, v));
             }
         }
+    }
+
+    /// One stage on the rows j0.. of `out` (a band of whole rows), sweeping them in order
+    /// with a ring of padded rows: each row's X faces, and each Y face once.
+    #[inline(always)]
+    fn band<const TWO_D: bool, const SECOND: bool>(
+        &self,
+        j0: usize,
+        out: RowOut,
+        sc: &mut Scratch,
+    ) -> Stats {
+        let k = self.consts();
+        let nx = self.grid.nx;
+        let n_rows = out.h.len() / nx;
+        let mut st = Stats::default();
+        let Scratch {
+            rows,
+            yrec,
+            xrec,
+            xf,
+            yf,
+        } = sc;
+        // Rows a row's stencil reaches above and below it.
+        let reach: isize = if SECOND { 2 } else { 1 };
+        let j0i = j0 as isize;
+        if TWO_D {
+            for r in j0i - reach..j0i + reach {
+                rows[slot(r)].gather(&self.row_in::<true>(r));
+            }
+            if SECOND {
+                for r in [j0i - 1, j0i] {
+                    self.y_recon(&k, rows, r, &mut yrec[slot2(r)]);
+                }
+            }
+            st.outflow_rate += self.y_faces::<SECOND>(&k, j0, rows, yrec, &mut yf[0]);
+        } else {
+            rows[slot(0)].gather(&self.row_in::<false>(0));
+        }
+        let mut out = out;
+        for j in j0..j0 + n_rows {
+            let ji = j as isize;
+            if TWO_D {
+                rows[slot(ji + reach)].gather(&self.row_in::<true>(ji + reach));
+                if SECOND {
+                    self.y_recon(&k, rows, ji + 1, &mut yrec[slot2(ji + 1)]);
+                }
+                st.outflow_rate += self.y_faces::<SECOND>(&k, j + 1, rows, yrec, &mut yf[1]);
+            }
+            st.outflow_rate += self.x_faces::<TWO_D, SECOND>(&k, j, rows, xrec, xf);
+            let (this, rest) = out.split(nx);
+            self.update::<TWO_D>(&k, j, rows, xf, yf, this, &mut st);
+            out = rest;
+            if TWO_D {
+                yf.swap(0, 1);
+            }
+        }
         st
     }
 
-    /// The Y faces between cell rows `fj − 1` and `fj` (`fj` in 0..=ny): per face, what it
-    /// gives its high cell (row fj: H, HV, HU) and its low cell (row fj − 1: H to subtract,
-    /// HV to add, HU to subtract). Returns the outflow rate through the domain's Y sides.
-    fn y_face_row(&self, fj: usize, out: &mut [[f64; 6]]) -> f64 {
-        let k = self.consts();
-        let (nx, ny) = (self.grid.nx, self.grid.ny);
-        let (jl, jr) = (fj as isize - 1, fj as isize);
-        let wall = (fj == 0 && self.bc.y_min == Boundary::Wall)
-            || (fj == ny && self.bc.y_max == Boundary::Wall);
-        let mut outflow = 0.0;
-        let dxh = self.grid.dx / self.ph.plane.cos;
-        let (vl, vr) = (self.view::<true>(jl), self.view::<true>(jr));
-        let (vll, vrr) = if self.second {
-            (self.view::<true>(jl - 1), self.view::<true>(jr + 1))
-        } else {
-            (vl, vr)
-        };
-        // Centred X differences of ζ and B̃ at column i of a row.
-        let dx_diffs = |v: &RowView, i: isize| {
-            let (a, b) = (v.get::<true>(i + 1), v.get::<true>(i - 1));
-            (a.zeta() - b.zeta(), a.b - b.b)
-        };
-        for (i, o) in out.iter_mut().enumerate().take(nx) {
-            let ii = i as isize;
-            *o = [0.0; 6];
-            let cl = vl.get::<true>(ii);
-            let cr = vr.get::<true>(ii);
-            if cl.h <= 0.0 && cr.h <= 0.0 {
-                continue;
-            }
-            if cl.at_rest() && cr.at_rest() {
-                let held = wall || {
-                    let (dzl, dbl) = dx_diffs(&vl, ii);
-                    let (dzr, dbr) = dx_diffs(&vr, ii);
-                    let dz = 0.5 * (dzl + dzr);
-                    let db = 0.5 * (dbl + dbr);
-                    self.held(
-                        cl.h,
-                        cr.h,
-                        (cr.zeta() - cl.zeta()) * k.inv_dy,
-                        k.tan + dz * k.inv_2dxh,
-                        1.0 - k.sin * dz * k.inv_2dx,
-                        1.0 - k.sin * db * k.inv_2dx,
-                    )
-                };
-                if held {
-                    continue;
-                }
-            }
-            // Second neighbours matter only to the second-order reconstruction.
-            let (lm, rp) = if self.second {
-                (vll.get::<true>(ii), vrr.get::<true>(ii))
-            } else {
-                (cl, cr)
-            };
-            let lrec = self.recon(&k, lm, cl, cr, false);
-            let rrec = self.recon(&k, cl, cr, rp, false);
-            let fl = hydrostatic_hll(lrec.plus, rrec.minus, k.gn);
-            let (m, t) = (fl.mass * k.inv_dy, fl.tang * k.inv_dy);
-            *o = [
-                m,
-                fl.mom_r * k.inv_dy + rrec.half_source,
-                t,
-                m,
-                -fl.mom_l * k.inv_dy + lrec.half_source,
-                t,
-            ];
-            if fj == 0 {
-                outflow -= fl.mass * dxh;
-            } else if fj == ny {
-                outflow += fl.mass * dxh;
-            }
+    /// `band` for the scheme's order, with the widest vector instructions the CPU has
+    /// (checked once per process; the results are the same bit for bit, since vector
+    /// square roots and divisions are correctly rounded like scalar ones and no operation
+    /// is fused).
+    #[inline(always)]
+    fn band_any<const TWO_D: bool>(&self, j0: usize, out: RowOut, sc: &mut Scratch) -> Stats {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { self.band_avx2::<TWO_D>(j0, out, sc) };
         }
-        outflow
+        self.band_order::<TWO_D>(j0, out, sc)
     }
 
-    /// Runs the stage over the whole grid.
-    pub(crate) fn run(&self, out: Out<'_>, yfaces: &mut Vec<[f64; 6]>) -> Stats {
-        let nx = self.grid.nx;
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn band_avx2<const TWO_D: bool>(&self, j0: usize, out: RowOut, sc: &mut Scratch) -> Stats {
+        self.band_order::<TWO_D>(j0, out, sc)
+    }
+
+    #[inline(always)]
+    fn band_order<const TWO_D: bool>(&self, j0: usize, out: RowOut, sc: &mut Scratch) -> Stats {
+        if self.second {
+            self.band::<TWO_D, true>(j0, out, sc)
+        } else {
+            self.band::<TWO_D, false>(j0, out, sc)
+        }
+    }
+
+    /// Runs the stage over the whole grid: bands of rows in parallel.
+    pub(crate) fn run(&self, out: Out<'_>, scratch: &mut Vec<Scratch>) -> Stats {
+        let (nx, ny) = (self.grid.nx, self.grid.ny);
         let s = out.state;
         if !self.grid.is_2d() {
-            return self.row::<false>(
-                0,
-                &mut s.h,
-                &mut s.qx,
-                &mut [],
-                out.j,
-                out.c,
-                out.moving,
-                &[],
-            );
+            scratch.resize_with(1, Default::default);
+            let o = RowOut {
+                h: &mut s.h,
+                qx: &mut s.qx,
+                qy: &mut [],
+                j: out.j,
+                c: out.c,
+                moving: out.moving,
+            };
+            return self.band_any::<false>(0, o, &mut scratch[0]);
         }
-        let ny = self.grid.ny;
-        yfaces.resize(nx * (ny + 1), [0.0; 6]);
-        let y_outflow: f64 = yfaces
-            .par_chunks_mut(nx)
-            .enumerate()
-            .map(|(fj, row)| self.y_face_row(fj, row))
-            .sum();
-        let yf: &[[f64; 6]] = yfaces;
-        let st = (
-            s.h.par_chunks_mut(nx),
-            s.qx.par_chunks_mut(nx),
-            s.qy.par_chunks_mut(nx),
-            out.j.par_chunks_mut(nx),
-            out.c.par_chunks_mut(nx),
-            out.moving.par_chunks_mut(nx),
+        // A few bands per thread, for load balance; each band recomputes one row of Y
+        // faces (and its rows' gathers) at its low edge.
+        let band = ny
+            .div_ceil(4 * rayon::current_num_threads())
+            .max(MIN_BAND_ROWS);
+        scratch.resize_with(ny.div_ceil(band), Default::default);
+        let chunk = band * nx;
+        (
+            s.h.par_chunks_mut(chunk),
+            s.qx.par_chunks_mut(chunk),
+            s.qy.par_chunks_mut(chunk),
+            out.j.par_chunks_mut(chunk),
+            out.c.par_chunks_mut(chunk),
+            out.moving.par_chunks_mut(chunk),
+            scratch.par_iter_mut(),
         )
             .into_par_iter()
             .enumerate()
-            .map(|(j, (h, qx, qy, jv, cv, mv))| self.row::<true>(j, h, qx, qy, jv, cv, mv, yf))
-            .reduce(Stats::default, Stats::merge);
-        Stats {
-            outflow_rate: st.outflow_rate + y_outflow,
-            ..st
-        }
+            .map(|(b, (h, qx, qy, j, c, moving, sc))| {
+                let o = RowOut {
+                    h,
+                    qx,
+                    qy,
+                    j,
+                    c,
+                    moving,
+                };
+                self.band_any::<true>(b * band, o, sc)
+            })
+            .reduce(Stats::default, Stats::merge)
     }
 }
 
