@@ -113,24 +113,63 @@ impl Correction {
     }
 
     /// The factor C of Table 1.
+    /// The factor C at one place (Table 1).
     #[inline]
     pub fn factor(self, l: &Local) -> f64 {
-        let slow = || l.speed <= 0.1 * l.speed_max;
-        let pathological = || (l.j < 1.0 && l.slope < l.mu) || (l.j > 1.0 && l.slope > l.mu);
-        let (apply_j, star) = match self {
-            Correction::NC => return 1.0,
-            Correction::J => return l.j.abs(),
-            Correction::JB => return l.j_b.abs(),
-            Correction::Velocity => (slow(), false),
-            Correction::VelocityStar => (slow(), true),
-            Correction::Slope => (pathological(), false),
-            Correction::SlopeStar => (pathological(), true),
-            Correction::Mixed => (slow() && pathological(), false),
-            Correction::MixedStar => (slow() && pathological(), true),
+        self.rule().factor(l)
+    }
+
+    /// Table 1 as flags: which conditions select |J|, and what applies otherwise.
+    #[inline]
+    pub fn rule(self) -> Rule {
+        let (always_j, conditional, need_slow, need_path, star) = match self {
+            Correction::NC => (false, false, false, false, false),
+            Correction::J => (true, false, false, false, false),
+            Correction::JB => (false, false, false, false, true),
+            Correction::Velocity => (false, true, true, false, false),
+            Correction::VelocityStar => (false, true, true, false, true),
+            Correction::Slope => (false, true, false, true, false),
+            Correction::SlopeStar => (false, true, false, true, true),
+            Correction::Mixed => (false, true, true, true, false),
+            Correction::MixedStar => (false, true, true, true, true),
         };
+        Rule {
+            always_j,
+            conditional,
+            need_slow,
+            need_path,
+            star,
+        }
+    }
+}
+
+/// A correction of Table 1 as flags, so that C is chosen by selects rather than branches
+/// (the solver evaluates it for rows of cells at once).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Rule {
+    /// C = |J| everywhere (J).
+    pub always_j: bool,
+    /// C = |J| where the conditions below hold (Velocity, Slope, Mixed and their stars).
+    pub conditional: bool,
+    /// The condition includes slow flow, |U| ≤ 0.1 |U|max.
+    pub need_slow: bool,
+    /// The condition includes the pathological slope of Fig. 3.
+    pub need_path: bool,
+    /// Otherwise |J_B̃| (the starred variants and J_B̃ itself), else 1.
+    pub star: bool,
+}
+
+impl Rule {
+    /// The factor C at one place.
+    #[inline(always)]
+    pub fn factor(&self, l: &Local) -> f64 {
+        let slow = l.speed <= 0.1 * l.speed_max;
+        let pathological = (l.j < 1.0 && l.slope < l.mu) || (l.j > 1.0 && l.slope > l.mu);
+        let apply_j = self.always_j
+            || (self.conditional && (slow || !self.need_slow) && (pathological || !self.need_path));
         if apply_j {
             l.j.abs()
-        } else if star {
+        } else if self.star {
             l.j_b.abs()
         } else {
             1.0
@@ -184,6 +223,77 @@ mod tests {
         let slow = local(0.5, 1.0, 0.5);
         assert_eq!(Correction::Velocity.factor(&slow), 0.5);
         assert_eq!(Correction::Mixed.factor(&slow), 1.0);
+    }
+
+    /// Table 1 written out case by case, against the flags of `rule`.
+    #[test]
+    fn rule_flags_follow_table_1() {
+        for c in Correction::ALL {
+            for &j in &[-0.5, 0.5, 1.0, 1.5] {
+                for &slope in &[0.2, 0.7, 1.2] {
+                    for &speed in &[0.0, 0.5, 5.0] {
+                        let l = Local {
+                            j,
+                            j_b: 2.0,
+                            slope,
+                            mu: 0.7,
+                            speed,
+                            speed_max: 10.0,
+                        };
+                        let slow = speed <= 1.0;
+                        let path = (j < 1.0 && slope < 0.7) || (j > 1.0 && slope > 0.7);
+                        let expect = match c {
+                            Correction::NC => 1.0,
+                            Correction::J => j.abs(),
+                            Correction::JB => 2.0,
+                            Correction::Velocity => {
+                                if slow {
+                                    j.abs()
+                                } else {
+                                    1.0
+                                }
+                            }
+                            Correction::VelocityStar => {
+                                if slow {
+                                    j.abs()
+                                } else {
+                                    2.0
+                                }
+                            }
+                            Correction::Slope => {
+                                if path {
+                                    j.abs()
+                                } else {
+                                    1.0
+                                }
+                            }
+                            Correction::SlopeStar => {
+                                if path {
+                                    j.abs()
+                                } else {
+                                    2.0
+                                }
+                            }
+                            Correction::Mixed => {
+                                if slow && path {
+                                    j.abs()
+                                } else {
+                                    1.0
+                                }
+                            }
+                            Correction::MixedStar => {
+                                if slow && path {
+                                    j.abs()
+                                } else {
+                                    2.0
+                                }
+                            }
+                        };
+                        assert_eq!(c.factor(&l), expect, "{c} {l:?}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

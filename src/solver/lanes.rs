@@ -82,7 +82,12 @@ impl Padded {
                 self.qy[p] = r.qy[ii];
             }
         }
-        let (h, b, qx, qy) = (&self.h[..w], &self.b[..w], &mut self.qx[..w], &mut self.qy[..w]);
+        let (h, b, qx, qy) = (
+            &self.h[..w],
+            &self.b[..w],
+            &mut self.qx[..w],
+            &mut self.qy[..w],
+        );
         let (z, u, v, rest) = (
             &mut self.z[..w],
             &mut self.u[..w],
@@ -117,7 +122,11 @@ impl<'a> Lane<'a> {
     /// Columns `r` of a padded row, X normal (`along_x`) or Y normal.
     #[inline(always)]
     pub(crate) fn of(row: &'a Padded, r: std::ops::Range<usize>, along_x: bool) -> Self {
-        let (un, ut) = if along_x { (&row.u, &row.v) } else { (&row.v, &row.u) };
+        let (un, ut) = if along_x {
+            (&row.u, &row.v)
+        } else {
+            (&row.v, &row.u)
+        };
         Lane {
             h: &row.h[r.clone()],
             b: &row.b[r.clone()],
@@ -140,127 +149,161 @@ impl<'a> Lane<'a> {
     }
 }
 
-/// Face states of a row of cells on one side: thickness, potential z, normal and tangential
-/// velocity.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct Sides {
-    pub h: Vec<f64>,
-    pub z: Vec<f64>,
-    pub un: Vec<f64>,
-    pub ut: Vec<f64>,
-}
-
-impl Sides {
-    #[inline(always)]
-    fn resize(&mut self, n: usize) {
-        for a in [&mut self.h, &mut self.z, &mut self.un, &mut self.ut] {
-            a.resize(n, 0.0);
-        }
-    }
-}
-
-/// The limited linear reconstruction of a row of cells in one direction: their states on
-/// the low (`minus`) and high (`plus`) face, and half their in-cell source −g_n H σ_ζ / d.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct Recons {
-    pub minus: Sides,
-    pub plus: Sides,
-    pub half_source: Vec<f64>,
-}
-
-impl Recons {
-    /// Reconstructs the `n` cells `c` between their neighbours `m` and `p` (minmod on H, ζ
-    /// and both velocities; dry cells stay first order).
-    #[inline(always)]
-    pub(crate) fn build(&mut self, n: usize, m: Lane, c: Lane, p: Lane, gn: f64, inv_d: f64) {
-        self.minus.resize(n);
-        self.plus.resize(n);
-        self.half_source.resize(n, 0.0);
-        let (m, c, p) = (m.shift(0, n), c.shift(0, n), p.shift(0, n));
-        let (mi, pl, hs) = (&mut self.minus, &mut self.plus, &mut self.half_source[..n]);
-        let (mh, mz, mn, mt) = (&mut mi.h[..n], &mut mi.z[..n], &mut mi.un[..n], &mut mi.ut[..n]);
-        let (ph, pz, pn, pt) = (&mut pl.h[..n], &mut pl.z[..n], &mut pl.un[..n], &mut pl.ut[..n]);
-        for q in 0..n {
-            let (h, zeta) = (c.h[q], c.z[q]);
-            let (un, ut) = (c.un[q], c.ut[q]);
-            let sh = minmod(h - m.h[q], p.h[q] - h);
-            let sz = minmod(zeta - m.z[q], p.z[q] - zeta);
-            let sun = minmod(un - m.un[q], p.un[q] - un);
-            let sut = minmod(ut - m.ut[q], p.ut[q] - ut);
-            let (hm, hp) = (h - 0.5 * sh, h + 0.5 * sh);
-            let (zm, zp) = (zeta - 0.5 * sz, zeta + 0.5 * sz);
-            let dry = h <= H_DRY;
-            mh[q] = if dry { h } else { hm };
-            mz[q] = if dry { c.b[q] } else { zm - hm };
-            mn[q] = if dry { un } else { un - 0.5 * sun };
-            mt[q] = if dry { ut } else { ut - 0.5 * sut };
-            ph[q] = if dry { h } else { hp };
-            pz[q] = if dry { c.b[q] } else { zp - hp };
-            pn[q] = if dry { un } else { un + 0.5 * sun };
-            pt[q] = if dry { ut } else { ut + 0.5 * sut };
-            hs[q] = if dry { 0.0 } else { -0.5 * gn * h * sz * inv_d };
-        }
-    }
-
-    /// The low-face states as a lane (thickness, potential, velocities).
-    #[inline(always)]
-    pub(crate) fn minus(&self) -> FaceSide<'_> {
-        FaceSide::of(&self.minus)
-    }
-
-    /// The high-face states.
-    #[inline(always)]
-    pub(crate) fn plus(&self) -> FaceSide<'_> {
-        FaceSide::of(&self.plus)
-    }
-}
-
-/// One side of a row of faces: the reconstructed states, the cells' own thickness (for the
-/// tangential gravity of an X face) and their half sources.
+/// One side of a face, reconstructed: the state at the face and half the cell's in-cell
+/// source (second order; 0 at first order).
 #[derive(Clone, Copy)]
-pub(crate) struct FaceSide<'a> {
-    pub h: &'a [f64],
-    pub z: &'a [f64],
-    pub un: &'a [f64],
-    pub ut: &'a [f64],
+struct Recon {
+    side: Side,
+    half_source: f64,
 }
 
-impl<'a> FaceSide<'a> {
-    #[inline(always)]
-    fn of(s: &'a Sides) -> Self {
-        FaceSide {
-            h: &s.h,
-            z: &s.z,
-            un: &s.un,
-            ut: &s.ut,
-        }
-    }
-
-    /// First order: a lane's cells are their own face states (potential z = B̃).
-    #[inline(always)]
-    pub(crate) fn cells(l: Lane<'a>) -> Self {
-        FaceSide {
-            h: l.h,
-            z: l.b,
-            un: l.un,
-            ut: l.ut,
-        }
-    }
-
-    #[inline(always)]
-    pub(crate) fn shift(&self, d: usize, n: usize) -> Self {
-        FaceSide {
-            h: &self.h[d..d + n],
-            z: &self.z[d..d + n],
-            un: &self.un[d..d + n],
-            ut: &self.ut[d..d + n],
-        }
+/// The limited linear reconstruction (minmod on H, ζ and both velocities; dry cells stay
+/// first order) of cell `q` of lane `c` between its neighbours in `m` and `p`, on its low
+/// face (`HIGH` false) or its high face (`HIGH` true).
+#[inline(always)]
+fn reconstruct<const HIGH: bool>(
+    m: &Lane,
+    c: &Lane,
+    p: &Lane,
+    q: usize,
+    gn: f64,
+    inv_d: f64,
+) -> Recon {
+    let (h, zeta) = (c.h[q], c.z[q]);
+    let (un, ut) = (c.un[q], c.ut[q]);
+    let sh = minmod(h - m.h[q], p.h[q] - h);
+    let sz = minmod(zeta - m.z[q], p.z[q] - zeta);
+    let sun = minmod(un - m.un[q], p.un[q] - un);
+    let sut = minmod(ut - m.ut[q], p.ut[q] - ut);
+    let (hf, zf, unf, utf) = if HIGH {
+        (
+            h + 0.5 * sh,
+            zeta + 0.5 * sz,
+            un + 0.5 * sun,
+            ut + 0.5 * sut,
+        )
+    } else {
+        (
+            h - 0.5 * sh,
+            zeta - 0.5 * sz,
+            un - 0.5 * sun,
+            ut - 0.5 * sut,
+        )
+    };
+    let dry = h <= H_DRY;
+    Recon {
+        side: Side {
+            h: if dry { h } else { hf },
+            z: if dry { c.b[q] } else { zf - hf },
+            un: if dry { un } else { unf },
+            ut: if dry { ut } else { utf },
+        },
+        half_source: if dry { 0.0 } else { -0.5 * gn * h * sz * inv_d },
     }
 }
 
-/// What a row of faces exchanges: the mass flux (left to right), the normal momentum each
-/// side receives (already divided by the spacing, with the tangential gravity and the half
-/// sources), and the tangential momentum flux divided by the spacing.
+/// A row of faces: output arrays, one value per face.
+pub(crate) struct FaceOut<'a> {
+    /// Mass flux, left to right.
+    pub mass: &'a mut [f64],
+    /// Normal momentum the low (left) cell receives, divided by the spacing, with its
+    /// tangential gravity and half source.
+    pub to_low: &'a mut [f64],
+    /// The same for the high (right) cell.
+    pub to_high: &'a mut [f64],
+    /// Tangential momentum flux divided by the spacing.
+    pub tang: &'a mut [f64],
+}
+
+/// The `n` faces f between cells `l[f]` (left) and `r[f]` (right), whose outer neighbours
+/// are `ll[f]` and `rr[f]` (used at second order): hydrostatic reconstruction + HLL with
+/// effective gravity `gn`, divided by the spacing (`inv_d` = 1/d); each side also gets
+/// −`grav` H of its cell (½ g sinθ on X faces, 0 on Y faces) and its half source. The
+/// reconstruction is done here, per face, rather than stored: it costs no division.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn faces<const SECOND: bool>(
+    n: usize,
+    [ll, l, r, rr]: [Lane; 4],
+    gn: f64,
+    inv_d: f64,
+    grav: f64,
+    out: FaceOut,
+) {
+    let (ll, l, r, rr) = (ll.shift(0, n), l.shift(0, n), r.shift(0, n), rr.shift(0, n));
+    face_loop::<SECOND>(
+        n,
+        &ll,
+        &l,
+        &r,
+        &rr,
+        gn,
+        inv_d,
+        grav,
+        out.mass,
+        out.to_low,
+        out.to_high,
+        out.tang,
+    );
+}
+
+/// The loop of `faces`, its outputs separate `&mut` arguments so that the compiler knows
+/// they overlap nothing (no run-time overlap checks to keep the loop from vectorising).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn face_loop<const SECOND: bool>(
+    n: usize,
+    ll: &Lane,
+    l: &Lane,
+    r: &Lane,
+    rr: &Lane,
+    gn: f64,
+    inv_d: f64,
+    grav: f64,
+    mass: &mut [f64],
+    to_low: &mut [f64],
+    to_high: &mut [f64],
+    tang: &mut [f64],
+) {
+    let (mass, to_low, to_high, tang) = (
+        &mut mass[..n],
+        &mut to_low[..n],
+        &mut to_high[..n],
+        &mut tang[..n],
+    );
+    for f in 0..n {
+        let (a, b) = if SECOND {
+            (
+                reconstruct::<true>(ll, l, r, f, gn, inv_d),
+                reconstruct::<false>(l, r, rr, f, gn, inv_d),
+            )
+        } else {
+            (first_order(l, f), first_order(r, f))
+        };
+        let fl = hydrostatic_hll(a.side, b.side, gn);
+        mass[f] = fl.mass;
+        to_low[f] = -fl.mom_l * inv_d - grav * l.h[f] + a.half_source;
+        to_high[f] = fl.mom_r * inv_d - grav * r.h[f] + b.half_source;
+        tang[f] = fl.tang * inv_d;
+    }
+}
+
+/// First order: a cell is its own face state (potential z = B̃), with no in-cell source.
+#[inline(always)]
+fn first_order(c: &Lane, q: usize) -> Recon {
+    Recon {
+        side: Side {
+            h: c.h[q],
+            z: c.b[q],
+            un: c.un[q],
+            ut: c.ut[q],
+        },
+        half_source: 0.0,
+    }
+}
+
+/// What a row of faces exchanges (see `FaceOut`), kept between the faces' computation and
+/// the update of the cells on each side.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Faces {
     pub mass: Vec<f64>,
@@ -269,31 +312,10 @@ pub(crate) struct Faces {
     pub tang: Vec<f64>,
 }
 
-/// The per-face extras of one side of a row of faces: the cells' thickness (tangential
-/// gravity) and half sources (second order).
-#[derive(Clone, Copy)]
-pub(crate) struct Extras<'a> {
-    pub h: &'a [f64],
-    pub half_source: Option<&'a [f64]>,
-}
-
 impl Faces {
-    /// The `n` faces between `l` and `r`: hydrostatic reconstruction + HLL with effective
-    /// gravity `gn`, divided by the spacing (`inv_d` = 1/d); each side also gets −`grav` H
-    /// of its cell (½ g sinθ on X faces, 0 on Y faces) and its half source.
-    #[allow(clippy::too_many_arguments)]
+    /// The arrays for `n` faces.
     #[inline(always)]
-    pub(crate) fn compute(
-        &mut self,
-        n: usize,
-        l: FaceSide,
-        r: FaceSide,
-        el: Extras,
-        er: Extras,
-        gn: f64,
-        inv_d: f64,
-        grav: f64,
-    ) {
+    pub(crate) fn out(&mut self, n: usize) -> FaceOut<'_> {
         for a in [
             &mut self.mass,
             &mut self.to_low,
@@ -302,34 +324,11 @@ impl Faces {
         ] {
             a.resize(n, 0.0);
         }
-        let (l, r) = (l.shift(0, n), r.shift(0, n));
-        let (hl, hr) = (&el.h[..n], &er.h[..n]);
-        let (mass, to_low, to_high, tang) = (
-            &mut self.mass[..n],
-            &mut self.to_low[..n],
-            &mut self.to_high[..n],
-            &mut self.tang[..n],
-        );
-        match (el.half_source, er.half_source) {
-            (Some(sl), Some(sr)) => {
-                let (sl, sr) = (&sl[..n], &sr[..n]);
-                for f in 0..n {
-                    let fl = hydrostatic_hll(side(&l, f), side(&r, f), gn);
-                    mass[f] = fl.mass;
-                    to_low[f] = -fl.mom_l * inv_d - grav * hl[f] + sl[f];
-                    to_high[f] = fl.mom_r * inv_d - grav * hr[f] + sr[f];
-                    tang[f] = fl.tang * inv_d;
-                }
-            }
-            _ => {
-                for f in 0..n {
-                    let fl = hydrostatic_hll(side(&l, f), side(&r, f), gn);
-                    mass[f] = fl.mass;
-                    to_low[f] = -fl.mom_l * inv_d - grav * hl[f] + 0.0;
-                    to_high[f] = fl.mom_r * inv_d - grav * hr[f] + 0.0;
-                    tang[f] = fl.tang * inv_d;
-                }
-            }
+        FaceOut {
+            mass: &mut self.mass,
+            to_low: &mut self.to_low,
+            to_high: &mut self.to_high,
+            tang: &mut self.tang,
         }
     }
 
@@ -340,15 +339,5 @@ impl Faces {
         self.to_low[f] = 0.0;
         self.to_high[f] = 0.0;
         self.tang[f] = 0.0;
-    }
-}
-
-#[inline(always)]
-fn side(s: &FaceSide, f: usize) -> Side {
-    Side {
-        h: s.h[f],
-        z: s.z[f],
-        un: s.un[f],
-        ut: s.ut[f],
     }
 }

@@ -95,9 +95,9 @@ use rayon::prelude::*;
 
 use super::H_DRY;
 use super::grid::{Boundaries, Boundary, Grid};
-use super::lanes::{Extras, FaceSide, Faces, G, Lane, Padded, Recons, RowIn};
+use super::lanes::{Faces, G, Lane, Padded, RowIn, faces};
 use super::state::State;
-use crate::physics::correction::{Correction, Local};
+use crate::physics::correction::{Correction, Local, Rule};
 use crate::physics::friction::FrictionLaw;
 use crate::physics::reference_plane::ReferencePlane;
 
@@ -235,24 +235,35 @@ fn slot(r: isize) -> usize {
     r.rem_euclid(RING as isize) as usize
 }
 
-/// Slot of row `r` among the two Y reconstructions kept.
-#[inline(always)]
-fn slot2(r: isize) -> usize {
-    r.rem_euclid(2) as usize
-}
-
 /// A band's buffers, kept between stages (the solver holds one per band).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Scratch {
     rows: [Padded; RING],
-    /// Y reconstructions of two consecutive rows (second order).
-    yrec: [Recons; 2],
-    /// X reconstruction of the current row (second order).
-    xrec: Recons,
     /// X faces of the current row.
     xf: Faces,
     /// Y faces below and above the current row.
     yf: [Faces; 2],
+    /// Per cell of the current row: wave-speed bound and speed after the update.
+    wave: [Vec<f64>; 2],
+}
+
+/// The largest of `x` (0 when empty), as a fold of `f64::max` would give it, in eight
+/// independent lanes.
+#[inline(always)]
+fn max_of(x: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let chunks = x.chunks_exact(8);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for l in 0..8 {
+            acc[l] = acc[l].max(c[l]);
+        }
+    }
+    let mut m = tail.iter().fold(0.0f64, |m, &v| m.max(v));
+    for a in acc {
+        m = m.max(a);
+    }
+    m
 }
 
 /// Everything one stage reads.
@@ -274,7 +285,6 @@ pub(crate) struct Kernel<'a> {
 /// divisions by constants).
 struct Consts {
     gn: f64,
-    g: f64,
     dy: f64,
     sin: f64,
     tan: f64,
@@ -297,7 +307,6 @@ impl Kernel<'_> {
         let dxh = dx / p.cos;
         Consts {
             gn: self.ph.g * p.cos,
-            g: self.ph.g,
             dy,
             sin: p.sin,
             tan: p.tan,
@@ -368,14 +377,6 @@ impl Kernel<'_> {
         }
     }
 
-    /// The Y reconstruction of row `r`, from the padded rows r − 1, r, r + 1.
-    #[inline(always)]
-    fn y_recon(&self, k: &Consts, rows: &[Padded; RING], r: isize, out: &mut Recons) {
-        let nx = self.grid.nx;
-        let lane = |r: isize| Lane::of(&rows[slot(r)], G..G + nx, false);
-        out.build(nx, lane(r - 1), lane(r), lane(r + 1), k.gn, k.inv_dy);
-    }
-
     /// The Y faces between rows `fj − 1` and `fj` (`fj` in 0..=ny), held faces cleared.
     /// Returns the outflow rate through the domain's Y sides.
     #[inline(always)]
@@ -384,40 +385,16 @@ impl Kernel<'_> {
         k: &Consts,
         fj: usize,
         rows: &[Padded; RING],
-        yrec: &[Recons; 2],
         out: &mut Faces,
     ) -> f64 {
         let (nx, ny) = (self.grid.nx, self.grid.ny);
         let (jl, jr) = (fj as isize - 1, fj as isize);
         let (rl, rr) = (&rows[slot(jl)], &rows[slot(jr)]);
-        let int = G..G + nx;
-        let (el, er) = if SECOND {
-            let (ql, qr) = (&yrec[slot2(jl)], &yrec[slot2(jr)]);
-            let el = Extras {
-                h: &rl.h[int.clone()],
-                half_source: Some(&ql.half_source),
-            };
-            let er = Extras {
-                h: &rr.h[int.clone()],
-                half_source: Some(&qr.half_source),
-            };
-            out.compute(nx, ql.plus(), qr.minus(), el, er, k.gn, k.inv_dy, 0.0);
-            (el, er)
-        } else {
-            let el = Extras {
-                h: &rl.h[int.clone()],
-                half_source: None,
-            };
-            let er = Extras {
-                h: &rr.h[int.clone()],
-                half_source: None,
-            };
-            let l = FaceSide::cells(Lane::of(rl, int.clone(), false));
-            let r = FaceSide::cells(Lane::of(rr, int.clone(), false));
-            out.compute(nx, l, r, el, er, k.gn, k.inv_dy, 0.0);
-            (el, er)
-        };
-        let _ = (el, er);
+        let lane = |r: isize| Lane::of(&rows[slot(r)], G..G + nx, false);
+        // The outer rows matter only to the second-order reconstruction.
+        let (reach_l, reach_r) = if SECOND { (jl - 1, jr + 1) } else { (jl, jr) };
+        let stencil = [lane(reach_l), lane(jl), lane(jr), lane(reach_r)];
+        faces::<SECOND>(nx, stencil, k.gn, k.inv_dy, 0.0, out.out(nx));
         // Faces between two cells at rest: held by a wall, or by friction (module docs).
         let wall = (fj == 0 && self.bc.y_min == Boundary::Wall)
             || (fj == ny && self.bc.y_max == Boundary::Wall);
@@ -465,7 +442,6 @@ impl Kernel<'_> {
         k: &Consts,
         j: usize,
         rows: &[Padded; RING],
-        xrec: &mut Recons,
         out: &mut Faces,
     ) -> f64 {
         let nx = self.grid.nx;
@@ -474,40 +450,18 @@ impl Kernel<'_> {
         let row = &rows[slot(ji)];
         // Face f lies between padded cells f + 1 and f + 2.
         let n = nx + 1;
-        let grav = k.half_g_sin;
-        if SECOND {
-            let lane = Lane::of(row, 0..w, true);
-            xrec.build(
-                w - 2,
-                lane,
-                lane.shift(1, w - 1),
-                lane.shift(2, w - 2),
-                k.gn,
-                k.inv_dxh,
-            );
-            let el = Extras {
-                h: &row.h[1..],
-                half_source: Some(&xrec.half_source[0..]),
-            };
-            let er = Extras {
-                h: &row.h[2..],
-                half_source: Some(&xrec.half_source[1..]),
-            };
-            let (l, r) = (xrec.plus(), xrec.minus().shift(1, n));
-            out.compute(n, l, r, el, er, k.gn, k.inv_dxh, grav);
+        let lane = Lane::of(row, 0..w, true);
+        let stencil = if SECOND {
+            [lane, lane.shift(1, n), lane.shift(2, n), lane.shift(3, n)]
         } else {
-            let el = Extras {
-                h: &row.h[1..],
-                half_source: None,
-            };
-            let er = Extras {
-                h: &row.h[2..],
-                half_source: None,
-            };
-            let l = FaceSide::cells(Lane::of(row, 1..1 + n, true));
-            let r = FaceSide::cells(Lane::of(row, 2..2 + n, true));
-            out.compute(n, l, r, el, er, k.gn, k.inv_dxh, grav);
-        }
+            [
+                lane.shift(1, n),
+                lane.shift(1, n),
+                lane.shift(2, n),
+                lane.shift(2, n),
+            ]
+        };
+        faces::<SECOND>(n, stencil, k.gn, k.inv_dxh, k.half_g_sin, out.out(n));
         // ∂Yζ at padded column p of this row, centred.
         let dyz = |p: usize| {
             if TWO_D {
@@ -548,10 +502,12 @@ impl Kernel<'_> {
     }
 
     /// Row `j`'s residual from its faces, the update and the friction projection, into
-    /// `out` (this row's slices).
+    /// `out` (this row's slices); `mu` gives μ_b(H, |U|). Written without branches (every
+    /// choice a select) so that it vectorises; the wave-speed bound and speed of each cell
+    /// go through `wave` and are reduced after the loop.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn update<const TWO_D: bool>(
+    fn update<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
         &self,
         k: &Consts,
         j: usize,
@@ -559,114 +515,115 @@ impl Kernel<'_> {
         xf: &Faces,
         yf: &[Faces; 2],
         out: RowOut,
+        wave: &mut [Vec<f64>; 2],
+        mu_of: M,
         st: &mut Stats,
     ) {
         let nx = self.grid.nx;
         let ji = j as isize;
         let row = &rows[slot(ji)];
         let (low, high) = (&yf[0], &yf[1]);
+        // ζ of the rows below and above (this row's in 1D, where they are not used).
+        let (zm, zp) = if TWO_D {
+            (&rows[slot(ji - 1)].z, &rows[slot(ji + 1)].z)
+        } else {
+            (&row.z, &row.z)
+        };
         let dt = self.dt;
-        for i in 0..nx {
-            let p = i + G;
-            let mut rh = xf.mass[i] * k.inv_dxh - xf.mass[i + 1] * k.inv_dxh;
-            let mut rqx = xf.to_high[i] + xf.to_low[i + 1];
-            let mut rqy = xf.tang[i] - xf.tang[i + 1];
-            if TWO_D {
-                // Low face: this cell is its high side; high face: its low side.
-                rh = rh + low.mass[i] * k.inv_dy - high.mass[i] * k.inv_dy;
-                rqy = rqy + low.to_high[i] + high.to_low[i];
-                rqx = rqx + low.tang[i] - high.tang[i];
-            }
-            let (h, qx, qy) = (row.h[p], row.qx[p], row.qy[p]);
-            let mut hn = h + dt * rh;
-            if hn < 0.0 {
-                if hn > -1e-13 * h.max(1e-3) {
-                    hn = 0.0;
-                } else {
-                    st.negative = true;
-                }
-            }
-            let qxs = qx + dt * rqx;
-            let qys = if TWO_D { qy + dt * rqy } else { 0.0 };
-            let dzx = row.z[p + 1] - row.z[p - 1];
-            let dbx = row.b[p + 1] - row.b[p - 1];
-            let jac = 1.0 - k.sin * dzx * k.inv_2dx;
-            let (mut nqx, mut nqy) = (0.0, 0.0);
-            let mut corr = 1.0;
-            if hn > H_DRY {
-                let speed_old = if h > H_DRY {
-                    norm(qx, qy) * (1.0 / h)
-                } else {
-                    0.0
-                };
-                let mu = self
-                    .coulomb_mu
-                    .unwrap_or_else(|| self.ph.friction.mu(hn, speed_old, k.g));
-                let s_y = if TWO_D {
-                    (rows[slot(ji + 1)].z[p] - rows[slot(ji - 1)].z[p]) * k.inv_2dy
-                } else {
-                    0.0
-                };
-                let slope = norm(k.tan + dzx * k.inv_2dxh, s_y);
-                corr = self.ph.correction.factor(&Local {
-                    j: jac,
-                    j_b: 1.0 - k.sin * dbx * k.inv_2dx,
-                    slope,
-                    mu,
-                    speed: speed_old,
-                    speed_max: self.speed_max,
-                });
-                let qn = norm(qxs, qys);
-                let cap = dt * mu * corr * k.gn * hn;
-                if qn > cap {
-                    let f = 1.0 - cap / qn;
-                    nqx = qxs * f;
-                    nqy = qys * f;
-                }
-            }
-            out.h[i] = hn;
-            out.qx[i] = nqx;
-            if TWO_D {
-                out.qy[i] = nqy;
-            }
-            out.j[i] = jac;
-            out.c[i] = corr;
-            out.moving[i] = (nqx != 0.0 || nqy != 0.0) as u8;
-            if hn > H_DRY {
-                let cw = (k.gn * hn).sqrt();
-                let inv_h = 1.0 / hn;
-                let (u, v) = (nqx * inv_h, nqy * inv_h);
-                let a = if TWO_D {
-                    (u.abs() + cw) * k.inv_dxh + (v.abs() + cw) * k.inv_dy
-                } else {
-                    (u.abs() + cw) * k.inv_dxh
-                };
-                st.amax = st.amax.max(a);
-                st.speed_max = st.speed_max.max(norm(u, v));
-            }
+        let rule = self.ph.correction.rule();
+        let speed_max = self.speed_max;
+        for w in wave.iter_mut() {
+            w.resize(nx, 0.0);
         }
+        let [wa, ws] = wave;
+        let (wa, ws) = (&mut wa[..nx], &mut ws[..nx]);
+        let (xm, xl, xh, xt) = (
+            &xf.mass[..nx + 1],
+            &xf.to_low[..nx + 1],
+            &xf.to_high[..nx + 1],
+            &xf.tang[..nx + 1],
+        );
+        let (h0, qx0, qy0, z0, b0) = (
+            &row.h[..nx + 2 * G],
+            &row.qx[..nx + 2 * G],
+            &row.qy[..nx + 2 * G],
+            &row.z[..nx + 2 * G],
+            &row.b[..nx + 2 * G],
+        );
+        let (zm, zp) = (&zm[..nx + 2 * G], &zp[..nx + 2 * G]);
+        let RowOut {
+            h: oh,
+            qx: oqx,
+            qy: oqy,
+            j: oj,
+            c: oc,
+            moving: om,
+        } = out;
+        let (oh, oqx, oj, oc, om) = (
+            &mut oh[..nx],
+            &mut oqx[..nx],
+            &mut oj[..nx],
+            &mut oc[..nx],
+            &mut om[..nx],
+        );
+        // Every array indexed below is sliced to its exact length, so that the loop has no
+        // bounds checks (which would keep it scalar). In 1D the Y arrays are not used.
+        let oqy = if TWO_D { &mut oqy[..nx] } else { oqy };
+        let ny_ = if TWO_D { nx } else { 0 };
+        let (lm, lh, hm, hl, lt, ht) = (
+            &low.mass[..ny_],
+            &low.to_high[..ny_],
+            &high.mass[..ny_],
+            &high.to_low[..ny_],
+            &low.tang[..ny_],
+            &high.tang[..ny_],
+        );
+        let inp = CellsIn {
+            xm,
+            xl,
+            xh,
+            xt,
+            lm,
+            lh,
+            hm,
+            hl,
+            lt,
+            ht,
+            h0,
+            qx0,
+            qy0,
+            z0,
+            b0,
+            zm,
+            zp,
+        };
+        let step = StepConsts {
+            dt,
+            rule,
+            speed_max,
+        };
+        let negative =
+            update_cells::<TWO_D, M>(k, &step, &inp, oh, oqx, oqy, oj, oc, om, wa, ws, mu_of);
+        st.negative |= negative;
+        st.amax = st.amax.max(max_of(wa));
+        st.speed_max = st.speed_max.max(max_of(ws));
     }
 
     /// One stage on the rows j0.. of `out` (a band of whole rows), sweeping them in order
     /// with a ring of padded rows: each row's X faces, and each Y face once.
     #[inline(always)]
-    fn band<const TWO_D: bool, const SECOND: bool>(
+    fn band<const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> f64 + Copy>(
         &self,
         j0: usize,
         out: RowOut,
         sc: &mut Scratch,
+        mu_of: M,
     ) -> Stats {
         let k = self.consts();
         let nx = self.grid.nx;
         let n_rows = out.h.len() / nx;
         let mut st = Stats::default();
-        let Scratch {
-            rows,
-            yrec,
-            xrec,
-            xf,
-            yf,
-        } = sc;
+        let Scratch { rows, xf, yf, wave } = sc;
         // Rows a row's stencil reaches above and below it.
         let reach: isize = if SECOND { 2 } else { 1 };
         let j0i = j0 as isize;
@@ -674,12 +631,7 @@ impl Kernel<'_> {
             for r in j0i - reach..j0i + reach {
                 rows[slot(r)].gather(&self.row_in::<true>(r));
             }
-            if SECOND {
-                for r in [j0i - 1, j0i] {
-                    self.y_recon(&k, rows, r, &mut yrec[slot2(r)]);
-                }
-            }
-            st.outflow_rate += self.y_faces::<SECOND>(&k, j0, rows, yrec, &mut yf[0]);
+            st.outflow_rate += self.y_faces::<SECOND>(&k, j0, rows, &mut yf[0]);
         } else {
             rows[slot(0)].gather(&self.row_in::<false>(0));
         }
@@ -688,14 +640,11 @@ impl Kernel<'_> {
             let ji = j as isize;
             if TWO_D {
                 rows[slot(ji + reach)].gather(&self.row_in::<true>(ji + reach));
-                if SECOND {
-                    self.y_recon(&k, rows, ji + 1, &mut yrec[slot2(ji + 1)]);
-                }
-                st.outflow_rate += self.y_faces::<SECOND>(&k, j + 1, rows, yrec, &mut yf[1]);
+                st.outflow_rate += self.y_faces::<SECOND>(&k, j + 1, rows, &mut yf[1]);
             }
-            st.outflow_rate += self.x_faces::<TWO_D, SECOND>(&k, j, rows, xrec, xf);
+            st.outflow_rate += self.x_faces::<TWO_D, SECOND>(&k, j, rows, xf);
             let (this, rest) = out.split(nx);
-            self.update::<TWO_D>(&k, j, rows, xf, yf, this, &mut st);
+            self.update::<TWO_D, M>(&k, j, rows, xf, yf, this, wave, mu_of, &mut st);
             out = rest;
             if TWO_D {
                 yf.swap(0, 1);
@@ -726,10 +675,17 @@ impl Kernel<'_> {
 
     #[inline(always)]
     fn band_order<const TWO_D: bool>(&self, j0: usize, out: RowOut, sc: &mut Scratch) -> Stats {
-        if self.second {
-            self.band::<TWO_D, true>(j0, out, sc)
-        } else {
-            self.band::<TWO_D, false>(j0, out, sc)
+        let g = self.ph.g;
+        let friction = self.ph.friction;
+        match (self.second, self.coulomb_mu) {
+            (true, Some(m)) => self.band::<TWO_D, true, _>(j0, out, sc, move |_, _| m),
+            (false, Some(m)) => self.band::<TWO_D, false, _>(j0, out, sc, move |_, _| m),
+            (true, None) => {
+                self.band::<TWO_D, true, _>(j0, out, sc, move |h, u| friction.mu(h, u, g))
+            }
+            (false, None) => {
+                self.band::<TWO_D, false, _>(j0, out, sc, move |h, u| friction.mu(h, u, g))
+            }
         }
     }
 
@@ -780,6 +736,184 @@ impl Kernel<'_> {
             })
             .reduce(Stats::default, Stats::merge)
     }
+}
+
+/// What `update_cells` reads: one row's face contributions (X faces 0..=nx, and in 2D the
+/// Y faces below and above) and its padded cells with the ζ of the rows around it.
+struct CellsIn<'a> {
+    xm: &'a [f64],
+    xl: &'a [f64],
+    xh: &'a [f64],
+    xt: &'a [f64],
+    lm: &'a [f64],
+    lh: &'a [f64],
+    hm: &'a [f64],
+    hl: &'a [f64],
+    lt: &'a [f64],
+    ht: &'a [f64],
+    h0: &'a [f64],
+    qx0: &'a [f64],
+    qy0: &'a [f64],
+    z0: &'a [f64],
+    b0: &'a [f64],
+    zm: &'a [f64],
+    zp: &'a [f64],
+}
+
+/// The time step's constants of the update.
+struct StepConsts {
+    dt: f64,
+    rule: Rule,
+    speed_max: f64,
+}
+
+/// The residual, update and friction projection of a row of `nx` cells (see
+/// `Kernel::update`). The outputs are separate `&mut` arguments so that the compiler knows
+/// they overlap nothing and vectorises the loop without run-time overlap checks. Returns
+/// whether a cell would become negative.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
+    k: &Consts,
+    step: &StepConsts,
+    inp: &CellsIn,
+    oh: &mut [f64],
+    oqx: &mut [f64],
+    oqy: &mut [f64],
+    oj: &mut [f64],
+    oc: &mut [f64],
+    om: &mut [u8],
+    wa: &mut [f64],
+    ws: &mut [f64],
+    mu_of: M,
+) -> bool {
+    let nx = oh.len();
+    let CellsIn {
+        xm,
+        xl,
+        xh,
+        xt,
+        lm,
+        lh,
+        hm,
+        hl,
+        lt,
+        ht,
+        h0,
+        qx0,
+        qy0,
+        z0,
+        b0,
+        zm,
+        zp,
+    } = *inp;
+    let StepConsts {
+        dt,
+        rule,
+        speed_max,
+    } = *step;
+    // Every array is sliced to the length the loop reads, so that it has no bounds checks
+    // (an early exit keeps a loop scalar).
+    let w = nx + 2 * G;
+    let ny_ = if TWO_D { nx } else { 0 };
+    let (xm, xl, xh, xt) = (&xm[..nx + 1], &xl[..nx + 1], &xh[..nx + 1], &xt[..nx + 1]);
+    let (lm, lh, hm, hl, lt, ht) = (
+        &lm[..ny_],
+        &lh[..ny_],
+        &hm[..ny_],
+        &hl[..ny_],
+        &lt[..ny_],
+        &ht[..ny_],
+    );
+    let (h0, qx0, qy0, z0, b0, zm, zp) = (
+        &h0[..w],
+        &qx0[..w],
+        &qy0[..w],
+        &z0[..w],
+        &b0[..w],
+        &zm[..w],
+        &zp[..w],
+    );
+    let oqy = if TWO_D { &mut oqy[..nx] } else { oqy };
+    let (oqx, oj, oc, om, wa, ws) = (
+        &mut oqx[..nx],
+        &mut oj[..nx],
+        &mut oc[..nx],
+        &mut om[..nx],
+        &mut wa[..nx],
+        &mut ws[..nx],
+    );
+    let mut negative = 0u32;
+    for i in 0..nx {
+        let p = i + G;
+        let mut rh = xm[i] * k.inv_dxh - xm[i + 1] * k.inv_dxh;
+        let mut rqx = xh[i] + xl[i + 1];
+        let mut rqy = xt[i] - xt[i + 1];
+        if TWO_D {
+            // Low face: this cell is its high side; high face: its low side.
+            rh = rh + lm[i] * k.inv_dy - hm[i] * k.inv_dy;
+            rqy = rqy + lh[i] + hl[i];
+            rqx = rqx + lt[i] - ht[i];
+        }
+        let (h, qx, qy) = (h0[p], qx0[p], qy0[p]);
+        let hn0 = h + dt * rh;
+        // Round-off below zero is zero; anything more makes the step be redone.
+        let round_off = hn0 < 0.0 && hn0 > -1e-13 * h.max(1e-3);
+        // Counted, not or-ed: an integer sum is a reduction the vectoriser knows.
+        negative += ((hn0 < 0.0) & !round_off) as u32;
+        let hn = if round_off { 0.0 } else { hn0 };
+        let qxs = qx + dt * rqx;
+        let qys = if TWO_D { qy + dt * rqy } else { 0.0 };
+        let dzx = z0[p + 1] - z0[p - 1];
+        let dbx = b0[p + 1] - b0[p - 1];
+        let jac = 1.0 - k.sin * dzx * k.inv_2dx;
+        let wet = hn > H_DRY;
+        let speed_old = if h > H_DRY {
+            norm(qx, qy) * (1.0 / h)
+        } else {
+            0.0
+        };
+        let mu = mu_of(hn, speed_old);
+        let s_y = if TWO_D {
+            (zp[p] - zm[p]) * k.inv_2dy
+        } else {
+            0.0
+        };
+        let slope = norm(k.tan + dzx * k.inv_2dxh, s_y);
+        let c = rule.factor(&Local {
+            j: jac,
+            j_b: 1.0 - k.sin * dbx * k.inv_2dx,
+            slope,
+            mu,
+            speed: speed_old,
+            speed_max,
+        });
+        let qn = norm(qxs, qys);
+        let cap = dt * mu * c * k.gn * hn;
+        let f = 1.0 - cap / qn;
+        let keep = wet && qn > cap;
+        let nqx = if keep { qxs * f } else { 0.0 };
+        let nqy = if keep { qys * f } else { 0.0 };
+        oh[i] = hn;
+        oqx[i] = nqx;
+        if TWO_D {
+            oqy[i] = nqy;
+        }
+        oj[i] = jac;
+        oc[i] = if wet { c } else { 1.0 };
+        om[i] = (nqx != 0.0 || nqy != 0.0) as u8;
+        let cw = (k.gn * hn).sqrt();
+        let inv_h = 1.0 / hn;
+        let (u, v) = (nqx * inv_h, nqy * inv_h);
+        let a = if TWO_D {
+            (u.abs() + cw) * k.inv_dxh + (v.abs() + cw) * k.inv_dy
+        } else {
+            (u.abs() + cw) * k.inv_dxh
+        };
+        wa[i] = if wet { a } else { 0.0 };
+        ws[i] = if wet { norm(u, v) } else { 0.0 };
+    }
+    negative > 0
 }
 
 /// The wave-speed bound and speed of one cell, as `wave_bound` takes them.
