@@ -32,6 +32,42 @@ pub(crate) struct Padded {
     pub v: Vec<f64>,
     /// Momentum exactly zero.
     pub rest: Vec<bool>,
+    /// The padded cells from the first to the last with H > 0 (empty when all are dry).
+    pub wet: Span,
+}
+
+/// A half-open range of indices, `lo..hi` (empty when `lo >= hi`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Span {
+    pub lo: usize,
+    pub hi: usize,
+}
+
+impl Span {
+    pub(crate) const EMPTY: Span = Span { lo: 0, hi: 0 };
+
+    #[inline(always)]
+    pub(crate) fn is_empty(self) -> bool {
+        self.lo >= self.hi
+    }
+
+    #[inline(always)]
+    pub(crate) fn len(self) -> usize {
+        self.hi.saturating_sub(self.lo)
+    }
+
+    /// The smallest span holding both.
+    #[inline(always)]
+    pub(crate) fn hull(self, o: Span) -> Span {
+        match (self.is_empty(), o.is_empty()) {
+            (true, _) => o,
+            (_, true) => self,
+            _ => Span {
+                lo: self.lo.min(o.lo),
+                hi: self.hi.max(o.hi),
+            },
+        }
+    }
 }
 
 /// The input fields of one row, before boundary mapping.
@@ -105,6 +141,13 @@ impl Padded {
             v[p] = if wet { qy[p] * inv } else { 0.0 };
             rest[p] = qx[p] == 0.0 && qy[p] == 0.0;
         }
+        self.wet = match h.iter().position(|&x| x > 0.0) {
+            Some(lo) => Span {
+                lo,
+                hi: h.iter().rposition(|&x| x > 0.0).map_or(lo, |i| i) + 1,
+            },
+            None => Span::EMPTY,
+        };
     }
 }
 
@@ -313,9 +356,9 @@ pub(crate) struct Faces {
 }
 
 impl Faces {
-    /// The arrays for `n` faces.
+    /// The arrays of a row of `n` faces, from face `from` on.
     #[inline(always)]
-    pub(crate) fn out(&mut self, n: usize) -> FaceOut<'_> {
+    pub(crate) fn out(&mut self, n: usize, from: usize) -> FaceOut<'_> {
         for a in [
             &mut self.mass,
             &mut self.to_low,
@@ -325,10 +368,10 @@ impl Faces {
             a.resize(n, 0.0);
         }
         FaceOut {
-            mass: &mut self.mass,
-            to_low: &mut self.to_low,
-            to_high: &mut self.to_high,
-            tang: &mut self.tang,
+            mass: &mut self.mass[from..],
+            to_low: &mut self.to_low[from..],
+            to_high: &mut self.to_high[from..],
+            tang: &mut self.tang[from..],
         }
     }
 

@@ -95,7 +95,7 @@ use rayon::prelude::*;
 
 use super::H_DRY;
 use super::grid::{Boundaries, Boundary, Grid};
-use super::lanes::{Faces, G, Lane, Padded, RowIn, faces};
+use super::lanes::{Faces, G, Lane, Padded, RowIn, Span, faces};
 use super::state::State;
 use crate::physics::correction::{Correction, Local, Rule};
 use crate::physics::friction::FrictionLaw;
@@ -377,28 +377,36 @@ impl Kernel<'_> {
         }
     }
 
-    /// The Y faces between rows `fj − 1` and `fj` (`fj` in 0..=ny), held faces cleared.
-    /// Returns the outflow rate through the domain's Y sides.
+    /// The Y faces between rows `fj − 1` and `fj` (`fj` in 0..=ny) in columns `cols`, held
+    /// faces cleared. Returns the outflow rate through the domain's Y sides.
     #[inline(always)]
     fn y_faces<const SECOND: bool>(
         &self,
         k: &Consts,
         fj: usize,
+        cols: Span,
         rows: &[Padded; RING],
         out: &mut Faces,
     ) -> f64 {
         let (nx, ny) = (self.grid.nx, self.grid.ny);
         let (jl, jr) = (fj as isize - 1, fj as isize);
         let (rl, rr) = (&rows[slot(jl)], &rows[slot(jr)]);
-        let lane = |r: isize| Lane::of(&rows[slot(r)], G..G + nx, false);
+        let lane = |r: isize| Lane::of(&rows[slot(r)], G + cols.lo..G + cols.hi, false);
         // The outer rows matter only to the second-order reconstruction.
         let (reach_l, reach_r) = if SECOND { (jl - 1, jr + 1) } else { (jl, jr) };
         let stencil = [lane(reach_l), lane(jl), lane(jr), lane(reach_r)];
-        faces::<SECOND>(nx, stencil, k.gn, k.inv_dy, 0.0, out.out(nx));
+        faces::<SECOND>(
+            cols.len(),
+            stencil,
+            k.gn,
+            k.inv_dy,
+            0.0,
+            out.out(nx, cols.lo),
+        );
         // Faces between two cells at rest: held by a wall, or by friction (module docs).
         let wall = (fj == 0 && self.bc.y_min == Boundary::Wall)
             || (fj == ny && self.bc.y_max == Boundary::Wall);
-        for i in 0..nx {
+        for i in cols.lo..cols.hi {
             let p = i + G;
             if !(rl.rest[p] && rr.rest[p]) || (rl.h[p] <= 0.0 && rr.h[p] <= 0.0) {
                 continue;
@@ -423,36 +431,41 @@ impl Kernel<'_> {
         let dxh = self.grid.dx / self.ph.plane.cos;
         let mut outflow = 0.0;
         if fj == 0 {
-            for &m in &out.mass[..nx] {
+            for &m in &out.mass[cols.lo..cols.hi] {
                 outflow -= m * dxh;
             }
         } else if fj == ny {
-            for &m in &out.mass[..nx] {
+            for &m in &out.mass[cols.lo..cols.hi] {
                 outflow += m * dxh;
             }
         }
         outflow
     }
 
-    /// The X faces of row `j` (faces 0..=nx), held faces cleared. Returns the outflow rate
-    /// through the domain's X sides.
+    /// The X faces of row `j` that touch its cells `cells` (faces cells.lo..=cells.hi),
+    /// held faces cleared. Returns the outflow rate through the domain's X sides.
     #[inline(always)]
     fn x_faces<const TWO_D: bool, const SECOND: bool>(
         &self,
         k: &Consts,
         j: usize,
+        cells: Span,
         rows: &[Padded; RING],
         out: &mut Faces,
     ) -> f64 {
         let nx = self.grid.nx;
-        let w = nx + 2 * G;
         let ji = j as isize;
         let row = &rows[slot(ji)];
         // Face f lies between padded cells f + 1 and f + 2.
-        let n = nx + 1;
-        let lane = Lane::of(row, 0..w, true);
+        let (f0, n) = (cells.lo, cells.len() + 1);
+        let lane = Lane::of(row, f0..f0 + n + 3, true);
         let stencil = if SECOND {
-            [lane, lane.shift(1, n), lane.shift(2, n), lane.shift(3, n)]
+            [
+                lane.shift(0, n),
+                lane.shift(1, n),
+                lane.shift(2, n),
+                lane.shift(3, n),
+            ]
         } else {
             [
                 lane.shift(1, n),
@@ -461,7 +474,14 @@ impl Kernel<'_> {
                 lane.shift(2, n),
             ]
         };
-        faces::<SECOND>(n, stencil, k.gn, k.inv_dxh, k.half_g_sin, out.out(n));
+        faces::<SECOND>(
+            n,
+            stencil,
+            k.gn,
+            k.inv_dxh,
+            k.half_g_sin,
+            out.out(nx + 1, f0),
+        );
         // ∂Yζ at padded column p of this row, centred.
         let dyz = |p: usize| {
             if TWO_D {
@@ -470,7 +490,7 @@ impl Kernel<'_> {
                 0.0
             }
         };
-        for f in 0..n {
+        for f in f0..f0 + n {
             let (pl, pr) = (f + 1, f + 2);
             if !(row.rest[pl] && row.rest[pr]) || (row.h[pl] <= 0.0 && row.h[pr] <= 0.0) {
                 continue;
@@ -498,19 +518,26 @@ impl Kernel<'_> {
             }
         }
         let ylen = if TWO_D { k.dy } else { 1.0 };
-        out.mass[nx] * ylen - out.mass[0] * ylen
+        let mut outflow = 0.0;
+        if f0 + n == nx + 1 {
+            outflow += out.mass[nx] * ylen;
+        }
+        if f0 == 0 {
+            outflow -= out.mass[0] * ylen;
+        }
+        outflow
     }
 
     /// Row `j`'s residual from its faces, the update and the friction projection, into
-    /// `out` (this row's slices); `mu` gives μ_b(H, |U|). Written without branches (every
-    /// choice a select) so that it vectorises; the wave-speed bound and speed of each cell
-    /// go through `wave` and are reduced after the loop.
+    /// `out` (this row's slices); `mu` gives μ_b(H, |U|). Only the cells `cells` can
+    /// change (every face outside them has two dry sides): the others stay dry and at rest.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn update<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
         &self,
         k: &Consts,
         j: usize,
+        cells: Span,
         rows: &[Padded; RING],
         xf: &Faces,
         yf: &[Faces; 2],
@@ -522,35 +549,6 @@ impl Kernel<'_> {
         let nx = self.grid.nx;
         let ji = j as isize;
         let row = &rows[slot(ji)];
-        let (low, high) = (&yf[0], &yf[1]);
-        // ζ of the rows below and above (this row's in 1D, where they are not used).
-        let (zm, zp) = if TWO_D {
-            (&rows[slot(ji - 1)].z, &rows[slot(ji + 1)].z)
-        } else {
-            (&row.z, &row.z)
-        };
-        let dt = self.dt;
-        let rule = self.ph.correction.rule();
-        let speed_max = self.speed_max;
-        for w in wave.iter_mut() {
-            w.resize(nx, 0.0);
-        }
-        let [wa, ws] = wave;
-        let (wa, ws) = (&mut wa[..nx], &mut ws[..nx]);
-        let (xm, xl, xh, xt) = (
-            &xf.mass[..nx + 1],
-            &xf.to_low[..nx + 1],
-            &xf.to_high[..nx + 1],
-            &xf.tang[..nx + 1],
-        );
-        let (h0, qx0, qy0, z0, b0) = (
-            &row.h[..nx + 2 * G],
-            &row.qx[..nx + 2 * G],
-            &row.qy[..nx + 2 * G],
-            &row.z[..nx + 2 * G],
-            &row.b[..nx + 2 * G],
-        );
-        let (zm, zp) = (&zm[..nx + 2 * G], &zp[..nx + 2 * G]);
         let RowOut {
             h: oh,
             qx: oqx,
@@ -559,54 +557,106 @@ impl Kernel<'_> {
             c: oc,
             moving: om,
         } = out;
-        let (oh, oqx, oj, oc, om) = (
-            &mut oh[..nx],
-            &mut oqx[..nx],
-            &mut oj[..nx],
-            &mut oc[..nx],
-            &mut om[..nx],
-        );
-        // Every array indexed below is sliced to its exact length, so that the loop has no
-        // bounds checks (which would keep it scalar). In 1D the Y arrays are not used.
-        let oqy = if TWO_D { &mut oqy[..nx] } else { oqy };
-        let ny_ = if TWO_D { nx } else { 0 };
-        let (lm, lh, hm, hl, lt, ht) = (
-            &low.mass[..ny_],
-            &low.to_high[..ny_],
-            &high.mass[..ny_],
-            &high.to_low[..ny_],
-            &low.tang[..ny_],
-            &high.tang[..ny_],
-        );
+        // Cells that stay dry: H + 0 (as a zero residual gives), J of the bed, C = 1.
+        for i in (0..cells.lo.min(nx)).chain(cells.hi.max(cells.lo)..nx) {
+            let p = i + G;
+            oh[i] = row.h[p] + 0.0;
+            oqx[i] = 0.0;
+            if TWO_D {
+                oqy[i] = 0.0;
+            }
+            oj[i] = 1.0 - k.sin * (row.z[p + 1] - row.z[p - 1]) * k.inv_2dx;
+            oc[i] = 1.0;
+            om[i] = 0;
+        }
+        if cells.is_empty() {
+            return;
+        }
+        let (lo, hi) = (cells.lo, cells.hi);
+        // ζ of the rows below and above (this row's in 1D, where they are not used).
+        let (zm, zp) = if TWO_D {
+            (&rows[slot(ji - 1)].z, &rows[slot(ji + 1)].z)
+        } else {
+            (&row.z, &row.z)
+        };
+        for w in wave.iter_mut() {
+            w.resize(nx, 0.0);
+        }
+        let [wa, ws] = wave;
+        let (wa, ws) = (&mut wa[lo..hi], &mut ws[lo..hi]);
+        // In 1D the Y faces are not used.
+        let (low, high) = (&yf[0], &yf[1]);
+        fn y<const TWO_D: bool>(a: &[f64], lo: usize) -> &[f64] {
+            if TWO_D { &a[lo..] } else { &[] }
+        }
         let inp = CellsIn {
-            xm,
-            xl,
-            xh,
-            xt,
-            lm,
-            lh,
-            hm,
-            hl,
-            lt,
-            ht,
-            h0,
-            qx0,
-            qy0,
-            z0,
-            b0,
-            zm,
-            zp,
+            xm: &xf.mass[lo..],
+            xl: &xf.to_low[lo..],
+            xh: &xf.to_high[lo..],
+            xt: &xf.tang[lo..],
+            lm: y::<TWO_D>(&low.mass, lo),
+            lh: y::<TWO_D>(&low.to_high, lo),
+            hm: y::<TWO_D>(&high.mass, lo),
+            hl: y::<TWO_D>(&high.to_low, lo),
+            lt: y::<TWO_D>(&low.tang, lo),
+            ht: y::<TWO_D>(&high.tang, lo),
+            h0: &row.h[lo..],
+            qx0: &row.qx[lo..],
+            qy0: &row.qy[lo..],
+            z0: &row.z[lo..],
+            b0: &row.b[lo..],
+            zm: &zm[lo..],
+            zp: &zp[lo..],
         };
         let step = StepConsts {
-            dt,
-            rule,
-            speed_max,
+            dt: self.dt,
+            rule: self.ph.correction.rule(),
+            speed_max: self.speed_max,
         };
-        let negative =
-            update_cells::<TWO_D, M>(k, &step, &inp, oh, oqx, oqy, oj, oc, om, wa, ws, mu_of);
+        let oqy = if TWO_D { &mut oqy[lo..hi] } else { oqy };
+        let negative = update_cells::<TWO_D, M>(
+            k,
+            &step,
+            &inp,
+            &mut oh[lo..hi],
+            &mut oqx[lo..hi],
+            oqy,
+            &mut oj[lo..hi],
+            &mut oc[lo..hi],
+            &mut om[lo..hi],
+            wa,
+            ws,
+            mu_of,
+        );
         st.negative |= negative;
         st.amax = st.amax.max(max_of(wa));
         st.speed_max = st.speed_max.max(max_of(ws));
+    }
+
+    /// The cells of row `j` that can change in this stage: those with a wet cell among
+    /// themselves and their four neighbours (rows j − 1..=j + 1 must be in the ring).
+    #[inline(always)]
+    fn active<const TWO_D: bool>(&self, rows: &[Padded; RING], j: isize) -> Span {
+        let nx = self.grid.nx;
+        let w = if TWO_D {
+            rows[slot(j - 1)]
+                .wet
+                .hull(rows[slot(j)].wet)
+                .hull(rows[slot(j + 1)].wet)
+        } else {
+            rows[slot(j)].wet
+        };
+        if w.is_empty() {
+            return Span::EMPTY;
+        }
+        // Padded indices to columns, one more on each side (the X neighbours), clipped.
+        let lo = w.lo.saturating_sub(1).max(G) - G;
+        let hi = (w.hi + 1).clamp(G, G + nx) - G;
+        if lo < hi {
+            Span { lo, hi }
+        } else {
+            Span::EMPTY
+        }
     }
 
     /// One stage on the rows j0.. of `out` (a band of whole rows), sweeping them in order
@@ -624,30 +674,41 @@ impl Kernel<'_> {
         let n_rows = out.h.len() / nx;
         let mut st = Stats::default();
         let Scratch { rows, xf, yf, wave } = sc;
-        // Rows a row's stencil reaches above and below it.
-        let reach: isize = if SECOND { 2 } else { 1 };
         let j0i = j0 as isize;
+        // The ring holds rows j − 2..=j + 2 around the current row j: the second-order
+        // stencil of the faces of rows j and j + 1, and the active cells of row j + 1.
+        let mut cells;
         if TWO_D {
-            for r in j0i - reach..j0i + reach {
+            for r in j0i - 2..j0i + 2 {
                 rows[slot(r)].gather(&self.row_in::<true>(r));
             }
-            st.outflow_rate += self.y_faces::<SECOND>(&k, j0, rows, &mut yf[0]);
+            let below = self.active::<true>(rows, j0i - 1);
+            cells = self.active::<true>(rows, j0i);
+            let cols = below.hull(cells);
+            st.outflow_rate += self.y_faces::<SECOND>(&k, j0, cols, rows, &mut yf[0]);
         } else {
             rows[slot(0)].gather(&self.row_in::<false>(0));
+            cells = self.active::<false>(rows, 0);
         }
         let mut out = out;
         for j in j0..j0 + n_rows {
             let ji = j as isize;
+            let mut above = Span::EMPTY;
             if TWO_D {
-                rows[slot(ji + reach)].gather(&self.row_in::<true>(ji + reach));
-                st.outflow_rate += self.y_faces::<SECOND>(&k, j + 1, rows, &mut yf[1]);
+                rows[slot(ji + 2)].gather(&self.row_in::<true>(ji + 2));
+                above = self.active::<true>(rows, ji + 1);
+                let cols = cells.hull(above);
+                st.outflow_rate += self.y_faces::<SECOND>(&k, j + 1, cols, rows, &mut yf[1]);
             }
-            st.outflow_rate += self.x_faces::<TWO_D, SECOND>(&k, j, rows, xf);
+            if !cells.is_empty() {
+                st.outflow_rate += self.x_faces::<TWO_D, SECOND>(&k, j, cells, rows, xf);
+            }
             let (this, rest) = out.split(nx);
-            self.update::<TWO_D, M>(&k, j, rows, xf, yf, this, wave, mu_of, &mut st);
+            self.update::<TWO_D, M>(&k, j, cells, rows, xf, yf, this, wave, mu_of, &mut st);
             out = rest;
             if TWO_D {
                 yf.swap(0, 1);
+                cells = above;
             }
         }
         st
