@@ -83,6 +83,7 @@ use rayon::prelude::*;
 use super::H_DRY;
 use super::flux::{Side, hydrostatic_hll};
 use super::grid::{Boundaries, Boundary, Grid};
+use super::lanes::Span;
 use super::scheme::{Kernel, Physics, Stats, minmod};
 use super::state::State;
 use crate::physics::correction::Local;
@@ -350,22 +351,32 @@ impl CurvedKernel<'_> {
         )
     }
 
-    /// X faces of row j (nx + 1 of them); returns the outflow rate through X sides.
-    fn x_faces<const TWO_D: bool>(&self, j: usize, out: &mut [FaceOut]) -> f64 {
+    /// The X faces of row j that touch its cells `cells` (faces cells.lo..=cells.hi; the
+    /// others have two dry sides); returns the outflow rate through X sides.
+    fn x_faces<const TWO_D: bool>(&self, j: usize, cells: Span, out: &mut [FaceOut]) -> f64 {
         let nx = self.grid.nx;
         let jj = j as isize;
         let mut outflow = 0.0;
+        if cells.is_empty() {
+            return 0.0;
+        }
         // A window of four cells slides along the row: each is fetched once.
+        let f0 = cells.lo as isize;
         let mut w = [
-            self.cell::<TWO_D>(-2, jj),
-            self.cell::<TWO_D>(-1, jj),
-            self.cell::<TWO_D>(0, jj),
-            self.cell::<TWO_D>(1, jj),
+            self.cell::<TWO_D>(f0 - 2, jj),
+            self.cell::<TWO_D>(f0 - 1, jj),
+            self.cell::<TWO_D>(f0, jj),
+            self.cell::<TWO_D>(f0 + 1, jj),
         ];
-        for (f, o) in out.iter_mut().enumerate() {
+        for (f, o) in out
+            .iter_mut()
+            .enumerate()
+            .take(cells.hi + 1)
+            .skip(cells.lo)
+        {
             let wall = (f == 0 && self.bc.x_min == Boundary::Wall)
                 || (f == nx && self.bc.x_max == Boundary::Wall);
-            if f > 0 {
+            if f > cells.lo {
                 w = [w[1], w[2], w[3], self.cell::<TWO_D>(f as isize + 1, jj)];
             }
             let (v, q) = self.face::<TWO_D>(true, f as isize - 1, jj, wall, w);
@@ -379,14 +390,15 @@ impl CurvedKernel<'_> {
         outflow
     }
 
-    /// Y faces between rows fj − 1 and fj; returns the outflow rate through Y sides.
-    fn y_faces(&self, fj: usize, out: &mut [FaceOut]) -> f64 {
+    /// Y faces between rows fj − 1 and fj in columns `cols` (the others have two dry
+    /// sides and are neither computed nor read); returns the outflow rate through Y sides.
+    fn y_faces(&self, fj: usize, cols: Span, out: &mut [FaceOut]) -> f64 {
         let ny = self.grid.ny;
         let wall = (fj == 0 && self.bc.y_min == Boundary::Wall)
             || (fj == ny && self.bc.y_max == Boundary::Wall);
         let mut outflow = 0.0;
         let (jl, second) = (fj as isize - 1, self.second);
-        for (i, o) in out.iter_mut().enumerate() {
+        for (i, o) in out.iter_mut().enumerate().take(cols.hi).skip(cols.lo) {
             let ii = i as isize;
             let (cl, cr) = (self.cell::<true>(ii, jl), self.cell::<true>(ii, jl + 1));
             let w = if second {
@@ -415,6 +427,7 @@ impl CurvedKernel<'_> {
     fn update_row<const TWO_D: bool>(
         &self,
         j: usize,
+        cells: Span,
         // The X faces of this row (nx + 1).
         xf: &[FaceOut],
         yf: &[FaceOut],
@@ -430,9 +443,25 @@ impl CurvedKernel<'_> {
         let jj = j as isize;
         let xrow = xf;
         let mut st = Stats::default();
+        // Cells that stay dry (all their faces have two dry sides): H + 0, as a zero
+        // residual gives, at rest, J = 1 (no thickness around), C = 1.
+        for i in (0..cells.lo.min(nx)).chain(cells.hi.max(cells.lo)..nx) {
+            oh[i] = self.input.h[j * nx + i] + 0.0;
+            oqx[i] = 0.0;
+            if TWO_D {
+                oqy[i] = 0.0;
+            }
+            oj[i] = 1.0;
+            oc[i] = 1.0;
+            om[i] = 0;
+        }
+        if cells.is_empty() {
+            return st;
+        }
         // The cells i − 1, i, i + 1 of the row, slid along it.
-        let (mut xm, mut c) = (self.cell::<TWO_D>(-1, jj), self.cell::<TWO_D>(0, jj));
-        for i in 0..nx {
+        let i0 = cells.lo as isize;
+        let (mut xm, mut c) = (self.cell::<TWO_D>(i0 - 1, jj), self.cell::<TWO_D>(i0, jj));
+        for i in cells.lo..cells.hi {
             let ii = i as isize;
             let k = j * nx + i;
             let xp = self.cell::<TWO_D>(ii + 1, jj);
@@ -534,6 +563,47 @@ impl CurvedKernel<'_> {
         st
     }
 
+    /// Per row, the cells that can change in this stage: those with a wet cell (H > 0)
+    /// among themselves and their four neighbours. Every face outside them has two dry
+    /// sides and exchanges nothing.
+    fn active_cells(&self) -> Vec<Span> {
+        let (nx, ny) = (self.grid.nx, self.grid.ny);
+        let h = &self.input.h;
+        let wet: Vec<Span> = h
+            .par_chunks(nx)
+            .map(|row| match row.iter().position(|&x| x > 0.0) {
+                Some(lo) => Span {
+                    lo,
+                    hi: row.iter().rposition(|&x| x > 0.0).map_or(lo, |i| i) + 1,
+                },
+                None => Span::EMPTY,
+            })
+            .collect();
+        let periodic_x = self.bc.x_min == Boundary::Periodic;
+        (0..ny as isize)
+            .map(|j| {
+                let mut w = wet[j as usize];
+                if self.grid.is_2d() {
+                    for o in [-1, 1] {
+                        let (jj, _) = Kernel::map(ny, self.bc.y_min, self.bc.y_max, j + o);
+                        w = w.hull(wet[jj]);
+                    }
+                }
+                if w.is_empty() {
+                    Span::EMPTY
+                } else if periodic_x {
+                    // A wet cell at one end reaches the other end's cell.
+                    Span { lo: 0, hi: nx }
+                } else {
+                    Span {
+                        lo: w.lo.saturating_sub(1),
+                        hi: (w.hi + 1).min(nx),
+                    }
+                }
+            })
+            .collect()
+    }
+
     /// Runs the stage over the whole grid; `xf`, `yf` are face buffers kept between stages.
     pub(crate) fn run(
         &self,
@@ -543,11 +613,13 @@ impl CurvedKernel<'_> {
     ) -> Stats {
         let (nx, ny) = (self.grid.nx, self.grid.ny);
         let s = out.state;
+        let active = self.active_cells();
         if !self.grid.is_2d() {
             xf.resize(nx + 1, [0.0; 6]);
-            let outflow = self.x_faces::<false>(0, xf);
+            let outflow = self.x_faces::<false>(0, active[0], xf);
             let st = self.update_row::<false>(
                 0,
+                active[0],
                 xf,
                 &[],
                 &mut s.h,
@@ -566,7 +638,11 @@ impl CurvedKernel<'_> {
         let y_out: f64 = yf
             .par_chunks_mut(nx)
             .enumerate()
-            .map(|(fj, row)| self.y_faces(fj, row))
+            .map(|(fj, row)| {
+                let below = if fj > 0 { active[fj - 1] } else { Span::EMPTY };
+                let above = if fj < ny { active[fj] } else { Span::EMPTY };
+                self.y_faces(fj, below.hull(above), row)
+            })
             .sum();
         let yf: &[FaceOut] = yf;
         // The X faces of a row are computed next to its update, into a buffer per thread.
@@ -583,8 +659,9 @@ impl CurvedKernel<'_> {
             .map_init(
                 || vec![[0.0; 6]; nx + 1],
                 |xrow, (j, (h, qx, qy, jv, cv, mv))| {
-                    let x_out = self.x_faces::<true>(j, xrow);
-                    let st = self.update_row::<true>(j, xrow, yf, h, qx, qy, jv, cv, mv);
+                    let x_out = self.x_faces::<true>(j, active[j], xrow);
+                    let st =
+                        self.update_row::<true>(j, active[j], xrow, yf, h, qx, qy, jv, cv, mv);
                     Stats {
                         outflow_rate: st.outflow_rate + x_out,
                         ..st
