@@ -115,7 +115,8 @@ impl GCell {
     #[inline]
     fn vel(&self) -> (f64, f64) {
         if self.h > H_DRY {
-            (self.qx / self.h, self.qy / self.h)
+            let inv = 1.0 / self.h;
+            (self.qx * inv, self.qy * inv)
         } else {
             (0.0, 0.0)
         }
@@ -232,7 +233,7 @@ impl CurvedKernel<'_> {
         // α = (1 − s_n²)/c² = 1 + (∂_t B)², as at the faces.
         let bt = if along_x { c.by } else { c.bx };
         let alpha = 1.0 + bt * bt;
-        let iso = -0.5 * self.ph.g * c.h * se / d;
+        let iso = -0.5 * self.ph.g * c.h * se * (1.0 / d);
         Recon {
             minus: (
                 c.h - 0.5 * sh,
@@ -264,8 +265,8 @@ impl CurvedKernel<'_> {
         let d = if along_x { self.grid.dy } else { self.grid.dx };
         let st = |c: &GCell| if along_x { c.sy } else { c.sx };
         (
-            (a.eta() - b.eta()) / (2.0 * d),
-            (st(&a) * a.h - st(&b) * b.h) / (2.0 * d),
+            (a.eta() - b.eta()) * (0.5 / d),
+            (st(&a) * a.h - st(&b) * b.h) * (0.5 / d),
         )
     }
 
@@ -296,18 +297,21 @@ impl CurvedKernel<'_> {
         let ((bnl, btl), (bnr, btr)) = (pick(&cl), pick(&cr));
         let gn_b = 0.5 * (bnl + bnr);
         let gt_b = 0.5 * (btl + btr);
-        let c_f = 1.0 / (1.0 + gn_b * gn_b + gt_b * gt_b).sqrt();
+        let inv_cf = (1.0 + gn_b * gn_b + gt_b * gt_b).sqrt();
+        let c_f = 1.0 / inv_cf;
+        let inv_d = 1.0 / d;
         let (sn_f, st_f) = (gn_b * c_f, gt_b * c_f);
         let alpha = 1.0 + gt_b * gt_b;
+        let inv_ad = inv_d / alpha;
         if cl.at_rest() && cr.at_rest() {
             let held = wall || {
                 let (el, hl) = self.tangential::<TWO_D>(along_x, i, j);
                 let (i2, j2) = if along_x { (i + 1, j) } else { (i, j + 1) };
                 let (er, hr) = self.tangential::<TWO_D>(along_x, i2, j2);
-                let g_n = (cr.eta() - cl.eta()) / d;
+                let g_n = (cr.eta() - cl.eta()) * inv_d;
                 let g_t = 0.5 * (el + er);
                 let slope = driving_slope(c_f, sn_f, st_f, g_n, g_t);
-                let jac = 1.0 - (sn(&cr) * cr.h - sn(&cl) * cl.h) / d - 0.5 * (hl + hr);
+                let jac = 1.0 - (sn(&cr) * cr.h - sn(&cl) * cl.h) * inv_d - 0.5 * (hl + hr);
                 let mu = self
                     .coulomb_mu
                     .unwrap_or_else(|| self.ph.friction.mu_start(0.5 * (cl.h + cr.h)));
@@ -328,8 +332,8 @@ impl CurvedKernel<'_> {
         let lrec = self.recon(lm, cl, cr, along_x, d);
         let rrec = self.recon(cl, cr, rp, along_x, d);
         let side = |c: &GCell, (h, eta, un, ut): (f64, f64, f64, f64)| Side {
-            h: c.c * h / c_f,
-            z: (eta - c.c * h) / c_f,
+            h: c.c * h * inv_cf,
+            z: (eta - c.c * h) * inv_cf,
             un,
             ut,
         };
@@ -340,12 +344,12 @@ impl CurvedKernel<'_> {
         );
         (
             [
-                fl.mass / d,
-                -fl.mom_l / d + lrec.half_source,
-                fl.mom_r / d + rrec.half_source,
-                fl.tang / d,
-                -fl.pres_l / (alpha * d) + lrec.half_iso,
-                fl.pres_r / (alpha * d) + rrec.half_iso,
+                fl.mass * inv_d,
+                -fl.mom_l * inv_d + lrec.half_source,
+                fl.mom_r * inv_d + rrec.half_source,
+                fl.tang * inv_d,
+                -fl.pres_l * inv_ad + lrec.half_iso,
+                fl.pres_r * inv_ad + rrec.half_iso,
             ],
             fl.mass * len,
         )
@@ -439,7 +443,7 @@ impl CurvedKernel<'_> {
         om: &mut [u8],
     ) -> Stats {
         let (nx, dt, g) = (self.grid.nx, self.dt, self.ph.g);
-        let (dx, dy) = (self.grid.dx, self.grid.dy);
+        let (inv_2dx, inv_2dy) = (0.5 / self.grid.dx, 0.5 / self.grid.dy);
         let jj = j as isize;
         let xrow = xf;
         let mut st = Stats::default();
@@ -504,22 +508,22 @@ impl CurvedKernel<'_> {
                 qys += dt * c.h * ay;
             }
             // Centred J = 1 − ∇·(sH) and driving slope √(Gᵗ(𝓘 − ssᵗ)G)/c at the cell.
-            let mut jac = 1.0 - (xp.sx * xp.h - xm.sx * xm.h) / (2.0 * dx);
-            let gx = (xp.eta() - xm.eta()) / (2.0 * dx);
+            let mut jac = 1.0 - (xp.sx * xp.h - xm.sx * xm.h) * inv_2dx;
+            let gx = (xp.eta() - xm.eta()) * inv_2dx;
             let mut gy = 0.0;
             if TWO_D {
                 let (yp, ym) = (
                     self.cell::<TWO_D>(ii, jj + 1),
                     self.cell::<TWO_D>(ii, jj - 1),
                 );
-                jac -= (yp.sy * yp.h - ym.sy * ym.h) / (2.0 * dy);
-                gy = (yp.eta() - ym.eta()) / (2.0 * dy);
+                jac -= (yp.sy * yp.h - ym.sy * ym.h) * inv_2dy;
+                gy = (yp.eta() - ym.eta()) * inv_2dy;
             }
             let (mut qx, mut qy) = (0.0, 0.0);
             let mut corr = 1.0;
             if hn > H_DRY {
                 let speed_old = if c.h > H_DRY {
-                    topo_norm(c.c, c.sx, c.sy, c.qx, c.qy) / c.h
+                    topo_norm(c.c, c.sx, c.sy, c.qx, c.qy) * (1.0 / c.h)
                 } else {
                     0.0
                 };
@@ -693,16 +697,17 @@ pub(crate) fn cell_bound(
     let two_d = grid.is_2d();
     let (c, sx) = (t.c[k], t.sx[k]);
     let sy = if two_d { t.sy[k] } else { 0.0 };
-    let (u, v) = (qx / h, qy / h);
+    let inv_h = 1.0 / h;
+    let (u, v) = (qx * inv_h, qy * inv_h);
     // α_X = (1 − s_X²)/c² = 1 + (∂Y B)², α_Y = 1 + (∂X B)².
     let by = if two_d { t.by[k] } else { 0.0 };
     let ax = 1.0 + by * by;
-    let mut a = c * (u.abs() + (ph.g * c * ax * h).sqrt()) / grid.dx;
+    let mut a = c * (u.abs() + (ph.g * c * ax * h).sqrt()) * (1.0 / grid.dx);
     if two_d {
         let ay = 1.0 + t.bx[k] * t.bx[k];
-        a += c * (v.abs() + (ph.g * c * ay * h).sqrt()) / grid.dy;
+        a += c * (v.abs() + (ph.g * c * ay * h).sqrt()) * (1.0 / grid.dy);
     }
-    (a, topo_norm(c, sx, sy, qx, qy) / h)
+    (a, topo_norm(c, sx, sy, qx, qy) * inv_h)
 }
 
 /// The wave-speed bound and maximum speed of a state.
