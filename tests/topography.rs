@@ -434,13 +434,14 @@ mod errors {
 }
 
 mod reference_path {
-    //! The RPθ kernel (`solver::scheme`) is the optimised one: fused sweeps, Y faces computed
-    //! once into a buffer, cached differences. The general-topography kernel
-    //! (`solver::curved`) is a plain face-by-face implementation of the same hydrostatic
-    //! reconstruction, hold and projection. On a flat horizontal bed the two models are the
-    //! same equations (c = 1, s = 0, 𝓗 = 0; on any other bed H is measured differently) and
-    //! the two schemes the same arithmetic, so they must agree to round-off: this checks the
-    //! optimised path against the reference one on a few hundred steps.
+    //! The solver's kernels are sweeps (`solver::scheme` for RPθ, `solver::curved_sweep` for
+    //! the general model): bands of padded rows, vectorised face and cell loops, dry regions
+    //! skipped. The general model also keeps its plain face-by-face kernel
+    //! (`solver::curved`, `Solver::set_reference_kernel`). On a flat horizontal bed the two
+    //! models are the same equations (c = 1, s = 0, 𝓗 = 0; on any other bed H is measured
+    //! differently) and the schemes the same arithmetic, so the RPθ sweep must agree with the
+    //! plain general kernel to round-off; on curved beds the general sweep must reproduce the
+    //! plain kernel bit for bit.
     use super::*;
 
     fn pair(domain: &str, mass: &str, order: u8) -> (Solver, Solver) {
@@ -454,7 +455,9 @@ mod reference_path {
         let general = format!(
             "Scene(name: \"g\", model: Topography(curvature: true), bed: Cartesian(\"0\"), {common})"
         );
-        (solver_from(&rp), solver_from(&general))
+        let mut general = solver_from(&general);
+        general.set_reference_kernel(true);
+        (solver_from(&rp), general)
     }
 
     #[test]
@@ -487,6 +490,78 @@ mod reference_path {
                 assert!(worst < 1e-12, "{worst:e}");
                 assert!((rp.state.t - general.state.t).abs() < 1e-12 * rp.state.t);
             }
+        }
+    }
+}
+
+mod sweep_vs_reference {
+    //! The general model's sweep against its plain face-by-face kernel, bit for bit, on
+    //! curved beds with every kind of boundary, both friction laws, at both orders, in 1D
+    //! and 2D.
+    use super::*;
+
+    fn compare(text: &str, steps: usize) {
+        let mut fast = solver_from(text);
+        let mut plain = solver_from(text);
+        plain.set_reference_kernel(true);
+        for n in 0..steps {
+            fast.step(f64::INFINITY).unwrap();
+            plain.step(f64::INFINITY).unwrap();
+            assert_eq!(fast.state, plain.state, "step {n}");
+        }
+        assert_eq!(fast.jacobian, plain.jacobian);
+        assert_eq!(fast.correction, plain.correction);
+        assert_eq!(fast.moving, plain.moving);
+        assert_eq!(fast.outflow.to_bits(), plain.outflow.to_bits());
+        let moving = fast.moving.iter().filter(|&&m| m == 1).count();
+        println!("{moving} cells moving after {steps} steps: identical");
+        assert!(moving > 20, "the test needs a flow");
+    }
+
+    #[test]
+    fn the_general_sweep_is_the_plain_kernel_bit_for_bit() {
+        let bowl = "0.5 * (x * x + 0.5 * y * y) + 0.2 * sin(2 * x) * cos(3 * y)";
+        for order in [1, 2] {
+            for (bc, corr, friction) in [
+                (
+                    "(x_min: Wall, x_max: Open, y_min: Open, y_max: Wall)",
+                    "J",
+                    "Coulomb(delta0: 8.0)",
+                ),
+                (
+                    "(x_min: Periodic, x_max: Periodic, y_min: Wall, y_max: Wall)",
+                    "MixedStar",
+                    "Pouliquen(beta: 0.136, L: 0.00065, gamma: 0.001, delta1: 8.0, delta2: 20.0, delta3: 9.0)",
+                ),
+                (
+                    "(x_min: Open, x_max: Wall, y_min: Periodic, y_max: Periodic)",
+                    "Slope",
+                    "Coulomb(delta0: 12.0)",
+                ),
+            ] {
+                compare(
+                    &format!(
+                        "Scene(name: \"bowl\", model: Topography(curvature: true),
+                         domain: Plane(x: (-2.0, 2.0), y: (-1.5, 1.5), cells: (60, 44)),
+                         bed: Cartesian(\"{bowl}\"),
+                         mass: Paraboloid(center: (0.8, 0.3), amplitude: 0.4, radius: 0.7),
+                         friction: {friction}, correction: {corr}, cfl: 0.8, order: {order},
+                         t_end: 1.0, boundaries: {bc})"
+                    ),
+                    60,
+                );
+            }
+            compare(
+                &format!(
+                    "Scene(name: \"line\", model: Topography(curvature: true),
+                     domain: Line(x: (0.0, 70.0), cells: 700),
+                     bed: Bend(corner: (50.0, 13.397459621556135), angles: (15.0, 45.0), tangent: 5.0),
+                     mass: Paraboloid(center: (60.0, 0.0), amplitude: 5.0, radius: 1.0),
+                     friction: Coulomb(delta0: 30.0), correction: J, cfl: 0.8, order: {order},
+                     t_end: 1.0, boundaries: (x_min: Wall, x_max: Open))"
+                ),
+                300,
+            );
         }
     }
 }

@@ -372,12 +372,7 @@ impl CurvedKernel<'_> {
             self.cell::<TWO_D>(f0, jj),
             self.cell::<TWO_D>(f0 + 1, jj),
         ];
-        for (f, o) in out
-            .iter_mut()
-            .enumerate()
-            .take(cells.hi + 1)
-            .skip(cells.lo)
-        {
+        for (f, o) in out.iter_mut().enumerate().take(cells.hi + 1).skip(cells.lo) {
             let wall = (f == 0 && self.bc.x_min == Boundary::Wall)
                 || (f == nx && self.bc.x_max == Boundary::Wall);
             if f > cells.lo {
@@ -664,8 +659,7 @@ impl CurvedKernel<'_> {
                 || vec![[0.0; 6]; nx + 1],
                 |xrow, (j, (h, qx, qy, jv, cv, mv))| {
                     let x_out = self.x_faces::<true>(j, active[j], xrow);
-                    let st =
-                        self.update_row::<true>(j, active[j], xrow, yf, h, qx, qy, jv, cv, mv);
+                    let st = self.update_row::<true>(j, active[j], xrow, yf, h, qx, qy, jv, cv, mv);
                     Stats {
                         outflow_rate: st.outflow_rate + x_out,
                         ..st

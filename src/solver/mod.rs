@@ -14,6 +14,7 @@
 //! it would make any thickness negative, and keeps count of the mass leaving the domain.
 
 pub mod curved;
+mod curved_sweep;
 pub mod diagnostics;
 pub mod flux;
 pub mod grid;
@@ -76,6 +77,10 @@ pub struct Solver {
     yfaces: Vec<[f64; 6]>,
     /// The RPθ sweep's buffers, one per band of rows.
     scratch: Vec<scheme::Scratch>,
+    /// The general-topography sweep's buffers, one per band of rows.
+    gscratch: Vec<curved_sweep::Scratch>,
+    /// Step the general model with the plain face-by-face kernel (`curved`).
+    reference: bool,
     /// X faces of the general-topography scheme in 1D (2D computes them per row).
     xfaces: Vec<[f64; 6]>,
     amax: f64,
@@ -167,6 +172,8 @@ impl Solver {
             stage2: state.clone(),
             yfaces: Vec::new(),
             scratch: Vec::new(),
+            gscratch: Vec::new(),
+            reference: false,
             grid,
             boundaries,
             physics,
@@ -244,6 +251,13 @@ impl Solver {
         }
     }
 
+    /// Steps the general-topography model with its plain face-by-face kernel
+    /// (`solver::curved`) instead of the vectorised sweep: the two give the same results bit
+    /// for bit, and tests compare them. No effect on RPθ.
+    pub fn set_reference_kernel(&mut self, on: bool) {
+        self.reference = on;
+    }
+
     /// Whether this is the general-topography model (eq. 32) rather than RPθ.
     pub fn is_general(&self) -> bool {
         self.topography.is_some()
@@ -281,18 +295,24 @@ impl Solver {
         };
         let second = self.numerics.order == Order::Second;
         let st = match &self.topography {
-            Some(topo) => curved::CurvedKernel {
-                grid: &self.grid,
-                bc: self.boundaries,
-                ph: self.physics,
-                second,
-                topo,
-                input,
-                speed_max,
-                dt,
-                coulomb_mu,
+            Some(topo) => {
+                let kernel = curved::CurvedKernel {
+                    grid: &self.grid,
+                    bc: self.boundaries,
+                    ph: self.physics,
+                    second,
+                    topo,
+                    input,
+                    speed_max,
+                    dt,
+                    coulomb_mu,
+                };
+                if self.reference {
+                    kernel.run(out, &mut self.xfaces, &mut self.yfaces)
+                } else {
+                    kernel.sweep(out, &mut self.gscratch)
+                }
             }
-            .run(out, &mut self.xfaces, &mut self.yfaces),
             None => Kernel {
                 grid: &self.grid,
                 bc: self.boundaries,

@@ -250,7 +250,7 @@ pub(crate) struct Scratch {
 /// The largest of `x` (0 when empty), as a fold of `f64::max` would give it, in eight
 /// independent lanes.
 #[inline(always)]
-fn max_of(x: &[f64]) -> f64 {
+pub(crate) fn max_of(x: &[f64]) -> f64 {
     let mut acc = [0.0f64; 8];
     let chunks = x.chunks_exact(8);
     let tail = chunks.remainder();

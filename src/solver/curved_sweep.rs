@@ -1,0 +1,1089 @@
+//! The general-topography scheme of `solver::curved` as a sweep, the way `solver::scheme`
+//! runs RPθ: bands of rows in parallel, each swept in order with a ring of padded rows
+//! (`RING` rows, `G` ghost cells a side), the faces and cells of a row computed by
+//! branch-free loops over contiguous arrays that the compiler vectorises, and only the
+//! cells a wet cell can reach swept.
+//!
+//! The arithmetic is that of `CurvedKernel` (the plain face-by-face kernel, kept as the
+//! reference: `Solver::set_reference_kernel`) operation for operation, so the two give the
+//! same results bit for bit; `tests/topography.rs` checks it on curved beds.
+
+use super::H_DRY;
+use super::curved::CurvedKernel;
+use super::flux::{Side, hydrostatic_hll};
+use super::grid::Boundary;
+use super::lanes::{G, Span};
+use super::scheme::{Kernel, Stats, minmod};
+use crate::physics::correction::{Local, Rule};
+use crate::physics::topography::{curvature_acceleration, pressure_factor};
+
+/// Padded rows a band keeps (rows j − 2..=j + 2 around the current row j).
+const RING: usize = 5;
+
+#[inline(always)]
+fn slot(r: isize) -> usize {
+    r.rem_euclid(RING as isize) as usize
+}
+
+/// One row of the state and the bed geometry mapped through the boundaries, padded with
+/// `G` ghost cells on each side (padded index p is column p − G).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct GRow {
+    h: Vec<f64>,
+    qx: Vec<f64>,
+    qy: Vec<f64>,
+    b: Vec<f64>,
+    sx: Vec<f64>,
+    sy: Vec<f64>,
+    c: Vec<f64>,
+    bx: Vec<f64>,
+    by: Vec<f64>,
+    /// η = c H + B.
+    eta: Vec<f64>,
+    /// U′ (0 in dry cells).
+    u: Vec<f64>,
+    v: Vec<f64>,
+    rest: Vec<bool>,
+    /// Padded cells from the first to the last with H > 0.
+    wet: Span,
+}
+
+impl GRow {
+    /// Fills the row from row `r` of the kernel's input (any integer: mapped through the Y
+    /// boundary; ghosts through the X boundary, walls reversing the normal momentum).
+    #[inline(always)]
+    fn gather<const TWO_D: bool>(&mut self, k: &CurvedKernel, r: isize) {
+        let g = k.grid;
+        let nx = g.nx;
+        let (jj, flip_y) = if TWO_D {
+            Kernel::map(g.ny, k.bc.y_min, k.bc.y_max, r)
+        } else {
+            (0, false)
+        };
+        let span = jj * nx..(jj + 1) * nx;
+        let (s, t) = (k.input, k.topo);
+        let w = nx + 2 * G;
+        for a in [
+            &mut self.h,
+            &mut self.qx,
+            &mut self.qy,
+            &mut self.b,
+            &mut self.sx,
+            &mut self.sy,
+            &mut self.c,
+            &mut self.bx,
+            &mut self.by,
+            &mut self.eta,
+            &mut self.u,
+            &mut self.v,
+        ] {
+            a.resize(w, 0.0);
+        }
+        self.rest.resize(w, false);
+        let copy =
+            |dst: &mut Vec<f64>, src: &[f64]| dst[G..G + nx].copy_from_slice(&src[span.clone()]);
+        copy(&mut self.h, &s.h);
+        copy(&mut self.qx, &s.qx);
+        copy(&mut self.b, &t.b);
+        copy(&mut self.sx, &t.sx);
+        copy(&mut self.c, &t.c);
+        copy(&mut self.bx, &t.bx);
+        if TWO_D {
+            copy(&mut self.qy, &s.qy);
+            copy(&mut self.sy, &t.sy);
+            copy(&mut self.by, &t.by);
+        } else {
+            self.qy.fill(0.0);
+            self.sy.fill(0.0);
+            self.by.fill(0.0);
+        }
+        let base = jj * nx;
+        for p in (0..G).chain(G + nx..w) {
+            let (ii, flip_x) = Kernel::map(nx, k.bc.x_min, k.bc.x_max, p as isize - G as isize);
+            let q = base + ii;
+            self.h[p] = s.h[q];
+            self.qx[p] = if flip_x { -s.qx[q] } else { s.qx[q] };
+            self.b[p] = t.b[q];
+            self.sx[p] = t.sx[q];
+            self.c[p] = t.c[q];
+            self.bx[p] = t.bx[q];
+            if TWO_D {
+                self.qy[p] = s.qy[q];
+                self.sy[p] = t.sy[q];
+                self.by[p] = t.by[q];
+            }
+        }
+        let (h, b, c, qx, qy) = (
+            &self.h[..w],
+            &self.b[..w],
+            &self.c[..w],
+            &self.qx[..w],
+            &mut self.qy[..w],
+        );
+        let (eta, u, v, rest) = (
+            &mut self.eta[..w],
+            &mut self.u[..w],
+            &mut self.v[..w],
+            &mut self.rest[..w],
+        );
+        for p in 0..w {
+            if flip_y {
+                qy[p] = -qy[p];
+            }
+            eta[p] = c[p] * h[p] + b[p];
+            let inv = 1.0 / h[p];
+            let wet = h[p] > H_DRY;
+            u[p] = if wet { qx[p] * inv } else { 0.0 };
+            v[p] = if wet { qy[p] * inv } else { 0.0 };
+            rest[p] = qx[p] == 0.0 && qy[p] == 0.0;
+        }
+        self.wet = match h.iter().position(|&x| x > 0.0) {
+            Some(lo) => Span {
+                lo,
+                hi: h.iter().rposition(|&x| x > 0.0).map_or(lo, |i| i) + 1,
+            },
+            None => Span::EMPTY,
+        };
+    }
+}
+
+/// Cells of a face stencil in one direction: H, η, normal and tangential velocity, c, and
+/// the normal and tangential components of ∇B.
+#[derive(Clone, Copy)]
+struct GLane<'a> {
+    h: &'a [f64],
+    eta: &'a [f64],
+    un: &'a [f64],
+    ut: &'a [f64],
+    c: &'a [f64],
+    bn: &'a [f64],
+    bt: &'a [f64],
+}
+
+impl<'a> GLane<'a> {
+    #[inline(always)]
+    fn of(r: &'a GRow, from: usize, n: usize, along_x: bool) -> Self {
+        let s = from..from + n;
+        let (un, ut, bn, bt) = if along_x {
+            (&r.u, &r.v, &r.bx, &r.by)
+        } else {
+            (&r.v, &r.u, &r.by, &r.bx)
+        };
+        GLane {
+            h: &r.h[s.clone()],
+            eta: &r.eta[s.clone()],
+            un: &un[s.clone()],
+            ut: &ut[s.clone()],
+            c: &r.c[s.clone()],
+            bn: &bn[s.clone()],
+            bt: &bt[s],
+        }
+    }
+}
+
+/// A reconstructed face state (H, η, u_n, u_t) and half the cell's in-cell sources.
+#[derive(Clone, Copy)]
+struct GRecon {
+    h: f64,
+    eta: f64,
+    un: f64,
+    ut: f64,
+    half_source: f64,
+    half_iso: f64,
+}
+
+/// `CurvedKernel::recon` of cell `q` of `c` between `m` and `p`, on its high face (`HIGH`)
+/// or its low face.
+#[inline(always)]
+fn recon<const SECOND: bool, const HIGH: bool>(
+    m: &GLane,
+    c: &GLane,
+    p: &GLane,
+    q: usize,
+    g: f64,
+    inv_d: f64,
+) -> GRecon {
+    let (h, eta, un, ut) = (c.h[q], c.eta[q], c.un[q], c.ut[q]);
+    let first = GRecon {
+        h,
+        eta,
+        un,
+        ut,
+        half_source: 0.0,
+        half_iso: 0.0,
+    };
+    if !SECOND {
+        return first;
+    }
+    let sh = minmod(h - m.h[q], p.h[q] - h);
+    let se = minmod(eta - m.eta[q], p.eta[q] - eta);
+    let sun = minmod(un - m.un[q], p.un[q] - un);
+    let sut = minmod(ut - m.ut[q], p.ut[q] - ut);
+    let bt = c.bt[q];
+    let alpha = 1.0 + bt * bt;
+    let iso = -0.5 * g * h * se * inv_d;
+    let (hf, ef, unf, utf) = if HIGH {
+        (h + 0.5 * sh, eta + 0.5 * se, un + 0.5 * sun, ut + 0.5 * sut)
+    } else {
+        (h - 0.5 * sh, eta - 0.5 * se, un - 0.5 * sun, ut - 0.5 * sut)
+    };
+    let dry = h <= H_DRY;
+    GRecon {
+        h: if dry { h } else { hf },
+        eta: if dry { eta } else { ef },
+        un: if dry { un } else { unf },
+        ut: if dry { ut } else { utf },
+        half_source: if dry { 0.0 } else { alpha * iso },
+        half_iso: if dry { 0.0 } else { iso },
+    }
+}
+
+/// A row of faces: mass flux (raw, left to right), normal momentum to the low and high
+/// cell, tangential flux (divided by d), and the isotropic pressure parts to each side.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct GFaces {
+    mass: Vec<f64>,
+    to_low: Vec<f64>,
+    to_high: Vec<f64>,
+    tang: Vec<f64>,
+    iso_low: Vec<f64>,
+    iso_high: Vec<f64>,
+}
+
+impl GFaces {
+    fn resize(&mut self, n: usize) {
+        for a in [
+            &mut self.mass,
+            &mut self.to_low,
+            &mut self.to_high,
+            &mut self.tang,
+            &mut self.iso_low,
+            &mut self.iso_high,
+        ] {
+            a.resize(n, 0.0);
+        }
+    }
+
+    fn clear(&mut self, f: usize) {
+        self.mass[f] = 0.0;
+        self.to_low[f] = 0.0;
+        self.to_high[f] = 0.0;
+        self.tang[f] = 0.0;
+        self.iso_low[f] = 0.0;
+        self.iso_high[f] = 0.0;
+    }
+}
+
+/// The `n` faces between `l[f]` and `r[f]` (outer neighbours `ll`, `rr`), as
+/// `CurvedKernel::face` computes a moving face; outputs from index `from` of `out`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn faces<const SECOND: bool>(
+    n: usize,
+    [ll, l, r, rr]: [GLane; 4],
+    g: f64,
+    inv_d: f64,
+    out: &mut GFaces,
+    from: usize,
+) {
+    let GFaces {
+        mass,
+        to_low,
+        to_high,
+        tang,
+        iso_low,
+        iso_high,
+    } = out;
+    face_loop::<SECOND>(
+        n,
+        [&ll, &l, &r, &rr],
+        g,
+        inv_d,
+        [
+            &mut mass[from..from + n],
+            &mut to_low[from..from + n],
+            &mut to_high[from..from + n],
+            &mut tang[from..from + n],
+            &mut iso_low[from..from + n],
+            &mut iso_high[from..from + n],
+        ],
+    );
+}
+
+#[inline(always)]
+fn face_loop<const SECOND: bool>(
+    n: usize,
+    [ll, l, r, rr]: [&GLane; 4],
+    g: f64,
+    inv_d: f64,
+    [mass, to_low, to_high, tang, iso_low, iso_high]: [&mut [f64]; 6],
+) {
+    let (mass, to_low, to_high) = (&mut mass[..n], &mut to_low[..n], &mut to_high[..n]);
+    let (tang, iso_low, iso_high) = (&mut tang[..n], &mut iso_low[..n], &mut iso_high[..n]);
+    for f in 0..n {
+        let gn_b = 0.5 * (l.bn[f] + r.bn[f]);
+        let gt_b = 0.5 * (l.bt[f] + r.bt[f]);
+        let inv_cf = (1.0 + gn_b * gn_b + gt_b * gt_b).sqrt();
+        let c_f = 1.0 / inv_cf;
+        let alpha = 1.0 + gt_b * gt_b;
+        let inv_ad = inv_d / alpha;
+        let a = recon::<SECOND, true>(ll, l, r, f, g, inv_d);
+        let b = recon::<SECOND, false>(l, r, rr, f, g, inv_d);
+        let side = |c: f64, s: &GRecon| Side {
+            h: c * s.h * inv_cf,
+            z: (s.eta - c * s.h) * inv_cf,
+            un: s.un,
+            ut: s.ut,
+        };
+        let fl = hydrostatic_hll(side(l.c[f], &a), side(r.c[f], &b), g * c_f * alpha);
+        mass[f] = fl.mass;
+        to_low[f] = -fl.mom_l * inv_d + a.half_source;
+        to_high[f] = fl.mom_r * inv_d + b.half_source;
+        tang[f] = fl.tang * inv_d;
+        iso_low[f] = -fl.pres_l * inv_ad + a.half_iso;
+        iso_high[f] = fl.pres_r * inv_ad + b.half_iso;
+    }
+}
+
+/// A band's buffers, kept between stages.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Scratch {
+    rows: [GRow; RING],
+    xf: GFaces,
+    yf: [GFaces; 2],
+    wave: [Vec<f64>; 2],
+}
+
+/// One band's slices of the outputs.
+pub(crate) struct BandOut<'a> {
+    pub h: &'a mut [f64],
+    pub qx: &'a mut [f64],
+    pub qy: &'a mut [f64],
+    pub j: &'a mut [f64],
+    pub c: &'a mut [f64],
+    pub moving: &'a mut [u8],
+}
+
+/// Constants of a stage.
+struct Consts {
+    g: f64,
+    dt: f64,
+    inv_dx: f64,
+    inv_dy: f64,
+    inv_2dx: f64,
+    inv_2dy: f64,
+    rule: Rule,
+    speed_max: f64,
+    curvature: bool,
+}
+
+impl CurvedKernel<'_> {
+    fn sweep_consts(&self) -> Consts {
+        Consts {
+            g: self.ph.g,
+            dt: self.dt,
+            inv_dx: 1.0 / self.grid.dx,
+            inv_dy: 1.0 / self.grid.dy,
+            inv_2dx: 0.5 / self.grid.dx,
+            inv_2dy: 0.5 / self.grid.dy,
+            rule: self.ph.correction.rule(),
+            speed_max: self.speed_max,
+            curvature: self.ph.curvature,
+        }
+    }
+
+    /// Whether the face between padded cells `pl` of row `l` and `pr` of row `r` (both at
+    /// rest) is held: `CurvedKernel::face`'s static test. `(m, p)` are the rows (X faces:
+    /// below and above) or the row (Y faces) that give the tangential differences.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn held_face<const TWO_D: bool>(
+        &self,
+        k: &Consts,
+        along_x: bool,
+        (l, pl): (&GRow, usize),
+        (r, pr): (&GRow, usize),
+        tangential: &dyn Fn(&GRow, usize) -> (f64, f64),
+    ) -> bool {
+        let (inv_d, sn) = if along_x {
+            (k.inv_dx, (l.sx[pl], r.sx[pr]))
+        } else {
+            (k.inv_dy, (l.sy[pl], r.sy[pr]))
+        };
+        let pick = |row: &GRow, p: usize| {
+            if along_x {
+                (row.bx[p], row.by[p])
+            } else {
+                (row.by[p], row.bx[p])
+            }
+        };
+        let ((bnl, btl), (bnr, btr)) = (pick(l, pl), pick(r, pr));
+        let gn_b = 0.5 * (bnl + bnr);
+        let gt_b = 0.5 * (btl + btr);
+        let inv_cf = (1.0 + gn_b * gn_b + gt_b * gt_b).sqrt();
+        let c_f = 1.0 / inv_cf;
+        let (sn_f, st_f) = (gn_b * c_f, gt_b * c_f);
+        let (el, hl) = tangential(l, pl);
+        let (er, hr) = tangential(r, pr);
+        let g_n = (r.eta[pr] - l.eta[pl]) * inv_d;
+        let g_t = 0.5 * (el + er);
+        let slope = driving_slope(c_f, sn_f, st_f, g_n, g_t);
+        let jac = 1.0 - (sn.1 * r.h[pr] - sn.0 * l.h[pl]) * inv_d - 0.5 * (hl + hr);
+        let mu = self
+            .coulomb_mu
+            .unwrap_or_else(|| self.ph.friction.mu_start(0.5 * (l.h[pl] + r.h[pr])));
+        let corr = k.rule.factor(&Local {
+            j: jac,
+            j_b: 1.0,
+            slope,
+            mu,
+            speed: 0.0,
+            speed_max: k.speed_max,
+        });
+        slope <= mu * corr
+    }
+
+    /// The X faces of row `j` touching `cells` (faces cells.lo..=cells.hi), held faces
+    /// cleared; returns the outflow rate through the X sides.
+    #[inline(always)]
+    fn sweep_x_faces<const TWO_D: bool, const SECOND: bool>(
+        &self,
+        k: &Consts,
+        j: isize,
+        cells: Span,
+        rows: &[GRow; RING],
+        out: &mut GFaces,
+    ) -> f64 {
+        let nx = self.grid.nx;
+        let row = &rows[slot(j)];
+        let (f0, n) = (cells.lo, cells.len() + 1);
+        out.resize(nx + 1);
+        // Face f lies between padded cells f + 1 and f + 2.
+        let lane = |o: usize| GLane::of(row, f0 + o, n, true);
+        let stencil = if SECOND {
+            [lane(0), lane(1), lane(2), lane(3)]
+        } else {
+            [lane(1), lane(1), lane(2), lane(2)]
+        };
+        faces::<SECOND>(n, stencil, k.g, k.inv_dx, out, f0);
+        let (below, above) = (&rows[slot(j - 1)], &rows[slot(j + 1)]);
+        // (∂_t η, ∂_t(s_t H)) at a cell of this row, centred in Y.
+        let tangential = |_: &GRow, p: usize| {
+            if TWO_D {
+                (
+                    (above.eta[p] - below.eta[p]) * k.inv_2dy,
+                    (above.sy[p] * above.h[p] - below.sy[p] * below.h[p]) * k.inv_2dy,
+                )
+            } else {
+                (0.0, 0.0)
+            }
+        };
+        for f in f0..f0 + n {
+            let (pl, pr) = (f + 1, f + 2);
+            if !(row.rest[pl] && row.rest[pr]) || (row.h[pl] <= 0.0 && row.h[pr] <= 0.0) {
+                continue;
+            }
+            let wall = (f == 0 && self.bc.x_min == Boundary::Wall)
+                || (f == nx && self.bc.x_max == Boundary::Wall);
+            if wall || self.held_face::<TWO_D>(k, true, (row, pl), (row, pr), &tangential) {
+                out.clear(f);
+            }
+        }
+        let len = if TWO_D { self.grid.dy } else { 1.0 };
+        let mut outflow = 0.0;
+        if f0 == 0 {
+            outflow -= out.mass[0] * len;
+        }
+        if f0 + n == nx + 1 {
+            outflow += out.mass[nx] * len;
+        }
+        outflow
+    }
+
+    /// The Y faces between rows `fj − 1` and `fj` in columns `cols`, held faces cleared;
+    /// returns the outflow rate through the Y sides.
+    #[inline(always)]
+    fn sweep_y_faces<const SECOND: bool>(
+        &self,
+        k: &Consts,
+        fj: usize,
+        cols: Span,
+        rows: &[GRow; RING],
+        out: &mut GFaces,
+    ) -> f64 {
+        let (nx, ny) = (self.grid.nx, self.grid.ny);
+        out.resize(nx);
+        if cols.is_empty() {
+            return 0.0;
+        }
+        let (jl, jr) = (fj as isize - 1, fj as isize);
+        let lane = |r: isize| GLane::of(&rows[slot(r)], G + cols.lo, cols.len(), false);
+        let (reach_l, reach_r) = if SECOND { (jl - 1, jr + 1) } else { (jl, jr) };
+        let stencil = [lane(reach_l), lane(jl), lane(jr), lane(reach_r)];
+        faces::<SECOND>(cols.len(), stencil, k.g, k.inv_dy, out, cols.lo);
+        let (rl, rr) = (&rows[slot(jl)], &rows[slot(jr)]);
+        // (∂_t η, ∂_t(s_t H)) at a cell, centred in X within its row.
+        let tangential = |row: &GRow, p: usize| {
+            (
+                (row.eta[p + 1] - row.eta[p - 1]) * k.inv_2dx,
+                (row.sx[p + 1] * row.h[p + 1] - row.sx[p - 1] * row.h[p - 1]) * k.inv_2dx,
+            )
+        };
+        let wall = (fj == 0 && self.bc.y_min == Boundary::Wall)
+            || (fj == ny && self.bc.y_max == Boundary::Wall);
+        for i in cols.lo..cols.hi {
+            let p = i + G;
+            if !(rl.rest[p] && rr.rest[p]) || (rl.h[p] <= 0.0 && rr.h[p] <= 0.0) {
+                continue;
+            }
+            if wall || self.held_face::<true>(k, false, (rl, p), (rr, p), &tangential) {
+                out.clear(i);
+            }
+        }
+        let mut outflow = 0.0;
+        if fj == 0 {
+            for &m in &out.mass[cols.lo..cols.hi] {
+                outflow -= m * self.grid.dx;
+            }
+        } else if fj == ny {
+            for &m in &out.mass[cols.lo..cols.hi] {
+                outflow += m * self.grid.dx;
+            }
+        }
+        outflow
+    }
+
+    /// The cells of row `j` that can change (a wet cell among them and their neighbours).
+    #[inline(always)]
+    fn sweep_active<const TWO_D: bool>(&self, rows: &[GRow; RING], j: isize) -> Span {
+        let nx = self.grid.nx;
+        let w = if TWO_D {
+            rows[slot(j - 1)]
+                .wet
+                .hull(rows[slot(j)].wet)
+                .hull(rows[slot(j + 1)].wet)
+        } else {
+            rows[slot(j)].wet
+        };
+        if w.is_empty() {
+            return Span::EMPTY;
+        }
+        let lo = w.lo.saturating_sub(1).max(G) - G;
+        let hi = (w.hi + 1).clamp(G, G + nx) - G;
+        if lo < hi {
+            Span { lo, hi }
+        } else {
+            Span::EMPTY
+        }
+    }
+
+    /// Row `j`'s update (`CurvedKernel::update_row`) over `cells`; the other cells stay
+    /// dry and at rest.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn sweep_update<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
+        &self,
+        k: &Consts,
+        j: usize,
+        cells: Span,
+        rows: &[GRow; RING],
+        xf: &GFaces,
+        yf: &[GFaces; 2],
+        out: BandOut,
+        wave: &mut [Vec<f64>; 2],
+        mu_of: M,
+        st: &mut Stats,
+    ) {
+        let nx = self.grid.nx;
+        let ji = j as isize;
+        let row = &rows[slot(ji)];
+        let BandOut {
+            h: oh,
+            qx: oqx,
+            qy: oqy,
+            j: oj,
+            c: oc,
+            moving: om,
+        } = out;
+        for i in (0..cells.lo.min(nx)).chain(cells.hi.max(cells.lo)..nx) {
+            oh[i] = row.h[i + G] + 0.0;
+            oqx[i] = 0.0;
+            if TWO_D {
+                oqy[i] = 0.0;
+            }
+            oj[i] = 1.0;
+            oc[i] = 1.0;
+            om[i] = 0;
+        }
+        if cells.is_empty() {
+            return;
+        }
+        let (lo, hi) = (cells.lo, cells.hi);
+        let n = hi - lo;
+        let (below, above) = if TWO_D {
+            (&rows[slot(ji - 1)], &rows[slot(ji + 1)])
+        } else {
+            (row, row)
+        };
+        for w in wave.iter_mut() {
+            w.resize(nx, 0.0);
+        }
+        let [wa, ws] = wave;
+        let t = self.topo;
+        let base = j * nx + lo;
+        let ny_ = if TWO_D { n } else { 0 };
+        let (low, high) = (&yf[0], &yf[1]);
+        let inp = CellsIn {
+            xm: &xf.mass[lo..lo + n + 1],
+            xl: &xf.to_low[lo..lo + n + 1],
+            xh: &xf.to_high[lo..lo + n + 1],
+            xt: &xf.tang[lo..lo + n + 1],
+            xil: &xf.iso_low[lo..lo + n + 1],
+            xih: &xf.iso_high[lo..lo + n + 1],
+            ym: sub::<TWO_D>(&low.mass, lo, ny_),
+            yh: sub::<TWO_D>(&low.to_high, lo, ny_),
+            yt: sub::<TWO_D>(&low.tang, lo, ny_),
+            yih: sub::<TWO_D>(&low.iso_high, lo, ny_),
+            zm: sub::<TWO_D>(&high.mass, lo, ny_),
+            zl: sub::<TWO_D>(&high.to_low, lo, ny_),
+            zt: sub::<TWO_D>(&high.tang, lo, ny_),
+            zil: sub::<TWO_D>(&high.iso_low, lo, ny_),
+            h: &row.h[lo..lo + n + 2 * G],
+            qx: &row.qx[lo..lo + n + 2 * G],
+            qy: &row.qy[lo..lo + n + 2 * G],
+            sx: &row.sx[lo..lo + n + 2 * G],
+            sy: &row.sy[lo..lo + n + 2 * G],
+            c: &row.c[lo..lo + n + 2 * G],
+            bx: &row.bx[lo..lo + n + 2 * G],
+            by: &row.by[lo..lo + n + 2 * G],
+            eta: &row.eta[lo..lo + n + 2 * G],
+            u: &row.u[lo..lo + n + 2 * G],
+            v: &row.v[lo..lo + n + 2 * G],
+            bh: &below.h[lo..lo + n + 2 * G],
+            bsy: &below.sy[lo..lo + n + 2 * G],
+            beta: &below.eta[lo..lo + n + 2 * G],
+            ah: &above.h[lo..lo + n + 2 * G],
+            asy: &above.sy[lo..lo + n + 2 * G],
+            aeta: &above.eta[lo..lo + n + 2 * G],
+            hxx: &t.hxx[base..base + n],
+            hxy: &t.hxy[base..base + n],
+            hyy: &t.hyy[base..base + n],
+        };
+        let oqy = if TWO_D { &mut oqy[lo..hi] } else { oqy };
+        let negative = update_cells::<TWO_D, M>(
+            k,
+            &inp,
+            [
+                &mut oh[lo..hi],
+                &mut oqx[lo..hi],
+                oqy,
+                &mut oj[lo..hi],
+                &mut oc[lo..hi],
+            ],
+            &mut om[lo..hi],
+            [&mut wa[lo..hi], &mut ws[lo..hi]],
+            mu_of,
+        );
+        st.negative |= negative;
+        st.amax = st.amax.max(super::scheme::max_of(&wa[lo..hi]));
+        st.speed_max = st.speed_max.max(super::scheme::max_of(&ws[lo..hi]));
+    }
+
+    /// One stage on the band of rows starting at `j0`.
+    #[inline(always)]
+    fn sweep_band<const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> f64 + Copy>(
+        &self,
+        j0: usize,
+        out: BandOut,
+        sc: &mut Scratch,
+        mu_of: M,
+    ) -> Stats {
+        let k = self.sweep_consts();
+        let nx = self.grid.nx;
+        let n_rows = out.h.len() / nx;
+        let mut st = Stats::default();
+        let Scratch { rows, xf, yf, wave } = sc;
+        let j0i = j0 as isize;
+        let mut cells;
+        if TWO_D {
+            for r in j0i - 2..j0i + 2 {
+                rows[slot(r)].gather::<true>(self, r);
+            }
+            let below = self.sweep_active::<true>(rows, j0i - 1);
+            cells = self.sweep_active::<true>(rows, j0i);
+            st.outflow_rate +=
+                self.sweep_y_faces::<SECOND>(&k, j0, below.hull(cells), rows, &mut yf[0]);
+        } else {
+            rows[slot(0)].gather::<false>(self, 0);
+            cells = self.sweep_active::<false>(rows, 0);
+        }
+        let mut out = out;
+        for j in j0..j0 + n_rows {
+            let ji = j as isize;
+            let mut above = Span::EMPTY;
+            if TWO_D {
+                rows[slot(ji + 2)].gather::<true>(self, ji + 2);
+                above = self.sweep_active::<true>(rows, ji + 1);
+                st.outflow_rate +=
+                    self.sweep_y_faces::<SECOND>(&k, j + 1, cells.hull(above), rows, &mut yf[1]);
+            }
+            if !cells.is_empty() {
+                st.outflow_rate += self.sweep_x_faces::<TWO_D, SECOND>(&k, ji, cells, rows, xf);
+            }
+            let (this, rest) = split(out, nx, TWO_D);
+            self.sweep_update::<TWO_D, M>(&k, j, cells, rows, xf, yf, this, wave, mu_of, &mut st);
+            out = rest;
+            if TWO_D {
+                yf.swap(0, 1);
+                cells = above;
+            }
+        }
+        st
+    }
+
+    #[inline(always)]
+    fn sweep_band_order<const TWO_D: bool>(
+        &self,
+        j0: usize,
+        out: BandOut,
+        sc: &mut Scratch,
+    ) -> Stats {
+        let g = self.ph.g;
+        let friction = self.ph.friction;
+        match (self.second, self.coulomb_mu) {
+            (true, Some(m)) => self.sweep_band::<TWO_D, true, _>(j0, out, sc, move |_, _| m),
+            (false, Some(m)) => self.sweep_band::<TWO_D, false, _>(j0, out, sc, move |_, _| m),
+            (true, None) => {
+                self.sweep_band::<TWO_D, true, _>(j0, out, sc, move |h, u| friction.mu(h, u, g))
+            }
+            (false, None) => {
+                self.sweep_band::<TWO_D, false, _>(j0, out, sc, move |h, u| friction.mu(h, u, g))
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn sweep_band_avx2<const TWO_D: bool>(
+        &self,
+        j0: usize,
+        out: BandOut,
+        sc: &mut Scratch,
+    ) -> Stats {
+        self.sweep_band_order::<TWO_D>(j0, out, sc)
+    }
+
+    /// `band` with the widest vector instructions the CPU has (bit-identical results).
+    #[inline(always)]
+    fn sweep_band_any<const TWO_D: bool>(
+        &self,
+        j0: usize,
+        out: BandOut,
+        sc: &mut Scratch,
+    ) -> Stats {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { self.sweep_band_avx2::<TWO_D>(j0, out, sc) };
+        }
+        self.sweep_band_order::<TWO_D>(j0, out, sc)
+    }
+
+    /// Runs the stage over the whole grid as a sweep: bands of rows in parallel.
+    pub(crate) fn sweep(&self, out: super::scheme::Out<'_>, scratch: &mut Vec<Scratch>) -> Stats {
+        use rayon::prelude::*;
+        let (nx, ny) = (self.grid.nx, self.grid.ny);
+        let s = out.state;
+        if !self.grid.is_2d() {
+            scratch.resize_with(1, Default::default);
+            let o = BandOut {
+                h: &mut s.h,
+                qx: &mut s.qx,
+                qy: &mut [],
+                j: out.j,
+                c: out.c,
+                moving: out.moving,
+            };
+            return self.sweep_band_any::<false>(0, o, &mut scratch[0]);
+        }
+        let band = ny.div_ceil(4 * rayon::current_num_threads()).max(8);
+        scratch.resize_with(ny.div_ceil(band), Default::default);
+        let chunk = band * nx;
+        (
+            s.h.par_chunks_mut(chunk),
+            s.qx.par_chunks_mut(chunk),
+            s.qy.par_chunks_mut(chunk),
+            out.j.par_chunks_mut(chunk),
+            out.c.par_chunks_mut(chunk),
+            out.moving.par_chunks_mut(chunk),
+            scratch.par_iter_mut(),
+        )
+            .into_par_iter()
+            .enumerate()
+            .map(|(b, (h, qx, qy, j, c, moving, sc))| {
+                let o = BandOut {
+                    h,
+                    qx,
+                    qy,
+                    j,
+                    c,
+                    moving,
+                };
+                self.sweep_band_any::<true>(b * band, o, sc)
+            })
+            .reduce(Stats::default, Stats::merge)
+    }
+}
+
+/// `a[lo..lo + n]` in 2D, nothing in 1D (where the Y faces are not used).
+#[inline(always)]
+fn sub<const TWO_D: bool>(a: &[f64], lo: usize, n: usize) -> &[f64] {
+    if TWO_D { &a[lo..lo + n] } else { &[] }
+}
+
+/// The first `n` cells of a band's outputs, and the rest.
+fn split(o: BandOut<'_>, n: usize, two_d: bool) -> (BandOut<'_>, BandOut<'_>) {
+    let (h, h2) = o.h.split_at_mut(n);
+    let (qx, qx2) = o.qx.split_at_mut(n);
+    let (qy, qy2) = if two_d {
+        o.qy.split_at_mut(n)
+    } else {
+        (o.qy, &mut [][..])
+    };
+    let (j, j2) = o.j.split_at_mut(n);
+    let (c, c2) = o.c.split_at_mut(n);
+    let (m, m2) = o.moving.split_at_mut(n);
+    (
+        BandOut {
+            h,
+            qx,
+            qy,
+            j,
+            c,
+            moving: m,
+        },
+        BandOut {
+            h: h2,
+            qx: qx2,
+            qy: qy2,
+            j: j2,
+            c: c2,
+            moving: m2,
+        },
+    )
+}
+
+/// What `update_cells` reads, from the first active cell on: the X faces (n + 1), the Y
+/// faces below (`y*`) and above (`z*`) (n, 2D only), the padded cells of the row and of the
+/// rows below (`b*`) and above (`a*`), and 𝓗 of the cells.
+struct CellsIn<'a> {
+    xm: &'a [f64],
+    xl: &'a [f64],
+    xh: &'a [f64],
+    xt: &'a [f64],
+    xil: &'a [f64],
+    xih: &'a [f64],
+    ym: &'a [f64],
+    yh: &'a [f64],
+    yt: &'a [f64],
+    yih: &'a [f64],
+    zm: &'a [f64],
+    zl: &'a [f64],
+    zt: &'a [f64],
+    zil: &'a [f64],
+    h: &'a [f64],
+    qx: &'a [f64],
+    qy: &'a [f64],
+    sx: &'a [f64],
+    sy: &'a [f64],
+    c: &'a [f64],
+    bx: &'a [f64],
+    by: &'a [f64],
+    eta: &'a [f64],
+    u: &'a [f64],
+    v: &'a [f64],
+    bh: &'a [f64],
+    bsy: &'a [f64],
+    beta: &'a [f64],
+    ah: &'a [f64],
+    asy: &'a [f64],
+    aeta: &'a [f64],
+    hxx: &'a [f64],
+    hxy: &'a [f64],
+    hyy: &'a [f64],
+}
+
+/// |q|_topo = √(c²|q|² + (s·q)²).
+#[inline(always)]
+fn topo_norm(c: f64, sx: f64, sy: f64, qx: f64, qy: f64) -> f64 {
+    let sq = sx * qx + sy * qy;
+    (c * c * (qx * qx + qy * qy) + sq * sq).sqrt()
+}
+
+/// √(Gᵗ(𝓘 − ssᵗ)G) / c.
+#[inline(always)]
+fn driving_slope(c: f64, sx: f64, sy: f64, gx: f64, gy: f64) -> f64 {
+    let sg = sx * gx + sy * gy;
+    (gx * gx + gy * gy - sg * sg).max(0.0).sqrt() / c
+}
+
+/// The update of `n` cells, branch-free (`CurvedKernel::update_row`, operation for
+/// operation). Outputs [H, qx, qy, J, C], the moving flags, and [wave bound, speed].
+#[inline(always)]
+fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
+    k: &Consts,
+    inp: &CellsIn,
+    [oh, oqx, oqy, oj, oc]: [&mut [f64]; 5],
+    om: &mut [u8],
+    [wa, ws]: [&mut [f64]; 2],
+    mu_of: M,
+) -> bool {
+    let n = oh.len();
+    let w = n + 2 * G;
+    let ny_ = if TWO_D { n } else { 0 };
+    let (xm, xl, xh, xt, xil, xih) = (
+        &inp.xm[..n + 1],
+        &inp.xl[..n + 1],
+        &inp.xh[..n + 1],
+        &inp.xt[..n + 1],
+        &inp.xil[..n + 1],
+        &inp.xih[..n + 1],
+    );
+    let (ym, yh, yt, yih) = (
+        &inp.ym[..ny_],
+        &inp.yh[..ny_],
+        &inp.yt[..ny_],
+        &inp.yih[..ny_],
+    );
+    let (zm, zl, zt, zil) = (
+        &inp.zm[..ny_],
+        &inp.zl[..ny_],
+        &inp.zt[..ny_],
+        &inp.zil[..ny_],
+    );
+    let (h0, qx0, qy0, sx0, sy0, c0) = (
+        &inp.h[..w],
+        &inp.qx[..w],
+        &inp.qy[..w],
+        &inp.sx[..w],
+        &inp.sy[..w],
+        &inp.c[..w],
+    );
+    let (bx0, by0, eta0, u0s, v0s) = (
+        &inp.bx[..w],
+        &inp.by[..w],
+        &inp.eta[..w],
+        &inp.u[..w],
+        &inp.v[..w],
+    );
+    let (bh, bsy, beta, ah, asy, aeta) = (
+        &inp.bh[..w],
+        &inp.bsy[..w],
+        &inp.beta[..w],
+        &inp.ah[..w],
+        &inp.asy[..w],
+        &inp.aeta[..w],
+    );
+    let (hxx, hxy, hyy) = (&inp.hxx[..n], &inp.hxy[..n], &inp.hyy[..n]);
+    let (oqx, oj, oc, om, wa, ws) = (
+        &mut oqx[..n],
+        &mut oj[..n],
+        &mut oc[..n],
+        &mut om[..n],
+        &mut wa[..n],
+        &mut ws[..n],
+    );
+    let oqy = if TWO_D { &mut oqy[..n] } else { oqy };
+    let (g, dt) = (k.g, k.dt);
+    let mut negative = 0u32;
+    for i in 0..n {
+        let p = i + G;
+        let (h, qx, qy, sx, sy, c) = (h0[p], qx0[p], qy0[p], sx0[p], sy0[p], c0[p]);
+        // This cell is the right side of its low face and the left side of its high face.
+        let mut rm = xm[i] * k.inv_dx - xm[i + 1] * k.inv_dx;
+        let mut rx = xh[i] + xl[i + 1];
+        let mut ry = xt[i] - xt[i + 1];
+        let pix = xih[i] + xil[i + 1];
+        if TWO_D {
+            rm += ym[i] * k.inv_dy - zm[i] * k.inv_dy;
+            ry += yh[i] + zl[i];
+            rx += yt[i] - zt[i];
+            let piy = yih[i] + zil[i];
+            let off = -sx * sy / (c * c);
+            rx += off * piy;
+            ry += off * pix;
+        }
+        let hn0 = h + dt * c * rm;
+        let round_off = hn0 < 0.0 && hn0 > -1e-13 * h.max(1e-3);
+        negative += ((hn0 < 0.0) & !round_off) as u32;
+        let hn = if round_off { 0.0 } else { hn0 };
+        let (u0, v0) = (u0s[p], v0s[p]);
+        let mut qxs = qx + dt * c * rx;
+        let mut qys = if TWO_D { qy + dt * c * ry } else { 0.0 };
+        if TWO_D {
+            let (ax, ay) = curvature_acceleration((sx, sy), c, (hxx[i], hxy[i], hyy[i]), (u0, v0));
+            let wet0 = h > H_DRY;
+            qxs = if wet0 { qxs + dt * h * ax } else { qxs };
+            qys = if wet0 { qys + dt * h * ay } else { qys };
+        }
+        let mut jac = 1.0 - (sx0[p + 1] * h0[p + 1] - sx0[p - 1] * h0[p - 1]) * k.inv_2dx;
+        let gx = (eta0[p + 1] - eta0[p - 1]) * k.inv_2dx;
+        let mut gy = 0.0;
+        if TWO_D {
+            jac -= (asy[p] * ah[p] - bsy[p] * bh[p]) * k.inv_2dy;
+            gy = (aeta[p] - beta[p]) * k.inv_2dy;
+        }
+        let wet = hn > H_DRY;
+        let speed_old = if h > H_DRY {
+            topo_norm(c, sx, sy, qx, qy) * (1.0 / h)
+        } else {
+            0.0
+        };
+        let mu = mu_of(hn, speed_old);
+        let corr = k.rule.factor(&Local {
+            j: jac,
+            j_b: 1.0,
+            slope: driving_slope(c, sx, sy, gx, gy),
+            mu,
+            speed: speed_old,
+            speed_max: k.speed_max,
+        });
+        let uhu = hxx[i] * u0 * u0 + 2.0 * hxy[i] * u0 * v0 + hyy[i] * v0 * v0;
+        let curv = if k.curvature {
+            pressure_factor(uhu, g, c)
+        } else {
+            1.0
+        };
+        let qn = topo_norm(c, sx, sy, qxs, qys);
+        let cap = dt * mu * corr * g * c * hn * curv;
+        let f = 1.0 - cap / qn;
+        let keep = wet && qn > cap;
+        let nqx = if keep { qxs * f } else { 0.0 };
+        let nqy = if keep { qys * f } else { 0.0 };
+        oh[i] = hn;
+        oqx[i] = nqx;
+        if TWO_D {
+            oqy[i] = nqy;
+        }
+        oj[i] = jac;
+        oc[i] = if wet { corr } else { 1.0 };
+        om[i] = (nqx != 0.0 || nqy != 0.0) as u8;
+        // `curved::cell_bound`.
+        let inv_h = 1.0 / hn;
+        let (u, v) = (nqx * inv_h, nqy * inv_h);
+        let by = by0[p];
+        let ax = 1.0 + by * by;
+        let mut a = c * (u.abs() + (g * c * ax * hn).sqrt()) * k.inv_dx;
+        if TWO_D {
+            let ay = 1.0 + bx0[p] * bx0[p];
+            a += c * (v.abs() + (g * c * ay * hn).sqrt()) * k.inv_dy;
+        }
+        wa[i] = if wet { a } else { 0.0 };
+        ws[i] = if wet {
+            topo_norm(c, sx, sy, nqx, nqy) * inv_h
+        } else {
+            0.0
+        };
+    }
+    negative > 0
+}
