@@ -360,16 +360,14 @@ impl Solver {
                         continue;
                     }
                     // Heun: average of the initial state and the second stage.
-                    let (mut a, mut s) = scheme::heun_average(
+                    let (a, s) = scheme::heun_average(
                         &self.grid,
                         &self.physics,
+                        self.topography.as_ref(),
                         &mut self.state,
                         &self.stage2,
                         &mut self.moving,
                     );
-                    if let Some(t) = &self.topography {
-                        (a, s) = curved::wave_bound(&self.grid, &self.physics, t, &self.state);
-                    }
                     self.state.t = self.stage1.t; // t + Δt: Heun's two stages span one step
                     self.finish(dt, 0.5 * (s1.outflow_rate + s2.outflow_rate), a, s)?;
                     return Ok(dt);

@@ -100,6 +100,7 @@ use super::state::State;
 use crate::physics::correction::{Correction, Local, Rule};
 use crate::physics::friction::FrictionLaw;
 use crate::physics::reference_plane::ReferencePlane;
+use crate::physics::topography::Topography;
 
 /// The physics of a run: gravity, plane, friction and correction. May change between steps.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -994,50 +995,28 @@ fn cell_bound(two_d: bool, gn: f64, dxh: f64, dy: f64, h: f64, qx: f64, qy: f64)
 }
 
 /// Heun's average `state = (state + stage2) / 2`, with the moving flags and the wave-speed
-/// bound of the result (rows in parallel in 2D): (amax, max speed).
+/// bound of the result (rows in parallel in 2D): (amax, max speed). The bound is RPθ's
+/// (`cell_bound`), or with `topo` the general model's (`curved::cell_bound`), computed with
+/// the same operations as those functions, without branches so that the row loop
+/// vectorises.
 pub(crate) fn heun_average(
     grid: &Grid,
     ph: &Physics,
+    topo: Option<&Topography>,
     state: &mut State,
     stage2: &State,
     moving: &mut [u8],
 ) -> (f64, f64) {
-    let gn = ph.g * ph.plane.cos;
-    let dxh = grid.dx / ph.plane.cos;
-    let (dy, nx) = (grid.dy, grid.nx);
+    let nx = grid.nx;
     let two_d = grid.is_2d();
-    let row = |h: &mut [f64],
-               qx: &mut [f64],
-               qy: &mut [f64],
-               h2: &[f64],
-               qx2: &[f64],
-               qy2: &[f64],
-               m: &mut [u8]| {
-        let (mut amax, mut smax) = (0.0f64, 0.0f64);
-        for i in 0..h.len() {
-            h[i] = 0.5 * (h[i] + h2[i]);
-            qx[i] = 0.5 * (qx[i] + qx2[i]);
-            let y = if two_d {
-                qy[i] = 0.5 * (qy[i] + qy2[i]);
-                qy[i]
-            } else {
-                0.0
-            };
-            m[i] = (qx[i] != 0.0 || y != 0.0) as u8;
-            let (a, s) = cell_bound(two_d, gn, dxh, dy, h[i], qx[i], y);
-            amax = amax.max(a);
-            smax = smax.max(s);
-        }
-        (amax, smax)
-    };
     if !two_d {
-        return row(
-            &mut state.h,
-            &mut state.qx,
-            &mut [],
-            &stage2.h,
-            &stage2.qx,
-            &[],
+        return heun_row_any(
+            grid,
+            ph,
+            topo,
+            0,
+            [&mut state.h, &mut state.qx, &mut []],
+            [&stage2.h, &stage2.qx, &[]],
             moving,
         );
     }
@@ -1051,8 +1030,232 @@ pub(crate) fn heun_average(
         moving.par_chunks_mut(nx),
     )
         .into_par_iter()
-        .map(|(h, qx, qy, h2, qx2, qy2, m)| row(h, qx, qy, h2, qx2, qy2, m))
+        .enumerate()
+        .map(|(j, (h, qx, qy, h2, qx2, qy2, m))| {
+            heun_row_any(grid, ph, topo, j, [h, qx, qy], [h2, qx2, qy2], m)
+        })
         .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
+}
+
+/// `heun_row` with AVX2 when the CPU has it (bit-identical results).
+fn heun_row_any(
+    grid: &Grid,
+    ph: &Physics,
+    topo: Option<&Topography>,
+    j: usize,
+    out: [&mut [f64]; 3],
+    stage2: [&[f64]; 3],
+    m: &mut [u8],
+) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { heun_row_avx2(grid, ph, topo, j, out, stage2, m) };
+    }
+    heun_row(grid, ph, topo, j, out, stage2, m)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn heun_row_avx2(
+    grid: &Grid,
+    ph: &Physics,
+    topo: Option<&Topography>,
+    j: usize,
+    out: [&mut [f64]; 3],
+    stage2: [&[f64]; 3],
+    m: &mut [u8],
+) -> (f64, f64) {
+    heun_row(grid, ph, topo, j, out, stage2, m)
+}
+
+/// Heun's average of row `j` and its bound, in chunks whose bounds are reduced after each.
+#[inline(always)]
+fn heun_row(
+    grid: &Grid,
+    ph: &Physics,
+    topo: Option<&Topography>,
+    j: usize,
+    [h, qx, qy]: [&mut [f64]; 3],
+    [h2, qx2, qy2]: [&[f64]; 3],
+    m: &mut [u8],
+) -> (f64, f64) {
+    const CHUNK: usize = 256;
+    let nx = h.len();
+    let two_d = !qy.is_empty();
+    let (mut amax, mut smax) = (0.0f64, 0.0f64);
+    let (mut wa, mut ws) = ([0.0f64; CHUNK], [0.0f64; CHUNK]);
+    let mut lo = 0;
+    while lo < nx {
+        let n = CHUNK.min(nx - lo);
+        let hi = lo + n;
+        let (h, qx, h2, qx2, m) = (
+            &mut h[lo..hi],
+            &mut qx[lo..hi],
+            &h2[lo..hi],
+            &qx2[lo..hi],
+            &mut m[lo..hi],
+        );
+        let (qy, qy2) = if two_d {
+            (&mut qy[lo..hi], &qy2[lo..hi])
+        } else {
+            (&mut [][..], &[][..])
+        };
+        let (wa, ws) = (&mut wa[..n], &mut ws[..n]);
+        match topo {
+            None => {
+                let gn = ph.g * ph.plane.cos;
+                let dxh = grid.dx / ph.plane.cos;
+                let dy = grid.dy;
+                if two_d {
+                    heun_cells::<true, _>(
+                        [h, qx, qy],
+                        [h2, qx2, qy2],
+                        m,
+                        [wa, ws],
+                        |_, h, qx, qy| rp_bound::<true>(gn, dxh, dy, h, qx, qy),
+                    );
+                } else {
+                    heun_cells::<false, _>(
+                        [h, qx, qy],
+                        [h2, qx2, qy2],
+                        m,
+                        [wa, ws],
+                        |_, h, qx, qy| rp_bound::<false>(gn, dxh, dy, h, qx, qy),
+                    );
+                }
+            }
+            Some(t) => {
+                let k0 = j * grid.nx + lo;
+                let (c, sx, sy, bx, by) = (
+                    &t.c[k0..k0 + n],
+                    &t.sx[k0..k0 + n],
+                    &t.sy[k0..k0 + n],
+                    &t.bx[k0..k0 + n],
+                    &t.by[k0..k0 + n],
+                );
+                let (g, inv_dx, inv_dy) = (ph.g, 1.0 / grid.dx, 1.0 / grid.dy);
+                if two_d {
+                    heun_cells::<true, _>(
+                        [h, qx, qy],
+                        [h2, qx2, qy2],
+                        m,
+                        [wa, ws],
+                        |i, h, qx, qy| {
+                            general_bound::<true>(
+                                g,
+                                inv_dx,
+                                inv_dy,
+                                [c[i], sx[i], sy[i], bx[i], by[i]],
+                                h,
+                                qx,
+                                qy,
+                            )
+                        },
+                    );
+                } else {
+                    heun_cells::<false, _>(
+                        [h, qx, qy],
+                        [h2, qx2, qy2],
+                        m,
+                        [wa, ws],
+                        |i, h, qx, qy| {
+                            general_bound::<false>(
+                                g,
+                                inv_dx,
+                                inv_dy,
+                                [c[i], sx[i], 0.0, bx[i], 0.0],
+                                h,
+                                qx,
+                                qy,
+                            )
+                        },
+                    );
+                }
+            }
+        }
+        amax = amax.max(max_of(wa));
+        smax = smax.max(max_of(ws));
+        lo = hi;
+    }
+    (amax, smax)
+}
+
+/// The averaging loop; `bound(i, h, qx, qy)` gives (wave bound, speed) of a wet cell.
+#[inline(always)]
+fn heun_cells<const TWO_D: bool, B: Fn(usize, f64, f64, f64) -> (f64, f64)>(
+    [h, qx, qy]: [&mut [f64]; 3],
+    [h2, qx2, qy2]: [&[f64]; 3],
+    m: &mut [u8],
+    [wa, ws]: [&mut [f64]; 2],
+    bound: B,
+) {
+    let n = h.len();
+    let (qx, h2, qx2, m, wa, ws) = (
+        &mut qx[..n],
+        &h2[..n],
+        &qx2[..n],
+        &mut m[..n],
+        &mut wa[..n],
+        &mut ws[..n],
+    );
+    let (qy, qy2) = if TWO_D {
+        (&mut qy[..n], &qy2[..n])
+    } else {
+        (qy, qy2)
+    };
+    for i in 0..n {
+        h[i] = 0.5 * (h[i] + h2[i]);
+        qx[i] = 0.5 * (qx[i] + qx2[i]);
+        let y = if TWO_D {
+            qy[i] = 0.5 * (qy[i] + qy2[i]);
+            qy[i]
+        } else {
+            0.0
+        };
+        m[i] = (qx[i] != 0.0 || y != 0.0) as u8;
+        let (a, s) = bound(i, h[i], qx[i], y);
+        let wet = h[i] > H_DRY;
+        wa[i] = if wet { a } else { 0.0 };
+        ws[i] = if wet { s } else { 0.0 };
+    }
+}
+
+/// `cell_bound` of a wet cell, operation for operation.
+#[inline(always)]
+fn rp_bound<const TWO_D: bool>(gn: f64, dxh: f64, dy: f64, h: f64, qx: f64, qy: f64) -> (f64, f64) {
+    let (u, v) = (qx / h, qy / h);
+    let c = (gn * h).sqrt();
+    let a = if TWO_D {
+        (u.abs() + c) / dxh + (v.abs() + c) / dy
+    } else {
+        (u.abs() + c) / dxh
+    };
+    (a, norm(u, v))
+}
+
+/// `curved::cell_bound` of a wet cell, operation for operation.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn general_bound<const TWO_D: bool>(
+    g: f64,
+    inv_dx: f64,
+    inv_dy: f64,
+    [c, sx, sy, bx, by]: [f64; 5],
+    h: f64,
+    qx: f64,
+    qy: f64,
+) -> (f64, f64) {
+    let inv_h = 1.0 / h;
+    let (u, v) = (qx * inv_h, qy * inv_h);
+    let ax = 1.0 + by * by;
+    let mut a = c * (u.abs() + (g * c * ax * h).sqrt()) * inv_dx;
+    if TWO_D {
+        let ay = 1.0 + bx * bx;
+        a += c * (v.abs() + (g * c * ay * h).sqrt()) * inv_dy;
+    }
+    let sq = sx * qx + sy * qy;
+    (a, (c * c * (qx * qx + qy * qy) + sq * sq).sqrt() * inv_h)
 }
 
 /// max over cells of (|U| + c)/ΔX̂ + (|V| + c)/ΔY, and the maximum speed.
