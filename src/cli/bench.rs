@@ -1,7 +1,9 @@
-//! `repose bench [--quick] [--csv]`: cell updates per second of the solver on the paper's
+//! `repose bench [--quick] [--csv] [--only CASE/MODEL/ORDER]`: cell updates per second of the solver on the paper's
 //! grids (Test 1 in 1D, Test 5 in 2D at 480 × 320, Test 8's chute at 8.5 mm with the general
 //! model) and a 512 × 512 dam break with a wet/dry front, first and second order, with RPθ
-//! and with the general-topography model (model `GEN`). `RAYON_NUM_THREADS=1` measures one thread.
+//! and with the general-topography model (model `GEN`), and the same dam break onto a wet
+//! layer (no dry cell to skip). `RAYON_NUM_THREADS=1` measures one thread. The `wet` column is
+//! the fraction of cells with H > 0 in the timed state.
 //!
 //! Each case builds the scene and runs it to t = 0.25 s, so that the pile is flowing; every
 //! batch then starts from that same state and runs 100 steps. The table gives
@@ -49,6 +51,32 @@ const DAM_512_GENERAL: &str = r#"Scene(
     domain: Plane(x: (-4.0, 4.0), y: (-4.0, 4.0), cells: (512, 512)),
     bed: Cartesian("tan(rad(30)) * x"),
     mass: Thickness("if(X > 1.0, 1.0, 0.0) * if(abs(Y) < 2.0, 1.0, 0.0)"),
+    friction: Coulomb(delta0: 20.0),
+    correction: J,
+    cfl: 0.9,
+    t_end: 1.0,
+)"#;
+
+/// The same dam break onto a layer 5 cm thick that covers the whole plane: no dry cell, so
+/// the sweep skips nothing (the dry-cell skipping is part of the speed of the other cases).
+const DAM_512_WET: &str = r#"Scene(
+    name: "bench: dam break 512 x 512 onto a wet layer",
+    model: ReferencePlane(theta: 30.0),
+    domain: Plane(x: (-4.0, 4.0), y: (-4.0, 4.0), cells: (512, 512)),
+    mass: Thickness("0.05 + if(X > 1.0, 1.0, 0.0) * if(abs(Y) < 2.0, 1.0, 0.0)"),
+    friction: Coulomb(delta0: 20.0),
+    correction: J,
+    cfl: 0.9,
+    t_end: 1.0,
+)"#;
+
+/// The wet dam break with the general-topography model.
+const DAM_512_WET_GENERAL: &str = r#"Scene(
+    name: "bench: dam break 512 x 512 onto a wet layer, general model",
+    model: Topography(curvature: true),
+    domain: Plane(x: (-4.0, 4.0), y: (-4.0, 4.0), cells: (512, 512)),
+    bed: Cartesian("tan(rad(30)) * x"),
+    mass: Thickness("0.05 + if(X > 1.0, 1.0, 0.0) * if(abs(Y) < 2.0, 1.0, 0.0)"),
     friction: Coulomb(delta0: 20.0),
     correction: J,
     cfl: 0.9,
@@ -118,6 +146,34 @@ pub fn cases() -> Vec<Case> {
             order: 2,
         },
         Case {
+            name: "dam-wet-2d-512x512",
+            model: "RP30",
+            scene: DAM_512_WET,
+            set: &["order=1"],
+            order: 1,
+        },
+        Case {
+            name: "dam-wet-2d-512x512",
+            model: "RP30",
+            scene: DAM_512_WET,
+            set: &["order=2"],
+            order: 2,
+        },
+        Case {
+            name: "dam-wet-2d-512x512",
+            model: "GEN",
+            scene: DAM_512_WET_GENERAL,
+            set: &["order=1"],
+            order: 1,
+        },
+        Case {
+            name: "dam-wet-2d-512x512",
+            model: "GEN",
+            scene: DAM_512_WET_GENERAL,
+            set: &["order=2"],
+            order: 2,
+        },
+        Case {
             name: "test8-2d-361x118",
             model: "GEN",
             scene: TEST8,
@@ -140,6 +196,9 @@ pub struct Measurement {
     pub median: f64,
     pub min: f64,
     pub max: f64,
+    /// Fraction of the cells with H > 0 in the timed state (the sweeps skip the cells no
+    /// wet cell can reach).
+    pub wet: f64,
 }
 
 /// Measures one case with `batches` batches of about `batch_s` seconds each.
@@ -164,6 +223,7 @@ pub fn measure(
         .advance_to(WARM_UP_S)
         .map_err(|e| CliError::failure(e.to_string()))?;
     let flowing_2d = solver.grid.is_2d();
+    let wet = solver.state.h.iter().filter(|&&h| h > 0.0).count() as f64 / cells as f64;
     let flowing = solver;
     let step = |solver: &mut crate::solver::Solver| {
         solver
@@ -209,6 +269,7 @@ pub fn measure(
         median: rates[rates.len() / 2],
         min: rates[0],
         max: rates[rates.len() - 1],
+        wet,
     })
 }
 
@@ -240,12 +301,13 @@ pub fn bench(quick: bool, csv: bool, only: &[String]) -> Result<Vec<Measurement>
         println!("case,model,order,threads,cells,steps,median_cell_updates_per_s");
     } else {
         println!(
-            "{:<18} {:<6} {:>5} {:>7} {:>8} {:>7} {:>8} {:>12} {:>25}",
+            "{:<20} {:<6} {:>5} {:>7} {:>8} {:>5} {:>7} {:>8} {:>12} {:>25}",
             "case",
             "model",
             "order",
             "threads",
             "cells",
+            "wet",
             "steps",
             "wall_s",
             "median_cu/s",
@@ -267,12 +329,13 @@ pub fn bench(quick: bool, csv: bool, only: &[String]) -> Result<Vec<Measurement>
             );
         } else {
             println!(
-                "{:<18} {:<6} {:>5} {:>7} {:>8} {:>7} {:>8.2} {:>12.3e} {:>12.3e}-{:<12.3e}",
+                "{:<20} {:<6} {:>5} {:>7} {:>8} {:>5.2} {:>7} {:>8.2} {:>12.3e} {:>12.3e}-{:<12.3e}",
                 m.case,
                 m.model,
                 m.order,
                 m.threads,
                 m.cells,
+                m.wet,
                 m.steps,
                 m.wall_s,
                 m.median,
