@@ -191,3 +191,25 @@ fn the_curvature_switch_changes_a_general_topography_run() {
     );
     assert!(ke(1) > 1.2 * ke(0), "with 𝓗 {}, without {}", ke(0), ke(1));
 }
+
+/// Frames slower than Bevy's default 250 ms cap on virtual time (software rendering of a
+/// large surface takes ~0.7 s) must still advance the simulation by their full duration,
+/// or the real-time factor is capped at 0.25 / 0.7 by construction.
+#[test]
+fn slow_frames_are_caught_up_in_full() {
+    let mut app = App::new();
+    app.add_plugins(MinimalPlugins)
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+            700,
+        )))
+        .insert_resource(Simulation::new(load("teaching-rear-threshold.ron", &[]), None).unwrap())
+        .add_plugins(SimulationPlugin);
+    app.update();
+    sim(&mut app).playing = true;
+    sim(&mut app).speed = 0.01;
+    updates(&mut app, 4);
+    let t = sim(&mut app).time();
+    // Four frames of 0.7 s at 0.01 simulated s per real s: 0.028 s, give or take one fixed
+    // tick (1/64 s of real time); with the 250 ms cap it would be 0.01 s.
+    assert!(t > 0.026 && t <= 0.028 + 1e-9, "t = {t}");
+}

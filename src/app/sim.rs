@@ -405,8 +405,17 @@ pub struct SimulationPlugin;
 impl Plugin for SimulationPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<Simulation>()
+            .add_systems(Startup, catch_up_slow_frames)
             .add_systems(FixedUpdate, step_simulation);
     }
+}
+
+/// Bevy advances virtual time by at most 250 ms per frame, so with slower frames (software
+/// rendering takes ~0.7 s for a 480 × 320 surface) the fixed schedule, and with it the
+/// simulation, fell behind real time by construction (real-time factor ≤ 0.36). Frames up
+/// to 2 s are caught up in full; the stepping itself stays bounded by its own budget.
+fn catch_up_slow_frames(mut time: ResMut<Time<Virtual>>) {
+    time.set_max_delta(Duration::from_secs(2));
 }
 
 fn step_simulation(time: Res<Time<Fixed>>, mut sim: ResMut<Simulation>) {
