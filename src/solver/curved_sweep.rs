@@ -11,11 +11,11 @@
 use super::H_DRY;
 use super::curved::CurvedKernel;
 use super::flux::{Side, hydrostatic_hll};
-use super::grid::Boundary;
+use super::grid::{Boundaries, Boundary, Grid};
 use super::lanes::{G, Span};
 use super::scheme::{Kernel, Stats, minmod};
 use crate::physics::correction::{Local, Rule};
-use crate::physics::topography::{curvature_acceleration, pressure_factor};
+use crate::physics::topography::{Topography, curvature_acceleration, pressure_factor};
 
 /// Padded rows a band keeps (rows j − 2..=j + 2 around the current row j).
 const RING: usize = 5;
@@ -25,19 +25,101 @@ fn slot(r: isize) -> usize {
     r.rem_euclid(RING as isize) as usize
 }
 
-/// One row of the state and the bed geometry mapped through the boundaries, padded with
-/// `G` ghost cells on each side (padded index p is column p − G).
+/// The bed geometry padded like the rows (rows −2..ny + 2, `G` ghost cells a side, mapped
+/// through the boundaries), computed once per solver rather than copied every stage.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct GRow {
-    h: Vec<f64>,
-    qx: Vec<f64>,
-    qy: Vec<f64>,
+pub(crate) struct PaddedTopo {
+    /// What it was built for.
+    key: Option<(usize, usize, Boundaries)>,
+    w: usize,
+    two_d: bool,
     b: Vec<f64>,
     sx: Vec<f64>,
     sy: Vec<f64>,
     c: Vec<f64>,
     bx: Vec<f64>,
     by: Vec<f64>,
+}
+
+/// One row of [`PaddedTopo`].
+#[derive(Clone, Copy)]
+struct TopoRow<'a> {
+    b: &'a [f64],
+    sx: &'a [f64],
+    sy: &'a [f64],
+    c: &'a [f64],
+    bx: &'a [f64],
+    by: &'a [f64],
+}
+
+impl PaddedTopo {
+    /// Builds the padded geometry unless it is already that of this grid and boundaries.
+    pub(crate) fn ensure(&mut self, grid: &Grid, bc: Boundaries, t: &Topography) {
+        let key = Some((grid.nx, grid.ny, bc));
+        if self.key == key {
+            return;
+        }
+        let (nx, ny) = (grid.nx, grid.ny);
+        let two_d = grid.is_2d();
+        let w = nx + 2 * G;
+        let rows = ny + 4;
+        let f = |src: &[f64], zero: bool| {
+            let mut out = vec![0.0; w * rows];
+            if zero {
+                return out;
+            }
+            for rr in 0..rows {
+                let r = rr as isize - 2;
+                let (jj, _) = if two_d {
+                    Kernel::map(ny, bc.y_min, bc.y_max, r)
+                } else {
+                    (0, false)
+                };
+                for p in 0..w {
+                    let (ii, _) = Kernel::map(nx, bc.x_min, bc.x_max, p as isize - G as isize);
+                    out[rr * w + p] = src[jj * nx + ii];
+                }
+            }
+            out
+        };
+        *self = PaddedTopo {
+            key,
+            w,
+            two_d,
+            b: f(&t.b, false),
+            sx: f(&t.sx, false),
+            sy: f(&t.sy, !two_d),
+            c: f(&t.c, false),
+            bx: f(&t.bx, false),
+            by: f(&t.by, !two_d),
+        };
+    }
+
+    /// Row `r` (−2..ny + 2; in 1D every r is the row).
+    #[inline(always)]
+    fn row(&self, r: isize) -> TopoRow<'_> {
+        let rr = if self.two_d { (r + 2) as usize } else { 2 };
+        let s = rr * self.w..(rr + 1) * self.w;
+        TopoRow {
+            b: &self.b[s.clone()],
+            sx: &self.sx[s.clone()],
+            sy: &self.sy[s.clone()],
+            c: &self.c[s.clone()],
+            bx: &self.bx[s.clone()],
+            by: &self.by[s],
+        }
+    }
+}
+
+/// One row of the state mapped through the boundaries, padded with `G` ghost cells on each
+/// side (padded index p is column p − G), with what the faces need of it.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct GDyn {
+    /// The row it holds.
+    r: isize,
+    h: Vec<f64>,
+    qx: Vec<f64>,
+    qy: Vec<f64>,
     /// η = c H + B.
     eta: Vec<f64>,
     /// U′ (0 in dry cells).
@@ -48,11 +130,53 @@ pub(crate) struct GRow {
     wet: Span,
 }
 
-impl GRow {
+/// A padded row as the sweep reads it: its state and its bed geometry.
+#[derive(Clone, Copy)]
+pub(crate) struct GRow<'a> {
+    h: &'a [f64],
+    qx: &'a [f64],
+    qy: &'a [f64],
+    eta: &'a [f64],
+    u: &'a [f64],
+    v: &'a [f64],
+    rest: &'a [bool],
+    wet: Span,
+    sx: &'a [f64],
+    sy: &'a [f64],
+    c: &'a [f64],
+    bx: &'a [f64],
+    by: &'a [f64],
+}
+
+/// The ring's rows as views.
+#[inline(always)]
+fn views<'a>(dyns: &'a [GDyn; RING], topo: &'a PaddedTopo) -> [GRow<'a>; RING] {
+    std::array::from_fn(|s| {
+        let d = &dyns[s];
+        let t = topo.row(d.r);
+        GRow {
+            h: &d.h,
+            qx: &d.qx,
+            qy: &d.qy,
+            eta: &d.eta,
+            u: &d.u,
+            v: &d.v,
+            rest: &d.rest,
+            wet: d.wet,
+            sx: t.sx,
+            sy: t.sy,
+            c: t.c,
+            bx: t.bx,
+            by: t.by,
+        }
+    })
+}
+
+impl GDyn {
     /// Fills the row from row `r` of the kernel's input (any integer: mapped through the Y
     /// boundary; ghosts through the X boundary, walls reversing the normal momentum).
     #[inline(always)]
-    fn gather<const TWO_D: bool>(&mut self, k: &CurvedKernel, r: isize) {
+    fn gather<const TWO_D: bool>(&mut self, k: &CurvedKernel, r: isize, topo: &PaddedTopo) {
         let g = k.grid;
         let nx = g.nx;
         let (jj, flip_y) = if TWO_D {
@@ -60,19 +184,14 @@ impl GRow {
         } else {
             (0, false)
         };
+        self.r = r;
         let span = jj * nx..(jj + 1) * nx;
-        let (s, t) = (k.input, k.topo);
+        let s = k.input;
         let w = nx + 2 * G;
         for a in [
             &mut self.h,
             &mut self.qx,
             &mut self.qy,
-            &mut self.b,
-            &mut self.sx,
-            &mut self.sy,
-            &mut self.c,
-            &mut self.bx,
-            &mut self.by,
             &mut self.eta,
             &mut self.u,
             &mut self.v,
@@ -80,22 +199,12 @@ impl GRow {
             a.resize(w, 0.0);
         }
         self.rest.resize(w, false);
-        let copy =
-            |dst: &mut Vec<f64>, src: &[f64]| dst[G..G + nx].copy_from_slice(&src[span.clone()]);
-        copy(&mut self.h, &s.h);
-        copy(&mut self.qx, &s.qx);
-        copy(&mut self.b, &t.b);
-        copy(&mut self.sx, &t.sx);
-        copy(&mut self.c, &t.c);
-        copy(&mut self.bx, &t.bx);
+        self.h[G..G + nx].copy_from_slice(&s.h[span.clone()]);
+        self.qx[G..G + nx].copy_from_slice(&s.qx[span.clone()]);
         if TWO_D {
-            copy(&mut self.qy, &s.qy);
-            copy(&mut self.sy, &t.sy);
-            copy(&mut self.by, &t.by);
+            self.qy[G..G + nx].copy_from_slice(&s.qy[span.clone()]);
         } else {
             self.qy.fill(0.0);
-            self.sy.fill(0.0);
-            self.by.fill(0.0);
         }
         let base = jj * nx;
         for p in (0..G).chain(G + nx..w) {
@@ -103,20 +212,15 @@ impl GRow {
             let q = base + ii;
             self.h[p] = s.h[q];
             self.qx[p] = if flip_x { -s.qx[q] } else { s.qx[q] };
-            self.b[p] = t.b[q];
-            self.sx[p] = t.sx[q];
-            self.c[p] = t.c[q];
-            self.bx[p] = t.bx[q];
             if TWO_D {
                 self.qy[p] = s.qy[q];
-                self.sy[p] = t.sy[q];
-                self.by[p] = t.by[q];
             }
         }
+        let t = topo.row(r);
         let (h, b, c, qx, qy) = (
             &self.h[..w],
-            &self.b[..w],
-            &self.c[..w],
+            &t.b[..w],
+            &t.c[..w],
             &self.qx[..w],
             &mut self.qy[..w],
         );
@@ -162,12 +266,12 @@ struct GLane<'a> {
 
 impl<'a> GLane<'a> {
     #[inline(always)]
-    fn of(r: &'a GRow, from: usize, n: usize, along_x: bool) -> Self {
+    fn of(r: &GRow<'a>, from: usize, n: usize, along_x: bool) -> Self {
         let s = from..from + n;
         let (un, ut, bn, bt) = if along_x {
-            (&r.u, &r.v, &r.bx, &r.by)
+            (r.u, r.v, r.bx, r.by)
         } else {
-            (&r.v, &r.u, &r.by, &r.bx)
+            (r.v, r.u, r.by, r.bx)
         };
         GLane {
             h: &r.h[s.clone()],
@@ -348,7 +452,7 @@ fn face_loop<const SECOND: bool>(
 /// A band's buffers, kept between stages.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Scratch {
-    rows: [GRow; RING],
+    rows: [GDyn; RING],
     xf: GFaces,
     yf: [GFaces; 2],
     wave: [Vec<f64>; 2],
@@ -401,16 +505,16 @@ impl CurvedKernel<'_> {
         &self,
         k: &Consts,
         along_x: bool,
-        (l, pl): (&GRow, usize),
-        (r, pr): (&GRow, usize),
-        tangential: &dyn Fn(&GRow, usize) -> (f64, f64),
+        (l, pl): (&GRow<'_>, usize),
+        (r, pr): (&GRow<'_>, usize),
+        tangential: &dyn Fn(&GRow<'_>, usize) -> (f64, f64),
     ) -> bool {
         let (inv_d, sn) = if along_x {
             (k.inv_dx, (l.sx[pl], r.sx[pr]))
         } else {
             (k.inv_dy, (l.sy[pl], r.sy[pr]))
         };
-        let pick = |row: &GRow, p: usize| {
+        let pick = |row: &GRow<'_>, p: usize| {
             if along_x {
                 (row.bx[p], row.by[p])
             } else {
@@ -451,7 +555,7 @@ impl CurvedKernel<'_> {
         k: &Consts,
         j: isize,
         cells: Span,
-        rows: &[GRow; RING],
+        rows: &[GRow<'_>; RING],
         out: &mut GFaces,
     ) -> f64 {
         let nx = self.grid.nx;
@@ -468,7 +572,7 @@ impl CurvedKernel<'_> {
         faces::<SECOND>(n, stencil, k.g, k.inv_dx, out, f0);
         let (below, above) = (&rows[slot(j - 1)], &rows[slot(j + 1)]);
         // (∂_t η, ∂_t(s_t H)) at a cell of this row, centred in Y.
-        let tangential = |_: &GRow, p: usize| {
+        let tangential = |_: &GRow<'_>, p: usize| {
             if TWO_D {
                 (
                     (above.eta[p] - below.eta[p]) * k.inv_2dy,
@@ -508,7 +612,7 @@ impl CurvedKernel<'_> {
         k: &Consts,
         fj: usize,
         cols: Span,
-        rows: &[GRow; RING],
+        rows: &[GRow<'_>; RING],
         out: &mut GFaces,
     ) -> f64 {
         let (nx, ny) = (self.grid.nx, self.grid.ny);
@@ -523,7 +627,7 @@ impl CurvedKernel<'_> {
         faces::<SECOND>(cols.len(), stencil, k.g, k.inv_dy, out, cols.lo);
         let (rl, rr) = (&rows[slot(jl)], &rows[slot(jr)]);
         // (∂_t η, ∂_t(s_t H)) at a cell, centred in X within its row.
-        let tangential = |row: &GRow, p: usize| {
+        let tangential = |row: &GRow<'_>, p: usize| {
             (
                 (row.eta[p + 1] - row.eta[p - 1]) * k.inv_2dx,
                 (row.sx[p + 1] * row.h[p + 1] - row.sx[p - 1] * row.h[p - 1]) * k.inv_2dx,
@@ -555,7 +659,7 @@ impl CurvedKernel<'_> {
 
     /// The cells of row `j` that can change (a wet cell among them and their neighbours).
     #[inline(always)]
-    fn sweep_active<const TWO_D: bool>(&self, rows: &[GRow; RING], j: isize) -> Span {
+    fn sweep_active<const TWO_D: bool>(&self, rows: &[GRow<'_>; RING], j: isize) -> Span {
         let nx = self.grid.nx;
         let w = if TWO_D {
             rows[slot(j - 1)]
@@ -586,7 +690,7 @@ impl CurvedKernel<'_> {
         k: &Consts,
         j: usize,
         cells: Span,
-        rows: &[GRow; RING],
+        rows: &[GRow<'_>; RING],
         xf: &GFaces,
         yf: &[GFaces; 2],
         out: BandOut,
@@ -696,42 +800,52 @@ impl CurvedKernel<'_> {
         j0: usize,
         out: BandOut,
         sc: &mut Scratch,
+        topo: &PaddedTopo,
         mu_of: M,
     ) -> Stats {
         let k = self.sweep_consts();
         let nx = self.grid.nx;
         let n_rows = out.h.len() / nx;
         let mut st = Stats::default();
-        let Scratch { rows, xf, yf, wave } = sc;
+        let Scratch {
+            rows: dyns,
+            xf,
+            yf,
+            wave,
+        } = sc;
         let j0i = j0 as isize;
         let mut cells;
         if TWO_D {
             for r in j0i - 2..j0i + 2 {
-                rows[slot(r)].gather::<true>(self, r);
+                dyns[slot(r)].gather::<true>(self, r, topo);
             }
-            let below = self.sweep_active::<true>(rows, j0i - 1);
-            cells = self.sweep_active::<true>(rows, j0i);
+            let rows = views(dyns, topo);
+            let below = self.sweep_active::<true>(&rows, j0i - 1);
+            cells = self.sweep_active::<true>(&rows, j0i);
             st.outflow_rate +=
-                self.sweep_y_faces::<SECOND>(&k, j0, below.hull(cells), rows, &mut yf[0]);
+                self.sweep_y_faces::<SECOND>(&k, j0, below.hull(cells), &rows, &mut yf[0]);
         } else {
-            rows[slot(0)].gather::<false>(self, 0);
-            cells = self.sweep_active::<false>(rows, 0);
+            dyns[slot(0)].gather::<false>(self, 0, topo);
+            cells = self.sweep_active::<false>(&views(dyns, topo), 0);
         }
         let mut out = out;
         for j in j0..j0 + n_rows {
             let ji = j as isize;
             let mut above = Span::EMPTY;
             if TWO_D {
-                rows[slot(ji + 2)].gather::<true>(self, ji + 2);
-                above = self.sweep_active::<true>(rows, ji + 1);
+                dyns[slot(ji + 2)].gather::<true>(self, ji + 2, topo);
+            }
+            let rows = views(dyns, topo);
+            if TWO_D {
+                above = self.sweep_active::<true>(&rows, ji + 1);
                 st.outflow_rate +=
-                    self.sweep_y_faces::<SECOND>(&k, j + 1, cells.hull(above), rows, &mut yf[1]);
+                    self.sweep_y_faces::<SECOND>(&k, j + 1, cells.hull(above), &rows, &mut yf[1]);
             }
             if !cells.is_empty() {
-                st.outflow_rate += self.sweep_x_faces::<TWO_D, SECOND>(&k, ji, cells, rows, xf);
+                st.outflow_rate += self.sweep_x_faces::<TWO_D, SECOND>(&k, ji, cells, &rows, xf);
             }
             let (this, rest) = split(out, nx, TWO_D);
-            self.sweep_update::<TWO_D, M>(&k, j, cells, rows, xf, yf, this, wave, mu_of, &mut st);
+            self.sweep_update::<TWO_D, M>(&k, j, cells, &rows, xf, yf, this, wave, mu_of, &mut st);
             out = rest;
             if TWO_D {
                 yf.swap(0, 1);
@@ -747,18 +861,19 @@ impl CurvedKernel<'_> {
         j0: usize,
         out: BandOut,
         sc: &mut Scratch,
+        topo: &PaddedTopo,
     ) -> Stats {
         let g = self.ph.g;
         let friction = self.ph.friction;
         match (self.second, self.coulomb_mu) {
-            (true, Some(m)) => self.sweep_band::<TWO_D, true, _>(j0, out, sc, move |_, _| m),
-            (false, Some(m)) => self.sweep_band::<TWO_D, false, _>(j0, out, sc, move |_, _| m),
-            (true, None) => {
-                self.sweep_band::<TWO_D, true, _>(j0, out, sc, move |h, u| friction.mu(h, u, g))
+            (true, Some(m)) => self.sweep_band::<TWO_D, true, _>(j0, out, sc, topo, move |_, _| m),
+            (false, Some(m)) => {
+                self.sweep_band::<TWO_D, false, _>(j0, out, sc, topo, move |_, _| m)
             }
-            (false, None) => {
-                self.sweep_band::<TWO_D, false, _>(j0, out, sc, move |h, u| friction.mu(h, u, g))
-            }
+            (true, None) => self
+                .sweep_band::<TWO_D, true, _>(j0, out, sc, topo, move |h, u| friction.mu(h, u, g)),
+            (false, None) => self
+                .sweep_band::<TWO_D, false, _>(j0, out, sc, topo, move |h, u| friction.mu(h, u, g)),
         }
     }
 
@@ -769,8 +884,9 @@ impl CurvedKernel<'_> {
         j0: usize,
         out: BandOut,
         sc: &mut Scratch,
+        topo: &PaddedTopo,
     ) -> Stats {
-        self.sweep_band_order::<TWO_D>(j0, out, sc)
+        self.sweep_band_order::<TWO_D>(j0, out, sc, topo)
     }
 
     /// `band` with the widest vector instructions the CPU has (bit-identical results).
@@ -780,17 +896,23 @@ impl CurvedKernel<'_> {
         j0: usize,
         out: BandOut,
         sc: &mut Scratch,
+        topo: &PaddedTopo,
     ) -> Stats {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.sweep_band_avx2::<TWO_D>(j0, out, sc) };
+            return unsafe { self.sweep_band_avx2::<TWO_D>(j0, out, sc, topo) };
         }
-        self.sweep_band_order::<TWO_D>(j0, out, sc)
+        self.sweep_band_order::<TWO_D>(j0, out, sc, topo)
     }
 
     /// Runs the stage over the whole grid as a sweep: bands of rows in parallel.
-    pub(crate) fn sweep(&self, out: super::scheme::Out<'_>, scratch: &mut Vec<Scratch>) -> Stats {
+    pub(crate) fn sweep(
+        &self,
+        out: super::scheme::Out<'_>,
+        scratch: &mut Vec<Scratch>,
+        topo: &PaddedTopo,
+    ) -> Stats {
         use rayon::prelude::*;
         let (nx, ny) = (self.grid.nx, self.grid.ny);
         let s = out.state;
@@ -804,7 +926,7 @@ impl CurvedKernel<'_> {
                 c: out.c,
                 moving: out.moving,
             };
-            return self.sweep_band_any::<false>(0, o, &mut scratch[0]);
+            return self.sweep_band_any::<false>(0, o, &mut scratch[0], topo);
         }
         let band = ny.div_ceil(4 * rayon::current_num_threads()).max(8);
         scratch.resize_with(ny.div_ceil(band), Default::default);
@@ -829,7 +951,7 @@ impl CurvedKernel<'_> {
                     c,
                     moving,
                 };
-                self.sweep_band_any::<true>(b * band, o, sc)
+                self.sweep_band_any::<true>(b * band, o, sc, topo)
             })
             .reduce(Stats::default, Stats::merge)
     }

@@ -79,6 +79,8 @@ pub struct Solver {
     scratch: Vec<scheme::Scratch>,
     /// The general-topography sweep's buffers, one per band of rows.
     gscratch: Vec<curved_sweep::Scratch>,
+    /// The bed geometry padded for the sweep, built on first use.
+    ptopo: curved_sweep::PaddedTopo,
     /// Step the general model with the plain face-by-face kernel (`curved`).
     reference: bool,
     /// X faces of the general-topography scheme in 1D (2D computes them per row).
@@ -173,6 +175,7 @@ impl Solver {
             yfaces: Vec::new(),
             scratch: Vec::new(),
             gscratch: Vec::new(),
+            ptopo: Default::default(),
             reference: false,
             grid,
             boundaries,
@@ -310,7 +313,8 @@ impl Solver {
                 if self.reference {
                     kernel.run(out, &mut self.xfaces, &mut self.yfaces)
                 } else {
-                    kernel.sweep(out, &mut self.gscratch)
+                    self.ptopo.ensure(&self.grid, self.boundaries, topo);
+                    kernel.sweep(out, &mut self.gscratch, &self.ptopo)
                 }
             }
             None => Kernel {
