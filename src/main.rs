@@ -61,6 +61,10 @@ enum Command {
         /// `--only dam-2d-512x512/RP30/1` or `--only GEN` (repeatable: any of them).
         #[arg(long, value_name = "TEXT")]
         only: Vec<String>,
+        /// Instead of the cases: the wet dam break on four grid sizes with one and two
+        /// threads (cost per cell update, and the speed-up of two threads).
+        #[arg(long, conflicts_with_all = ["csv", "only"])]
+        scaling: bool,
     },
 }
 
@@ -216,8 +220,17 @@ fn main() -> ExitCode {
             quiet,
         })
         .map(|_| ()),
-        Some(Command::Bench { quick, csv, only }) => {
-            cli::bench::bench(quick, csv, &only).map(|_| ())
+        Some(Command::Bench {
+            quick,
+            csv,
+            only,
+            scaling,
+        }) => {
+            if scaling {
+                cli::bench::scaling(quick).map(|_| ())
+            } else {
+                cli::bench::bench(quick, csv, &only).map(|_| ())
+            }
         }
         Some(Command::Gui { scene, compare }) => gui(scene, compare),
         Some(Command::Screenshot(args)) => screenshot(args),

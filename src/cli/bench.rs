@@ -208,9 +208,26 @@ pub fn measure(
     batch_s: f64,
     batch_steps: u64,
 ) -> Result<Measurement, CliError> {
+    measure_with(case, &[], WARM_UP_S, batches, batch_s, batch_steps)
+}
+
+/// `measure` with more overrides (`extra`, after the case's own) and warm-up time.
+pub fn measure_with(
+    case: &Case,
+    extra: &[String],
+    warm_up_s: f64,
+    batches: usize,
+    batch_s: f64,
+    batch_steps: u64,
+) -> Result<Measurement, CliError> {
     let mut loaded =
         LoadedScene::parse(case.scene, case.name).map_err(|e| CliError::failure(e.to_string()))?;
-    for s in case.set {
+    for s in case
+        .set
+        .iter()
+        .copied()
+        .chain(extra.iter().map(String::as_str))
+    {
         overrides::apply(&mut loaded.scene, s).map_err(CliError::failure)?;
     }
     let mut solver = loaded
@@ -220,7 +237,7 @@ pub fn measure(
     // Bring the pile into motion, then time every batch from that same flowing state, so
     // that all batches measure the same work.
     solver
-        .advance_to(WARM_UP_S)
+        .advance_to(warm_up_s)
         .map_err(|e| CliError::failure(e.to_string()))?;
     let flowing_2d = solver.grid.is_2d();
     let wet = solver.state.h.iter().filter(|&&h| h > 0.0).count() as f64 / cells as f64;
@@ -346,4 +363,64 @@ pub fn bench(quick: bool, csv: bool, only: &[String]) -> Result<Vec<Measurement>
         all.push(m);
     }
     Ok(all)
+}
+
+/// One row of the scaling table.
+#[derive(Clone, Debug)]
+pub struct ScalingRow {
+    pub model: &'static str,
+    pub cells: usize,
+    /// Median cell updates per second with 1 and 2 threads.
+    pub one: f64,
+    pub two: f64,
+}
+
+/// `repose bench --scaling`: the wet dam break (no dry cell, so every cell costs the same)
+/// at first order on 128², 256², 512² and 1024² cells, both models, with one and two threads
+/// (each in its own thread pool): cost linear in cells × steps shows as a constant rate
+/// down each column; the last column is the speed-up of two threads over one.
+pub fn scaling(quick: bool) -> Result<Vec<ScalingRow>, CliError> {
+    let (batches, batch_s, steps) = if quick { (3, 0.2, 10) } else { (7, 0.6, 20) };
+    println!(
+        "{:<6} {:>10} {:>14} {:>14} {:>12} {:>9}",
+        "model", "cells", "1 thread cu/s", "2 threads cu/s", "ns/cell/step", "speed-up"
+    );
+    let mut rows = Vec::new();
+    for (model, scene) in [("RP30", DAM_512_WET), ("GEN", DAM_512_WET_GENERAL)] {
+        for n in [128usize, 256, 512, 1024] {
+            let case = Case {
+                name: "dam-wet",
+                model,
+                scene,
+                set: &["order=1"],
+                order: 1,
+            };
+            let extra = [format!("cells={n}x{n}")];
+            let rate = |threads: usize| -> Result<f64, CliError> {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| CliError::failure(e.to_string()))?;
+                pool.install(|| measure_with(&case, &extra, 0.02, batches, batch_s, steps))
+                    .map(|m| m.median)
+            };
+            let (one, two) = (rate(1)?, rate(2)?);
+            println!(
+                "{:<6} {:>10} {:>14.3e} {:>14.3e} {:>12.1} {:>9.2}",
+                model,
+                n * n,
+                one,
+                two,
+                1e9 / one,
+                two / one
+            );
+            rows.push(ScalingRow {
+                model,
+                cells: n * n,
+                one,
+                two,
+            });
+        }
+    }
+    Ok(rows)
 }
