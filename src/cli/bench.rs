@@ -380,7 +380,12 @@ pub struct ScalingRow {
 /// (each in its own thread pool): cost linear in cells × steps shows as a constant rate
 /// down each column; the last column is the speed-up of two threads over one.
 pub fn scaling(quick: bool) -> Result<Vec<ScalingRow>, CliError> {
-    let (batches, batch_s, steps) = if quick { (3, 0.2, 10) } else { (7, 0.6, 20) };
+    // Full: the same warm-up as the cases (the front well inside the domain).
+    let (batches, batch_s, steps, warm_up) = if quick {
+        (3, 0.2, 10, 0.02)
+    } else {
+        (7, 0.6, 40, WARM_UP_S)
+    };
     println!(
         "{:<6} {:>10} {:>14} {:>14} {:>12} {:>9}",
         "model", "cells", "1 thread cu/s", "2 threads cu/s", "ns/cell/step", "speed-up"
@@ -401,7 +406,7 @@ pub fn scaling(quick: bool) -> Result<Vec<ScalingRow>, CliError> {
                     .num_threads(threads)
                     .build()
                     .map_err(|e| CliError::failure(e.to_string()))?;
-                pool.install(|| measure_with(&case, &extra, 0.02, batches, batch_s, steps))
+                pool.install(|| measure_with(&case, &extra, warm_up, batches, batch_s, steps))
                     .map(|m| m.median)
             };
             let (one, two) = (rate(1)?, rate(2)?);

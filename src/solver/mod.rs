@@ -6,7 +6,11 @@
 //! - [`flux`]: hydrostatic reconstruction and the HLL interface flux.
 //! - [`scheme`]: the discrete equations of RPθ, with the friction threshold inside the face
 //!   fluxes (exact rest) and the friction projection; its doc comment states them in full.
-//! - [`curved`]: the same for the general-topography model (eq. 32, CURV in 1D).
+//! - [`curved`]: the same for the general-topography model (eq. 32, CURV in 1D), face by
+//!   face: the plain reference implementation.
+//! - `lanes`, `curved_sweep`: how the two schemes actually run: bands of rows swept with
+//!   padded row buffers, branch-free loops the compiler vectorises (AVX2 where the CPU has
+//!   it), and only the cells a wet cell can reach. Same arithmetic, bit for bit.
 //! - [`diagnostics`]: mass, energy, wet extent and moving cells.
 //!
 //! [`Solver`] owns a run: it chooses the time step from the CFL number, applies first order

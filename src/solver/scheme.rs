@@ -90,6 +90,26 @@
 //! update: a step that would make any cell negative (beyond round-off) is redone with half
 //! the time step, so thickness stays non-negative and mass is never clipped. Mass changes
 //! only through open boundaries, whose fluxes are accounted in `outflow`.
+//!
+//! # How it runs
+//!
+//! The stage is a sweep over bands of rows, in parallel (a few bands per thread). A band
+//! keeps a ring of five input rows, mapped through the boundaries and padded with two ghost
+//! cells a side (`solver::lanes`); for each row it computes the Y faces above it (those
+//! below were computed for the previous row), its X faces, and its update, so that every
+//! face is computed once and nothing round-trips through a whole-grid buffer. The face and
+//! cell loops are written without branches (choices are selects; negativity is counted;
+//! Table 1 is a set of flags) over arrays sliced to their exact length, with outputs as
+//! separate `&mut` arguments, so the compiler vectorises them; with AVX2 (checked at run
+//! time) four faces or cells go through each division and square root, which is where the
+//! time goes. Faces between two cells at rest are then tested for the hold one by one (they
+//! are few where anything moves). Only the cells with a wet cell among themselves and their
+//! four neighbours are swept; the others provably stay dry and at rest, and are written as
+//! such. None of this changes a bit of the results: the operations are those of the
+//! face-by-face form above, in the same order (the sweep replaced a face-by-face kernel and
+//! reproduced its output files byte for byte on 21 runs of the shipped scenes, walls and
+//! periodic sides included; `tests/topography.rs::reference_path` compares it with the plain
+//! general-model kernel on a flat bed, where the equations coincide).
 
 use rayon::prelude::*;
 
