@@ -83,7 +83,7 @@ use rayon::prelude::*;
 use super::H_DRY;
 use super::flux::{Side, hydrostatic_hll};
 use super::grid::{Boundaries, Boundary, Grid};
-use super::lanes::Span;
+use super::lanes::{Span, wet_span};
 use super::scheme::{Kernel, Physics, Stats, minmod};
 use super::state::State;
 use crate::physics::correction::Local;
@@ -568,16 +568,7 @@ impl CurvedKernel<'_> {
     fn active_cells(&self) -> Vec<Span> {
         let (nx, ny) = (self.grid.nx, self.grid.ny);
         let h = &self.input.h;
-        let wet: Vec<Span> = h
-            .par_chunks(nx)
-            .map(|row| match row.iter().position(|&x| x > 0.0) {
-                Some(lo) => Span {
-                    lo,
-                    hi: row.iter().rposition(|&x| x > 0.0).map_or(lo, |i| i) + 1,
-                },
-                None => Span::EMPTY,
-            })
-            .collect();
+        let wet: Vec<Span> = h.par_chunks(nx).map(wet_span).collect();
         let periodic_x = self.bc.x_min == Boundary::Periodic;
         (0..ny as isize)
             .map(|j| {

@@ -12,7 +12,7 @@ use super::H_DRY;
 use super::curved::CurvedKernel;
 use super::flux::{Side, hydrostatic_hll};
 use super::grid::{Boundaries, Boundary, Grid};
-use super::lanes::{G, Span};
+use super::lanes::{G, RowOut, Span, active_columns, sweep_bands, wet_span};
 use super::scheme::{Kernel, Stats, minmod};
 use crate::physics::correction::{Local, Rule};
 use crate::physics::topography::{Topography, curvature_acceleration, pressure_factor};
@@ -241,13 +241,7 @@ impl GDyn {
             v[p] = if wet { qy[p] * inv } else { 0.0 };
             rest[p] = qx[p] == 0.0 && qy[p] == 0.0;
         }
-        self.wet = match h.iter().position(|&x| x > 0.0) {
-            Some(lo) => Span {
-                lo,
-                hi: h.iter().rposition(|&x| x > 0.0).map_or(lo, |i| i) + 1,
-            },
-            None => Span::EMPTY,
-        };
+        self.wet = wet_span(h);
     }
 }
 
@@ -458,16 +452,6 @@ pub(crate) struct Scratch {
     wave: [Vec<f64>; 2],
 }
 
-/// One band's slices of the outputs.
-pub(crate) struct BandOut<'a> {
-    pub h: &'a mut [f64],
-    pub qx: &'a mut [f64],
-    pub qy: &'a mut [f64],
-    pub j: &'a mut [f64],
-    pub c: &'a mut [f64],
-    pub moving: &'a mut [u8],
-}
-
 /// Constants of a stage.
 struct Consts {
     g: f64,
@@ -669,16 +653,7 @@ impl CurvedKernel<'_> {
         } else {
             rows[slot(j)].wet
         };
-        if w.is_empty() {
-            return Span::EMPTY;
-        }
-        let lo = w.lo.saturating_sub(1).max(G) - G;
-        let hi = (w.hi + 1).clamp(G, G + nx) - G;
-        if lo < hi {
-            Span { lo, hi }
-        } else {
-            Span::EMPTY
-        }
+        active_columns(w, nx)
     }
 
     /// Row `j`'s update (`CurvedKernel::update_row`) over `cells`; the other cells stay
@@ -693,7 +668,7 @@ impl CurvedKernel<'_> {
         rows: &[GRow<'_>; RING],
         xf: &GFaces,
         yf: &[GFaces; 2],
-        out: BandOut,
+        out: RowOut,
         wave: &mut [Vec<f64>; 2],
         mu_of: M,
         st: &mut Stats,
@@ -701,7 +676,7 @@ impl CurvedKernel<'_> {
         let nx = self.grid.nx;
         let ji = j as isize;
         let row = &rows[slot(ji)];
-        let BandOut {
+        let RowOut {
             h: oh,
             qx: oqx,
             qy: oqy,
@@ -798,7 +773,7 @@ impl CurvedKernel<'_> {
     fn sweep_band<const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> f64 + Copy>(
         &self,
         j0: usize,
-        out: BandOut,
+        out: RowOut,
         sc: &mut Scratch,
         topo: &PaddedTopo,
         mu_of: M,
@@ -844,7 +819,7 @@ impl CurvedKernel<'_> {
             if !cells.is_empty() {
                 st.outflow_rate += self.sweep_x_faces::<TWO_D, SECOND>(&k, ji, cells, &rows, xf);
             }
-            let (this, rest) = split(out, nx, TWO_D);
+            let (this, rest) = out.split(nx);
             self.sweep_update::<TWO_D, M>(&k, j, cells, &rows, xf, yf, this, wave, mu_of, &mut st);
             out = rest;
             if TWO_D {
@@ -859,7 +834,7 @@ impl CurvedKernel<'_> {
     fn sweep_band_order<const TWO_D: bool>(
         &self,
         j0: usize,
-        out: BandOut,
+        out: RowOut,
         sc: &mut Scratch,
         topo: &PaddedTopo,
     ) -> Stats {
@@ -882,7 +857,7 @@ impl CurvedKernel<'_> {
     fn sweep_band_avx2<const TWO_D: bool>(
         &self,
         j0: usize,
-        out: BandOut,
+        out: RowOut,
         sc: &mut Scratch,
         topo: &PaddedTopo,
     ) -> Stats {
@@ -894,7 +869,7 @@ impl CurvedKernel<'_> {
     fn sweep_band_any<const TWO_D: bool>(
         &self,
         j0: usize,
-        out: BandOut,
+        out: RowOut,
         sc: &mut Scratch,
         topo: &PaddedTopo,
     ) -> Stats {
@@ -913,47 +888,13 @@ impl CurvedKernel<'_> {
         scratch: &mut Vec<Scratch>,
         topo: &PaddedTopo,
     ) -> Stats {
-        use rayon::prelude::*;
-        let (nx, ny) = (self.grid.nx, self.grid.ny);
-        let s = out.state;
-        if !self.grid.is_2d() {
-            scratch.resize_with(1, Default::default);
-            let o = BandOut {
-                h: &mut s.h,
-                qx: &mut s.qx,
-                qy: &mut [],
-                j: out.j,
-                c: out.c,
-                moving: out.moving,
-            };
-            return self.sweep_band_any::<false>(0, o, &mut scratch[0], topo);
-        }
-        let band = ny.div_ceil(4 * rayon::current_num_threads()).max(8);
-        scratch.resize_with(ny.div_ceil(band), Default::default);
-        let chunk = band * nx;
-        (
-            s.h.par_chunks_mut(chunk),
-            s.qx.par_chunks_mut(chunk),
-            s.qy.par_chunks_mut(chunk),
-            out.j.par_chunks_mut(chunk),
-            out.c.par_chunks_mut(chunk),
-            out.moving.par_chunks_mut(chunk),
-            scratch.par_iter_mut(),
-        )
-            .into_par_iter()
-            .enumerate()
-            .map(|(b, (h, qx, qy, j, c, moving, sc))| {
-                let o = BandOut {
-                    h,
-                    qx,
-                    qy,
-                    j,
-                    c,
-                    moving,
-                };
-                self.sweep_band_any::<true>(b * band, o, sc, topo)
-            })
-            .reduce(Stats::default, Stats::merge)
+        sweep_bands(self.grid, out, scratch, |two_d, j0, o, sc| {
+            if two_d {
+                self.sweep_band_any::<true>(j0, o, sc, topo)
+            } else {
+                self.sweep_band_any::<false>(j0, o, sc, topo)
+            }
+        })
     }
 }
 
@@ -961,38 +902,6 @@ impl CurvedKernel<'_> {
 #[inline(always)]
 fn sub<const TWO_D: bool>(a: &[f64], lo: usize, n: usize) -> &[f64] {
     if TWO_D { &a[lo..lo + n] } else { &[] }
-}
-
-/// The first `n` cells of a band's outputs, and the rest.
-fn split(o: BandOut<'_>, n: usize, two_d: bool) -> (BandOut<'_>, BandOut<'_>) {
-    let (h, h2) = o.h.split_at_mut(n);
-    let (qx, qx2) = o.qx.split_at_mut(n);
-    let (qy, qy2) = if two_d {
-        o.qy.split_at_mut(n)
-    } else {
-        (o.qy, &mut [][..])
-    };
-    let (j, j2) = o.j.split_at_mut(n);
-    let (c, c2) = o.c.split_at_mut(n);
-    let (m, m2) = o.moving.split_at_mut(n);
-    (
-        BandOut {
-            h,
-            qx,
-            qy,
-            j,
-            c,
-            moving: m,
-        },
-        BandOut {
-            h: h2,
-            qx: qx2,
-            qy: qy2,
-            j: j2,
-            c: c2,
-            moving: m2,
-        },
-    )
 }
 
 /// What `update_cells` reads, from the first active cell on: the X faces (n + 1), the Y

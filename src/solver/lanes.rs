@@ -1,6 +1,7 @@
-//! Row buffers of the RPθ sweep (`solver::scheme`): a row of the input mapped through the
-//! boundaries and padded with ghost cells, the limited reconstruction of a row of cells in
-//! one direction, and a row of face fluxes. Each is computed by a loop over contiguous
+//! What the sweeps of both schemes (`solver::scheme`, `solver::curved_sweep`) share — the
+//! band driver, a band's output slices, wet spans — and the row buffers of the RPθ sweep: a
+//! row of the input mapped through the boundaries and padded with ghost cells, the limited
+//! reconstruction of a row of cells in one direction, and a row of face fluxes. Each is computed by a loop over contiguous
 //! arrays without branches (the choices are selects), so that the compiler turns it into
 //! vector instructions: the scheme's cost is in its divisions and square roots, and a
 //! vector unit does four or eight at once.
@@ -8,13 +9,145 @@
 //! The arithmetic is the scheme's, operation for operation: `solver::scheme` documents the
 //! discrete equations; this module only lays them out lane by lane.
 
+use rayon::prelude::*;
+
 use super::H_DRY;
 use super::flux::{Side, hydrostatic_hll};
-use super::grid::Boundary;
-use super::scheme::{Kernel, minmod};
+use super::grid::{Boundary, Grid};
+use super::scheme::{Kernel, Out, Stats, minmod};
 
 /// Ghost cells on each side of a padded row (the second-order stencil reaches two cells).
 pub(crate) const G: usize = 2;
+
+/// Bands have at least this many rows (each band recomputes one row of Y faces).
+const MIN_BAND_ROWS: usize = 8;
+
+/// One band's (or one row's) slices of the stage's outputs.
+pub(crate) struct RowOut<'a> {
+    pub h: &'a mut [f64],
+    pub qx: &'a mut [f64],
+    /// Empty in 1D.
+    pub qy: &'a mut [f64],
+    pub j: &'a mut [f64],
+    pub c: &'a mut [f64],
+    pub moving: &'a mut [u8],
+}
+
+impl<'a> RowOut<'a> {
+    /// The first `n` cells, and the rest.
+    pub(crate) fn split(self, n: usize) -> (RowOut<'a>, RowOut<'a>) {
+        let (h, h2) = self.h.split_at_mut(n);
+        let (qx, qx2) = self.qx.split_at_mut(n);
+        let (qy, qy2) = if self.qy.is_empty() {
+            (self.qy, &mut [][..])
+        } else {
+            self.qy.split_at_mut(n)
+        };
+        let (j, j2) = self.j.split_at_mut(n);
+        let (c, c2) = self.c.split_at_mut(n);
+        let (m, m2) = self.moving.split_at_mut(n);
+        (
+            RowOut {
+                h,
+                qx,
+                qy,
+                j,
+                c,
+                moving: m,
+            },
+            RowOut {
+                h: h2,
+                qx: qx2,
+                qy: qy2,
+                j: j2,
+                c: c2,
+                moving: m2,
+            },
+        )
+    }
+}
+
+/// Runs a stage as bands of whole rows in parallel, a few bands per thread for load
+/// balance (one band in 1D): `band(two_d, j0, out, scratch)` sweeps the rows of `out` from
+/// row j0 with that band's buffers, kept in `scratch` between stages.
+pub(crate) fn sweep_bands<S: Default + Send>(
+    grid: &Grid,
+    out: Out<'_>,
+    scratch: &mut Vec<S>,
+    band: impl Fn(bool, usize, RowOut, &mut S) -> Stats + Sync,
+) -> Stats {
+    let (nx, ny) = (grid.nx, grid.ny);
+    let s = out.state;
+    if !grid.is_2d() {
+        scratch.resize_with(1, Default::default);
+        let o = RowOut {
+            h: &mut s.h,
+            qx: &mut s.qx,
+            qy: &mut [],
+            j: out.j,
+            c: out.c,
+            moving: out.moving,
+        };
+        return band(false, 0, o, &mut scratch[0]);
+    }
+    let rows = ny
+        .div_ceil(4 * rayon::current_num_threads())
+        .max(MIN_BAND_ROWS);
+    scratch.resize_with(ny.div_ceil(rows), Default::default);
+    let chunk = rows * nx;
+    (
+        s.h.par_chunks_mut(chunk),
+        s.qx.par_chunks_mut(chunk),
+        s.qy.par_chunks_mut(chunk),
+        out.j.par_chunks_mut(chunk),
+        out.c.par_chunks_mut(chunk),
+        out.moving.par_chunks_mut(chunk),
+        scratch.par_iter_mut(),
+    )
+        .into_par_iter()
+        .enumerate()
+        .map(|(b, (h, qx, qy, j, c, moving, sc))| {
+            let o = RowOut {
+                h,
+                qx,
+                qy,
+                j,
+                c,
+                moving,
+            };
+            band(true, b * rows, o, sc)
+        })
+        .reduce(Stats::default, Stats::merge)
+}
+
+/// The cells from the first to the last with H > 0 (empty when all are dry).
+#[inline(always)]
+pub(crate) fn wet_span(h: &[f64]) -> Span {
+    match h.iter().position(|&x| x > 0.0) {
+        Some(lo) => Span {
+            lo,
+            hi: h.iter().rposition(|&x| x > 0.0).map_or(lo, |i| i) + 1,
+        },
+        None => Span::EMPTY,
+    }
+}
+
+/// The columns of a row that can change, from the wet span `w` (padded indices) of the row
+/// and of its neighbour rows: one more cell on each side (the X neighbours), clipped to the
+/// row's `nx` columns.
+#[inline(always)]
+pub(crate) fn active_columns(w: Span, nx: usize) -> Span {
+    if w.is_empty() {
+        return Span::EMPTY;
+    }
+    let lo = w.lo.saturating_sub(1).max(G) - G;
+    let hi = (w.hi + 1).clamp(G, G + nx) - G;
+    if lo < hi {
+        Span { lo, hi }
+    } else {
+        Span::EMPTY
+    }
+}
 
 /// One row of the input mapped through the boundaries, with `G` ghost cells on each side:
 /// padded index p is column p − G.
@@ -141,13 +274,7 @@ impl Padded {
             v[p] = if wet { qy[p] * inv } else { 0.0 };
             rest[p] = qx[p] == 0.0 && qy[p] == 0.0;
         }
-        self.wet = match h.iter().position(|&x| x > 0.0) {
-            Some(lo) => Span {
-                lo,
-                hi: h.iter().rposition(|&x| x > 0.0).map_or(lo, |i| i) + 1,
-            },
-            None => Span::EMPTY,
-        };
+        self.wet = wet_span(h);
     }
 }
 

@@ -115,7 +115,9 @@ use rayon::prelude::*;
 
 use super::H_DRY;
 use super::grid::{Boundaries, Boundary, Grid};
-use super::lanes::{Faces, G, Lane, Padded, RowIn, Span, faces};
+use super::lanes::{
+    Faces, G, Lane, Padded, RowIn, RowOut, Span, active_columns, faces, sweep_bands,
+};
 use super::state::State;
 use crate::physics::correction::{Correction, Local, Rule};
 use crate::physics::friction::FrictionLaw;
@@ -199,56 +201,8 @@ pub(crate) struct Out<'a> {
     pub moving: &'a mut [u8],
 }
 
-/// One band's (or one row's) slices of the stage's outputs.
-pub(crate) struct RowOut<'a> {
-    pub h: &'a mut [f64],
-    pub qx: &'a mut [f64],
-    /// Empty in 1D.
-    pub qy: &'a mut [f64],
-    pub j: &'a mut [f64],
-    pub c: &'a mut [f64],
-    pub moving: &'a mut [u8],
-}
-
-impl<'a> RowOut<'a> {
-    /// The first `n` cells, and the rest.
-    fn split(self, n: usize) -> (RowOut<'a>, RowOut<'a>) {
-        let (h, h2) = self.h.split_at_mut(n);
-        let (qx, qx2) = self.qx.split_at_mut(n);
-        let (qy, qy2) = if self.qy.is_empty() {
-            (self.qy, &mut [][..])
-        } else {
-            self.qy.split_at_mut(n)
-        };
-        let (j, j2) = self.j.split_at_mut(n);
-        let (c, c2) = self.c.split_at_mut(n);
-        let (m, m2) = self.moving.split_at_mut(n);
-        (
-            RowOut {
-                h,
-                qx,
-                qy,
-                j,
-                c,
-                moving: m,
-            },
-            RowOut {
-                h: h2,
-                qx: qx2,
-                qy: qy2,
-                j: j2,
-                c: c2,
-                moving: m2,
-            },
-        )
-    }
-}
-
 /// Padded rows a band keeps: the second-order stencil of row j reaches rows j − 2..=j + 2.
 const RING: usize = 5;
-
-/// Bands have at least this many rows (each band recomputes one row of Y faces).
-const MIN_BAND_ROWS: usize = 8;
 
 /// Ring slot of row `r`.
 #[inline(always)]
@@ -667,17 +621,7 @@ impl Kernel<'_> {
         } else {
             rows[slot(j)].wet
         };
-        if w.is_empty() {
-            return Span::EMPTY;
-        }
-        // Padded indices to columns, one more on each side (the X neighbours), clipped.
-        let lo = w.lo.saturating_sub(1).max(G) - G;
-        let hi = (w.hi + 1).clamp(G, G + nx) - G;
-        if lo < hi {
-            Span { lo, hi }
-        } else {
-            Span::EMPTY
-        }
+        active_columns(w, nx)
     }
 
     /// One stage on the rows j0.. of `out` (a band of whole rows), sweeping them in order
@@ -773,50 +717,13 @@ impl Kernel<'_> {
 
     /// Runs the stage over the whole grid: bands of rows in parallel.
     pub(crate) fn run(&self, out: Out<'_>, scratch: &mut Vec<Scratch>) -> Stats {
-        let (nx, ny) = (self.grid.nx, self.grid.ny);
-        let s = out.state;
-        if !self.grid.is_2d() {
-            scratch.resize_with(1, Default::default);
-            let o = RowOut {
-                h: &mut s.h,
-                qx: &mut s.qx,
-                qy: &mut [],
-                j: out.j,
-                c: out.c,
-                moving: out.moving,
-            };
-            return self.band_any::<false>(0, o, &mut scratch[0]);
-        }
-        // A few bands per thread, for load balance; each band recomputes one row of Y
-        // faces (and its rows' gathers) at its low edge.
-        let band = ny
-            .div_ceil(4 * rayon::current_num_threads())
-            .max(MIN_BAND_ROWS);
-        scratch.resize_with(ny.div_ceil(band), Default::default);
-        let chunk = band * nx;
-        (
-            s.h.par_chunks_mut(chunk),
-            s.qx.par_chunks_mut(chunk),
-            s.qy.par_chunks_mut(chunk),
-            out.j.par_chunks_mut(chunk),
-            out.c.par_chunks_mut(chunk),
-            out.moving.par_chunks_mut(chunk),
-            scratch.par_iter_mut(),
-        )
-            .into_par_iter()
-            .enumerate()
-            .map(|(b, (h, qx, qy, j, c, moving, sc))| {
-                let o = RowOut {
-                    h,
-                    qx,
-                    qy,
-                    j,
-                    c,
-                    moving,
-                };
-                self.band_any::<true>(b * band, o, sc)
-            })
-            .reduce(Stats::default, Stats::merge)
+        sweep_bands(self.grid, out, scratch, |two_d, j0, o, sc| {
+            if two_d {
+                self.band_any::<true>(j0, o, sc)
+            } else {
+                self.band_any::<false>(j0, o, sc)
+            }
+        })
     }
 }
 
