@@ -5,6 +5,10 @@
 //! of [`super::scheme`]: positivity, mass to round-off, exact rest below the threshold, a
 //! second-order option.
 //!
+//! This file is the scheme written face by face, the plain reference; the solver runs the
+//! same arithmetic as a vectorised sweep (`solver::curved_sweep`), bit for bit the same
+//! (`Solver::set_reference_kernel` switches back, and the tests compare the two).
+//!
 //! # The continuous system it discretises
 //!
 //! Per unit *horizontal* area the mass is m = H/c and the momentum P = m U′. Multiplying the

@@ -1,10 +1,10 @@
 //! What the sweeps of both schemes (`solver::scheme`, `solver::curved_sweep`) share — the
 //! band driver, a band's output slices, wet spans — and the row buffers of the RPθ sweep: a
-//! row of the input mapped through the boundaries and padded with ghost cells, the limited
-//! reconstruction of a row of cells in one direction, and a row of face fluxes. Each is computed by a loop over contiguous
-//! arrays without branches (the choices are selects), so that the compiler turns it into
-//! vector instructions: the scheme's cost is in its divisions and square roots, and a
-//! vector unit does four or eight at once.
+//! row of the input mapped through the boundaries and padded with ghost cells, and a row of
+//! face fluxes with the limited reconstruction done inside the face loop. Each is computed
+//! by a loop over contiguous arrays without branches (the choices are selects), so that the
+//! compiler turns it into vector instructions: the scheme's cost is in its divisions and
+//! square roots, and a vector unit does four or eight at once.
 //!
 //! The arithmetic is the scheme's, operation for operation: `solver::scheme` documents the
 //! discrete equations; this module only lays them out lane by lane.
