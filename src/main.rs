@@ -122,6 +122,9 @@ struct ShotArgs {
     /// Render the whole app with its egui panels.
     #[arg(long)]
     ui: bool,
+    /// Draw the reduced mesh (every other cell), as a window on a software renderer does.
+    #[arg(long)]
+    reduced_mesh: bool,
     /// Override a scene value, as for `run`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
@@ -179,6 +182,7 @@ fn screenshot(a: ShotArgs) -> Result<(), CliError> {
         size,
         view,
         ui: a.ui,
+        reduced_mesh: a.reduced_mesh,
     };
     capture::capture(sim, &opts).map_err(CliError::failure)?;
     println!("wrote {}", a.out.display());

@@ -43,6 +43,8 @@ pub struct CaptureOptions {
     pub size: (u32, u32),
     pub view: View,
     pub ui: bool,
+    /// Draw at most `meshes::REDUCED_VERTS_PER_SIDE` vertices per side.
+    pub reduced_mesh: bool,
 }
 
 #[derive(Resource)]
@@ -134,6 +136,11 @@ pub fn capture(sim: Simulation, opts: &CaptureOptions) -> Result<(), String> {
         .insert_resource(Controls {
             field: opts.field,
             show_plots: opts.ui,
+            mesh_side: if opts.reduced_mesh {
+                super::meshes::REDUCED_VERTS_PER_SIDE
+            } else {
+                super::meshes::MAX_VERTS_PER_SIDE
+            },
             ..Default::default()
         })
         .insert_resource(sim)

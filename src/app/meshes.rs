@@ -17,6 +17,9 @@ use crate::solver::diagnostics::{ThresholdClass, threshold_class};
 /// Largest number of vertices along one side of a drawn mesh.
 pub const MAX_VERTS_PER_SIDE: usize = 400;
 
+/// Vertices per side in a window on a software renderer (the View panel can switch back).
+pub const REDUCED_VERTS_PER_SIDE: usize = 256;
+
 /// Triangle-list mesh data.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct MeshData {
@@ -125,9 +128,9 @@ pub fn auto_range(s: &Solver, field: Field, wet: f64) -> Range {
     Range { lo, hi }
 }
 
-/// The sampled cell indices along one side.
-fn samples(n: usize) -> Vec<usize> {
-    let stride = n.div_ceil(MAX_VERTS_PER_SIDE).max(1);
+/// The sampled cell indices along one side, at most about `max` of them.
+fn samples(n: usize, max: usize) -> Vec<usize> {
+    let stride = n.div_ceil(max).max(1);
     let mut v: Vec<usize> = (0..n).step_by(stride).collect();
     if *v.last().unwrap() != n - 1 {
         v.push(n - 1);
@@ -147,11 +150,11 @@ struct Layout {
     zs: Vec<f32>,
 }
 
-fn layout(s: &Solver) -> Layout {
+fn layout(s: &Solver, max: usize) -> Layout {
     let g = &s.grid;
-    let is = samples(g.nx);
+    let is = samples(g.nx, max);
     if g.is_2d() {
-        let js = samples(g.ny);
+        let js = samples(g.ny, max);
         let zs = js.iter().map(|&j| g.y(j) as f32).collect();
         Layout { is, js, zs }
     } else {
@@ -221,8 +224,8 @@ fn grid_indices(ni: usize, nj: usize, visible: impl Fn(usize, usize) -> bool) ->
 
 /// The topography, shaded grey by its Cartesian slope angle (darker where steeper) so that
 /// slope breaks stand out, on top of the lighting.
-pub fn bed_mesh(s: &Solver) -> MeshData {
-    let l = layout(s);
+pub fn bed_mesh(s: &Solver, max_side: usize) -> MeshData {
+    let l = layout(s, max_side);
     let (ni, nj) = (l.is.len(), l.js.len());
     let mut positions = Vec::with_capacity(ni * nj);
     for (jn, &j) in l.js.iter().enumerate() {
@@ -249,8 +252,8 @@ pub fn bed_mesh(s: &Solver) -> MeshData {
 
 /// The granular free surface coloured by `field` over `range`; quads whose four corners are
 /// all dry are not drawn.
-pub fn surface_mesh(s: &Solver, field: Field, range: Range, wet: f64) -> MeshData {
-    let l = layout(s);
+pub fn surface_mesh(s: &Solver, field: Field, range: Range, wet: f64, max_side: usize) -> MeshData {
+    let l = layout(s, max_side);
     let (ni, nj) = (l.is.len(), l.js.len());
     let g = &s.grid;
     let mut positions = Vec::with_capacity(ni * nj);
@@ -365,10 +368,16 @@ pub fn mass_bounds(s: &Solver, wet: f64) -> ([f32; 3], [f32; 3]) {
 pub fn bounds(s: &Solver) -> ([f32; 3], [f32; 3]) {
     let mut lo = [f32::INFINITY; 3];
     let mut hi = [f32::NEG_INFINITY; 3];
-    for p in bed_mesh(s).positions.iter().chain(
-        surface_mesh(s, Field::Thickness, Range { lo: 0.0, hi: 1.0 }, 0.0)
-            .positions
-            .iter(),
+    for p in bed_mesh(s, MAX_VERTS_PER_SIDE).positions.iter().chain(
+        surface_mesh(
+            s,
+            Field::Thickness,
+            Range { lo: 0.0, hi: 1.0 },
+            0.0,
+            MAX_VERTS_PER_SIDE,
+        )
+        .positions
+        .iter(),
     ) {
         for a in 0..3 {
             lo[a] = lo[a].min(p[a]);
@@ -400,26 +409,51 @@ mod tests {
     #[test]
     fn vertex_counts_and_dry_quads() {
         let s = solver("Plane(x: (0.0, 10.0), y: (-2.0, 2.0), cells: (50, 20))");
-        let bed = bed_mesh(&s);
+        let bed = bed_mesh(&s, MAX_VERTS_PER_SIDE);
         assert_eq!(bed.positions.len(), 50 * 20);
         assert_eq!(bed.indices.len(), 49 * 19 * 6);
-        let surf = surface_mesh(&s, Field::Thickness, Range { lo: 0.0, hi: 1.0 }, 1e-6);
+        let surf = surface_mesh(
+            &s,
+            Field::Thickness,
+            Range { lo: 0.0, hi: 1.0 },
+            1e-6,
+            MAX_VERTS_PER_SIDE,
+        );
         assert_eq!(surf.positions.len(), 1000);
         // Only quads touching the pile (radius 1, cells of 0.2) are drawn.
         let quads = surf.indices.len() / 6;
         assert!(quads > 50 && quads < 200, "{quads}");
         // Large grids are sampled.
         let big = solver("Plane(x: (0.0, 10.0), y: (-2.0, 2.0), cells: (1000, 30))");
-        let m = bed_mesh(&big);
-        assert_eq!(m.positions.len(), samples(1000).len() * 30);
-        assert!(samples(1000).len() <= MAX_VERTS_PER_SIDE + 1);
-        assert_eq!(*samples(1000).last().unwrap(), 999);
+        let m = bed_mesh(&big, MAX_VERTS_PER_SIDE);
+        assert_eq!(
+            m.positions.len(),
+            samples(1000, MAX_VERTS_PER_SIDE).len() * 30
+        );
+        assert!(samples(1000, MAX_VERTS_PER_SIDE).len() <= MAX_VERTS_PER_SIDE + 1);
+        assert_eq!(*samples(1000, MAX_VERTS_PER_SIDE).last().unwrap(), 999);
+    }
+
+    #[test]
+    fn reduced_meshes_sample_every_other_cell_and_keep_the_last() {
+        let s = solver("Plane(x: (0.0, 24.0), y: (-8.0, 8.0), cells: (480, 320))");
+        let full = bed_mesh(&s, MAX_VERTS_PER_SIDE);
+        let reduced = bed_mesh(&s, REDUCED_VERTS_PER_SIDE);
+        // Full: 480 columns exceed 400, so every other one (and the last); all 320 rows.
+        assert_eq!(full.positions.len(), 241 * 320);
+        // Reduced: stride 2 on both sides, plus the last column and row.
+        assert_eq!(reduced.positions.len(), 241 * 161);
+        assert_eq!(samples(480, REDUCED_VERTS_PER_SIDE)[1], 2);
+        assert_eq!(*samples(320, REDUCED_VERTS_PER_SIDE).last().unwrap(), 319);
+        // The corners are the same points.
+        assert_eq!(full.positions[0], reduced.positions[0]);
+        assert_eq!(full.positions.last(), reduced.positions.last());
     }
 
     #[test]
     fn bed_normals_are_the_plane_normal_and_positions_follow_eq5() {
         let s = solver("Line(x: (0.0, 10.0), cells: 100)");
-        let bed = bed_mesh(&s);
+        let bed = bed_mesh(&s, MAX_VERTS_PER_SIDE);
         assert_eq!(bed.positions.len(), 200); // a strip of two rows in 1D
         let t = 30f32.to_radians();
         for n in &bed.normals {
@@ -433,7 +467,13 @@ mod tests {
         let p = bed.positions[50];
         assert!((p[0] - 5.05).abs() < 1e-5 && (p[1] - 5.05 * t.tan()).abs() < 1e-5);
         // Its surface point lies H along the normal.
-        let surf = surface_mesh(&s, Field::Thickness, Range { lo: 0.0, hi: 1.0 }, 0.0);
+        let surf = surface_mesh(
+            &s,
+            Field::Thickness,
+            Range { lo: 0.0, hi: 1.0 },
+            0.0,
+            MAX_VERTS_PER_SIDE,
+        );
         // The strip's two rows and the side wall (bed row and surface row).
         assert_eq!(surf.positions.len(), 400);
         assert_eq!(surf.colors.len(), 400);
@@ -458,13 +498,19 @@ mod tests {
             lo: 0.0,
             hi: s.state.h[k],
         };
-        let m = surface_mesh(&s, Field::Thickness, range, 1e-6);
+        let m = surface_mesh(&s, Field::Thickness, range, 1e-6, MAX_VERTS_PER_SIDE);
         assert_eq!(
             m.colors[k],
             colormap::to_linear(colormap::color(Map::Sequential, 1.0))
         );
         // J near the top is close to 1: near the neutral middle of the diverging map.
-        let m = surface_mesh(&s, Field::Jacobian, Range { lo: 0.0, hi: 2.0 }, 1e-6);
+        let m = surface_mesh(
+            &s,
+            Field::Jacobian,
+            Range { lo: 0.0, hi: 2.0 },
+            1e-6,
+            MAX_VERTS_PER_SIDE,
+        );
         assert!((s.jacobian[k] - 1.0).abs() < 0.1, "{}", s.jacobian[k]);
         let t = (s.jacobian[k] / 2.0) as f32;
         assert_eq!(
@@ -473,7 +519,7 @@ mod tests {
         );
         // Before the first step nothing moves. On 30° with δ0 = 20° the top (slope ≈ 30°)
         // should move but rests (orange); the rear face, flattened by the mound, should rest.
-        let m = surface_mesh(&s, Field::Threshold, range, 1e-6);
+        let m = surface_mesh(&s, Field::Threshold, range, 1e-6, MAX_VERTS_PER_SIDE);
         assert_eq!(
             m.colors[k],
             colormap::to_linear(colormap::threshold_color(

@@ -106,6 +106,7 @@ pub struct FrameTime {
 fn setup_scene(
     mut commands: Commands,
     mut ambient: ResMut<GlobalAmbientLight>,
+    mut controls: ResMut<Controls>,
     target: Option<Res<capture::CaptureTarget>>,
     adapter: Option<Res<bevy::render::renderer::RenderAdapterInfo>>,
 ) {
@@ -124,6 +125,9 @@ fn setup_scene(
         camera.insert(bevy::camera::RenderTarget::Image(t.image.clone().into()));
     } else if software {
         camera.insert(Msaa::Off);
+        // Vertex work is most of a software frame (Test 5: 0.9 s at 480 × 320 cells, 0.5 s
+        // at 240 × 160), and it takes the cores from the solver: draw every other cell.
+        controls.mesh_side = meshes::REDUCED_VERTS_PER_SIDE;
     }
     commands.spawn((
         DirectionalLight {
@@ -190,6 +194,23 @@ fn ui_system(
                     .show(ui, |ui| {
                         ui::view_ui(ui, &mut controls, &sim, requests);
                         ui.checkbox(&mut controls.show_plots, "plots");
+                        let mut reduced = controls.mesh_side < meshes::MAX_VERTS_PER_SIDE;
+                        if ui
+                            .checkbox(&mut reduced, "reduced mesh (faster on a software renderer)")
+                            .on_hover_text(format!(
+                                "draw at most {} vertices per side instead of {}; the \
+                                 simulation keeps every cell",
+                                meshes::REDUCED_VERTS_PER_SIDE,
+                                meshes::MAX_VERTS_PER_SIDE
+                            ))
+                            .changed()
+                        {
+                            controls.mesh_side = if reduced {
+                                meshes::REDUCED_VERTS_PER_SIDE
+                            } else {
+                                meshes::MAX_VERTS_PER_SIDE
+                            };
+                        }
                     });
             });
         });

@@ -83,7 +83,13 @@ fn fit_with(
 
 fn surface(sim: &Simulation, k: usize, c: &Controls) -> MeshData {
     let r = &sim.runs[k];
-    meshes::surface_mesh(&r.solver, c.field, c.range, r.loaded.scene.wet_threshold)
+    meshes::surface_mesh(
+        &r.solver,
+        c.field,
+        c.range,
+        r.loaded.scene.wet_threshold,
+        c.mesh_side,
+    )
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -97,7 +103,11 @@ pub(crate) fn sync_meshes(
     mut materials: ResMut<Assets<StandardMaterial>>,
     existing: Query<(Entity, &RunMesh, &Mesh3d)>,
 ) {
-    if drawn.generation != Some(sim.generation) {
+    let detail_changed = drawn
+        .controls
+        .as_ref()
+        .is_some_and(|c| c.mesh_side != controls.mesh_side);
+    if drawn.generation != Some(sim.generation) || detail_changed {
         for (e, _, _) in &existing {
             commands.entity(e).despawn();
         }
@@ -110,7 +120,10 @@ pub(crate) fn sync_meshes(
         });
         for k in 0..sim.runs.len() {
             let o = run_offset(&sim, k);
-            let bed = mesh_assets.add(to_mesh(meshes::bed_mesh(&sim.runs[k].solver)));
+            let bed = mesh_assets.add(to_mesh(meshes::bed_mesh(
+                &sim.runs[k].solver,
+                controls.mesh_side,
+            )));
             commands.spawn((
                 Mesh3d(bed),
                 MeshMaterial3d(material.clone()),

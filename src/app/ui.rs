@@ -28,6 +28,9 @@ pub struct Controls {
     /// Cells, applied on reset (`N` or `NxM`).
     pub cells: String,
     pub show_plots: bool,
+    /// Most vertices per side of the drawn meshes (`meshes::MAX_VERTS_PER_SIDE`, or
+    /// `meshes::REDUCED_VERTS_PER_SIDE` in a window on a software renderer).
+    pub mesh_side: usize,
 }
 
 impl Default for Controls {
@@ -42,6 +45,7 @@ impl Default for Controls {
             compare_with: "correction=NC".into(),
             cells: String::new(),
             show_plots: true,
+            mesh_side: crate::app::meshes::MAX_VERTS_PER_SIDE,
         }
     }
 }
