@@ -136,6 +136,9 @@ pub fn capture(sim: Simulation, opts: &CaptureOptions) -> Result<(), String> {
         .insert_resource(Controls {
             field: opts.field,
             show_plots: opts.ui,
+            // Without the panels nothing sets a colour range: the default one (as the
+            // golden images were approved); with them, the panel's automatic range.
+            auto_range: opts.ui,
             mesh_side: if opts.reduced_mesh {
                 super::meshes::REDUCED_VERTS_PER_SIDE
             } else {

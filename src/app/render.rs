@@ -83,10 +83,18 @@ fn fit_with(
 
 fn surface(sim: &Simulation, k: usize, c: &Controls) -> MeshData {
     let r = &sim.runs[k];
+    // The automatic range of the state being drawn (as the panel computes it from the first
+    // run, later in the frame): the colours never lag the colour bar.
+    let range = match (c.auto_range, sim.runs.first()) {
+        (true, Some(first)) => {
+            meshes::auto_range(&first.solver, c.field, first.loaded.scene.wet_threshold)
+        }
+        _ => c.range,
+    };
     meshes::surface_mesh(
         &r.solver,
         c.field,
-        c.range,
+        range,
         r.loaded.scene.wet_threshold,
         c.mesh_side,
     )
