@@ -67,8 +67,9 @@ impl<'a> RowOut<'a> {
     }
 }
 
-/// Runs a stage as bands of whole rows in parallel, a few bands per thread for load
-/// balance (one band in 1D): `band(two_d, j0, out, scratch)` sweeps the rows of `out` from
+/// Runs a stage as bands of whole rows in parallel, two bands per thread (four cost more in
+/// band edges than they gave in balance: 2-thread speed-up 1.65 instead of 1.82 on 256²;
+/// one band in 1D): `band(two_d, j0, out, scratch)` sweeps the rows of `out` from
 /// row j0 with that band's buffers, kept in `scratch` between stages.
 pub(crate) fn sweep_bands<S: Default + Send>(
     grid: &Grid,
@@ -91,7 +92,7 @@ pub(crate) fn sweep_bands<S: Default + Send>(
         return band(false, 0, o, &mut scratch[0]);
     }
     let rows = ny
-        .div_ceil(4 * rayon::current_num_threads())
+        .div_ceil(2 * rayon::current_num_threads())
         .max(MIN_BAND_ROWS);
     scratch.resize_with(ny.div_ceil(rows), Default::default);
     let chunk = rows * nx;
