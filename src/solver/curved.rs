@@ -142,15 +142,15 @@ struct Recon {
 }
 
 /// |q|_topo = √(c²|q|² + (s·q)²): H times the material speed.
-#[inline]
-fn topo_norm(c: f64, sx: f64, sy: f64, qx: f64, qy: f64) -> f64 {
+#[inline(always)]
+pub(crate) fn topo_norm(c: f64, sx: f64, sy: f64, qx: f64, qy: f64) -> f64 {
     let sq = sx * qx + sy * qy;
     (c * c * (qx * qx + qy * qy) + sq * sq).sqrt()
 }
 
 /// √(Gᵗ(𝓘 − ssᵗ)G) / c: the driving slope compared with μ C at rest (eq. 41).
-#[inline]
-fn driving_slope(c: f64, sx: f64, sy: f64, gx: f64, gy: f64) -> f64 {
+#[inline(always)]
+pub(crate) fn driving_slope(c: f64, sx: f64, sy: f64, gx: f64, gy: f64) -> f64 {
     let sg = sx * gx + sy * gy;
     (gx * gx + gy * gy - sg * sg).max(0.0).sqrt() / c
 }
@@ -683,18 +683,36 @@ pub(crate) fn cell_bound(
     if h <= H_DRY {
         return (0.0, 0.0);
     }
-    let two_d = grid.is_2d();
-    let (c, sx) = (t.c[k], t.sx[k]);
-    let sy = if two_d { t.sy[k] } else { 0.0 };
+    let (inv_dx, inv_dy) = (1.0 / grid.dx, 1.0 / grid.dy);
+    if grid.is_2d() {
+        let geo = [t.c[k], t.sx[k], t.sy[k], t.bx[k], t.by[k]];
+        wet_bound::<true>(ph.g, inv_dx, inv_dy, geo, h, qx, qy)
+    } else {
+        let geo = [t.c[k], t.sx[k], 0.0, t.bx[k], 0.0];
+        wet_bound::<false>(ph.g, inv_dx, inv_dy, geo, h, qx, qy)
+    }
+}
+
+/// `cell_bound` of a wet cell (H > H_DRY) with bed geometry `[c, s_X, s_Y, ∂X B, ∂Y B]`
+/// (the Y parts 0 in 1D), without a branch: the sweeps call it in their vectorised loops.
+#[inline(always)]
+pub(crate) fn wet_bound<const TWO_D: bool>(
+    g: f64,
+    inv_dx: f64,
+    inv_dy: f64,
+    [c, sx, sy, bx, by]: [f64; 5],
+    h: f64,
+    qx: f64,
+    qy: f64,
+) -> (f64, f64) {
     let inv_h = 1.0 / h;
     let (u, v) = (qx * inv_h, qy * inv_h);
     // α_X = (1 − s_X²)/c² = 1 + (∂Y B)², α_Y = 1 + (∂X B)².
-    let by = if two_d { t.by[k] } else { 0.0 };
     let ax = 1.0 + by * by;
-    let mut a = c * (u.abs() + (ph.g * c * ax * h).sqrt()) * (1.0 / grid.dx);
-    if two_d {
-        let ay = 1.0 + t.bx[k] * t.bx[k];
-        a += c * (v.abs() + (ph.g * c * ay * h).sqrt()) * (1.0 / grid.dy);
+    let mut a = c * (u.abs() + (g * c * ax * h).sqrt()) * inv_dx;
+    if TWO_D {
+        let ay = 1.0 + bx * bx;
+        a += c * (v.abs() + (g * c * ay * h).sqrt()) * inv_dy;
     }
     (a, topo_norm(c, sx, sy, qx, qy) * inv_h)
 }

@@ -9,7 +9,7 @@
 //! same results bit for bit; `tests/topography.rs` checks it on curved beds.
 
 use super::H_DRY;
-use super::curved::CurvedKernel;
+use super::curved::{CurvedKernel, driving_slope, topo_norm, wet_bound};
 use super::flux::{Side, hydrostatic_hll};
 use super::grid::{Boundaries, Boundary, Grid};
 use super::lanes::{G, RowOut, Span, active_columns, sweep_bands, wet_span};
@@ -29,8 +29,8 @@ fn slot(r: isize) -> usize {
 /// through the boundaries), computed once per solver rather than copied every stage.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct PaddedTopo {
-    /// What it was built for.
-    key: Option<(usize, usize, Boundaries)>,
+    /// What it was built for: grid size, boundaries, and which geometry (its storage).
+    key: Option<(usize, usize, Boundaries, usize)>,
     w: usize,
     two_d: bool,
     b: Vec<f64>,
@@ -53,9 +53,10 @@ struct TopoRow<'a> {
 }
 
 impl PaddedTopo {
-    /// Builds the padded geometry unless it is already that of this grid and boundaries.
+    /// Builds the padded geometry unless it is already that of this grid, boundaries and
+    /// geometry.
     pub(crate) fn ensure(&mut self, grid: &Grid, bc: Boundaries, t: &Topography) {
-        let key = Some((grid.nx, grid.ny, bc));
+        let key = Some((grid.nx, grid.ny, bc, t.c.as_ptr() as usize));
         if self.key == key {
             return;
         }
@@ -944,20 +945,6 @@ struct CellsIn<'a> {
     hyy: &'a [f64],
 }
 
-/// |q|_topo = √(c²|q|² + (s·q)²).
-#[inline(always)]
-fn topo_norm(c: f64, sx: f64, sy: f64, qx: f64, qy: f64) -> f64 {
-    let sq = sx * qx + sy * qy;
-    (c * c * (qx * qx + qy * qy) + sq * sq).sqrt()
-}
-
-/// √(Gᵗ(𝓘 − ssᵗ)G) / c.
-#[inline(always)]
-fn driving_slope(c: f64, sx: f64, sy: f64, gx: f64, gy: f64) -> f64 {
-    let sg = sx * gx + sy * gy;
-    (gx * gx + gy * gy - sg * sg).max(0.0).sqrt() / c
-}
-
 /// The update of `n` cells, branch-free (`CurvedKernel::update_row`, operation for
 /// operation). Outputs [H, qx, qy, J, C], the moving flags, and [wave bound, speed].
 #[inline(always)]
@@ -1099,22 +1086,10 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
         oj[i] = jac;
         oc[i] = if wet { corr } else { 1.0 };
         om[i] = (nqx != 0.0 || nqy != 0.0) as u8;
-        // `curved::cell_bound`.
-        let inv_h = 1.0 / hn;
-        let (u, v) = (nqx * inv_h, nqy * inv_h);
-        let by = by0[p];
-        let ax = 1.0 + by * by;
-        let mut a = c * (u.abs() + (g * c * ax * hn).sqrt()) * k.inv_dx;
-        if TWO_D {
-            let ay = 1.0 + bx0[p] * bx0[p];
-            a += c * (v.abs() + (g * c * ay * hn).sqrt()) * k.inv_dy;
-        }
+        let geo = [c, sx, sy, bx0[p], by0[p]];
+        let (a, speed) = wet_bound::<TWO_D>(g, k.inv_dx, k.inv_dy, geo, hn, nqx, nqy);
         wa[i] = if wet { a } else { 0.0 };
-        ws[i] = if wet {
-            topo_norm(c, sx, sy, nqx, nqy) * inv_h
-        } else {
-            0.0
-        };
+        ws[i] = if wet { speed } else { 0.0 };
     }
     negative > 0
 }

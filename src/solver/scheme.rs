@@ -114,6 +114,7 @@
 use rayon::prelude::*;
 
 use super::H_DRY;
+use super::curved;
 use super::grid::{Boundaries, Boundary, Grid};
 use super::lanes::{
     Faces, G, Lane, Padded, RowIn, RowOut, Span, active_columns, faces, sweep_bands,
@@ -909,23 +910,18 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
 #[inline(always)]
 fn cell_bound(two_d: bool, gn: f64, dxh: f64, dy: f64, h: f64, qx: f64, qy: f64) -> (f64, f64) {
     if h <= H_DRY {
-        return (0.0, 0.0);
-    }
-    let (u, v) = (qx / h, qy / h);
-    let c = (gn * h).sqrt();
-    let a = if two_d {
-        (u.abs() + c) / dxh + (v.abs() + c) / dy
+        (0.0, 0.0)
+    } else if two_d {
+        wet_bound::<true>(gn, dxh, dy, h, qx, qy)
     } else {
-        (u.abs() + c) / dxh
-    };
-    (a, norm(u, v))
+        wet_bound::<false>(gn, dxh, dy, h, qx, qy)
+    }
 }
 
 /// Heun's average `state = (state + stage2) / 2`, with the moving flags and the wave-speed
 /// bound of the result (rows in parallel in 2D): (amax, max speed). The bound is RPθ's
-/// (`cell_bound`), or with `topo` the general model's (`curved::cell_bound`), computed with
-/// the same operations as those functions, without branches so that the row loop
-/// vectorises.
+/// (`wet_bound`), or with `topo` the general model's (`curved::wet_bound`), selected for
+/// wet cells without a branch so that the row loop vectorises.
 pub(crate) fn heun_average(
     grid: &Grid,
     ph: &Physics,
@@ -1040,7 +1036,7 @@ fn heun_row(
                         [h2, qx2, qy2],
                         m,
                         [wa, ws],
-                        |_, h, qx, qy| rp_bound::<true>(gn, dxh, dy, h, qx, qy),
+                        |_, h, qx, qy| wet_bound::<true>(gn, dxh, dy, h, qx, qy),
                     );
                 } else {
                     heun_cells::<false, _>(
@@ -1048,7 +1044,7 @@ fn heun_row(
                         [h2, qx2, qy2],
                         m,
                         [wa, ws],
-                        |_, h, qx, qy| rp_bound::<false>(gn, dxh, dy, h, qx, qy),
+                        |_, h, qx, qy| wet_bound::<false>(gn, dxh, dy, h, qx, qy),
                     );
                 }
             }
@@ -1069,7 +1065,7 @@ fn heun_row(
                         m,
                         [wa, ws],
                         |i, h, qx, qy| {
-                            general_bound::<true>(
+                            curved::wet_bound::<true>(
                                 g,
                                 inv_dx,
                                 inv_dy,
@@ -1087,7 +1083,7 @@ fn heun_row(
                         m,
                         [wa, ws],
                         |i, h, qx, qy| {
-                            general_bound::<false>(
+                            curved::wet_bound::<false>(
                                 g,
                                 inv_dx,
                                 inv_dy,
@@ -1148,9 +1144,16 @@ fn heun_cells<const TWO_D: bool, B: Fn(usize, f64, f64, f64) -> (f64, f64)>(
     }
 }
 
-/// `cell_bound` of a wet cell, operation for operation.
+/// `cell_bound` of a wet cell (H > H_DRY), without a branch (for the vectorised loops).
 #[inline(always)]
-fn rp_bound<const TWO_D: bool>(gn: f64, dxh: f64, dy: f64, h: f64, qx: f64, qy: f64) -> (f64, f64) {
+fn wet_bound<const TWO_D: bool>(
+    gn: f64,
+    dxh: f64,
+    dy: f64,
+    h: f64,
+    qx: f64,
+    qy: f64,
+) -> (f64, f64) {
     let (u, v) = (qx / h, qy / h);
     let c = (gn * h).sqrt();
     let a = if TWO_D {
@@ -1159,30 +1162,6 @@ fn rp_bound<const TWO_D: bool>(gn: f64, dxh: f64, dy: f64, h: f64, qx: f64, qy: 
         (u.abs() + c) / dxh
     };
     (a, norm(u, v))
-}
-
-/// `curved::cell_bound` of a wet cell, operation for operation.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn general_bound<const TWO_D: bool>(
-    g: f64,
-    inv_dx: f64,
-    inv_dy: f64,
-    [c, sx, sy, bx, by]: [f64; 5],
-    h: f64,
-    qx: f64,
-    qy: f64,
-) -> (f64, f64) {
-    let inv_h = 1.0 / h;
-    let (u, v) = (qx * inv_h, qy * inv_h);
-    let ax = 1.0 + by * by;
-    let mut a = c * (u.abs() + (g * c * ax * h).sqrt()) * inv_dx;
-    if TWO_D {
-        let ay = 1.0 + bx * bx;
-        a += c * (v.abs() + (g * c * ay * h).sqrt()) * inv_dy;
-    }
-    let sq = sx * qx + sy * qy;
-    (a, (c * c * (qx * qx + qy * qy) + sq * sq).sqrt() * inv_h)
 }
 
 /// max over cells of (|U| + c)/ΔX̂ + (|V| + c)/ΔY, and the maximum speed.
