@@ -28,6 +28,16 @@ enum Command {
         /// Compare mode: a second run with these overrides, e.g. --compare correction=NC.
         #[arg(long, value_name = "KEY=VALUE")]
         compare: Vec<String>,
+        /// Start playing at once.
+        #[arg(long)]
+        play: bool,
+        /// Print the simulated time, real-time factor, steps per second and frame time once
+        /// a second on standard output (CSV).
+        #[arg(long)]
+        stats: bool,
+        /// Close the window after this many seconds.
+        #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+        quit_after: Option<f64>,
     },
     /// Run a scene headless and write CSV outputs.
     Run {
@@ -79,23 +89,46 @@ fn default_scene() -> PathBuf {
     }
 }
 
+/// What `repose gui` was asked for (without the `gui` feature only the scene is used).
+#[derive(Default)]
+#[cfg_attr(not(feature = "gui"), allow(dead_code))]
+struct GuiArgs {
+    scene: Option<PathBuf>,
+    compare: Vec<String>,
+    play: bool,
+    stats: bool,
+    quit_after: Option<f64>,
+}
+
 #[cfg(feature = "gui")]
-fn gui(scene: Option<PathBuf>, compare: Vec<String>) -> Result<(), CliError> {
+fn gui(a: GuiArgs) -> Result<(), CliError> {
+    if let Some(q) = a.quit_after
+        && !(q > 0.0 && q.is_finite())
+    {
+        return Err(CliError::input(format!(
+            "--quit-after: expected a number of seconds > 0, found {q}"
+        )));
+    }
     if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
         return Err(CliError::input(
             "no display: the visualiser needs an X11 or Wayland display (DISPLAY is not set); \
              run it under `xvfb-run`, or use `repose run SCENE` for a headless run",
         ));
     }
-    let scene = scene.unwrap_or_else(default_scene);
+    let scene = a.scene.unwrap_or_else(default_scene);
     if !scene.exists() {
         return Err(CliError::input(format!(
             "{}: no such scene file",
             scene.display()
         )));
     }
-    let compare = (!compare.is_empty()).then_some(compare);
-    repose::app::run_gui(&scene, compare);
+    let opts = repose::app::GuiOptions {
+        compare: (!a.compare.is_empty()).then_some(a.compare),
+        play: a.play,
+        stats: a.stats,
+        quit_after: a.quit_after,
+    };
+    repose::app::run_gui(&scene, opts);
     Ok(())
 }
 
@@ -197,9 +230,9 @@ fn screenshot(_a: ShotArgs) -> Result<(), CliError> {
 }
 
 #[cfg(not(feature = "gui"))]
-fn gui(scene: Option<PathBuf>, _compare: Vec<String>) -> Result<(), CliError> {
+fn gui(a: GuiArgs) -> Result<(), CliError> {
     println!("repose: built without the `gui` feature, running the scene headless (see --help)");
-    let scene = scene.unwrap_or_else(default_scene);
+    let scene = a.scene.unwrap_or_else(default_scene);
     cli::run::run(&RunOptions {
         scene,
         ..Default::default()
@@ -236,9 +269,21 @@ fn main() -> ExitCode {
                 cli::bench::bench(quick, csv, &only).map(|_| ())
             }
         }
-        Some(Command::Gui { scene, compare }) => gui(scene, compare),
+        Some(Command::Gui {
+            scene,
+            compare,
+            play,
+            stats,
+            quit_after,
+        }) => gui(GuiArgs {
+            scene,
+            compare,
+            play,
+            stats,
+            quit_after,
+        }),
         Some(Command::Screenshot(args)) => screenshot(args),
-        None => gui(None, Vec::new()),
+        None => gui(GuiArgs::default()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -154,6 +154,69 @@ fn background_stepping_advances_and_takes_live_changes() {
     );
 }
 
+/// The stepping thread follows the wall clock between ticks: with no tick for 300 ms (a
+/// slow software frame) the simulation still advances by `speed × 300 ms`, and never runs
+/// ahead of the clock. (Stepping only in batches started by ticks left the cores idle
+/// between frames.)
+#[test]
+fn the_stepping_thread_follows_the_wall_clock_between_frames() {
+    let mut app = app(None);
+    sim(&mut app).background = true;
+    sim(&mut app).speed = 0.5;
+    sim(&mut app).playing = true;
+    let start = std::time::Instant::now();
+    app.update();
+    std::thread::sleep(Duration::from_millis(300));
+    // The snapshot asked for by the first tick comes in, then the one asked for after the
+    // gap: what the thread did while no tick ran.
+    let v0 = sim(&mut app).version;
+    for _ in 0..500 {
+        app.update();
+        if sim(&mut app).version >= v0 + 2 {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let s = sim(&mut app);
+    let t = s.time();
+    // Half of 0.5 × 0.3 s leaves room for a loaded machine; stepping only at ticks gives
+    // about 0.03 s here.
+    assert!(t >= 0.5 * 0.5 * 0.3, "t = {t} after {wall} s of wall time");
+    assert!(
+        t <= 0.5 * wall + s.last_dt() + 1e-12,
+        "t = {t} ahead of the clock ({wall} s)"
+    );
+}
+
+/// Playing stops at the scene's end time, exactly there, in background mode too.
+#[test]
+fn background_playing_stops_exactly_at_the_end_time() {
+    let mut app = App::new();
+    app.add_plugins(MinimalPlugins)
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+            50,
+        )))
+        .insert_resource(
+            Simulation::new(load("teaching-rear-threshold.ron", &["t_end=0.04"]), None).unwrap(),
+        )
+        .add_plugins(SimulationPlugin);
+    app.update();
+    sim(&mut app).background = true;
+    sim(&mut app).playing = true;
+    for _ in 0..500 {
+        app.update();
+        if !sim(&mut app).playing {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let s = sim(&mut app);
+    assert!(!s.playing, "still playing at t = {}", s.time());
+    assert_eq!(s.time(), 0.04);
+    assert!(s.error.is_none(), "{:?}", s.error);
+}
+
 #[test]
 fn the_curvature_switch_changes_a_general_topography_run() {
     // Test 3 (CURV) with and without 𝓗 in the friction, stepped by the plugin side by side:

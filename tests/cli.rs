@@ -238,6 +238,23 @@ fn test2_conversion_from_cartesian_is_geometric() {
 
 #[cfg(feature = "gui")]
 #[test]
+fn gui_rejects_a_time_to_quit_that_is_not_positive() {
+    for bad in ["0", "-3", "inf"] {
+        let o = Command::new(env!("CARGO_BIN_EXE_repose"))
+            .args(["gui", "--quit-after", bad])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+        assert!(
+            stderr(&o).contains("--quit-after: expected a number of seconds > 0"),
+            "{bad}: {}",
+            stderr(&o)
+        );
+    }
+}
+
+#[cfg(feature = "gui")]
+#[test]
 fn gui_without_a_display_says_what_to_do() {
     let o = Command::new(env!("CARGO_BIN_EXE_repose"))
         .args([

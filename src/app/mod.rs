@@ -316,8 +316,80 @@ pub fn open_scene(sim: &mut Simulation, path: &Path, controls: &Controls) {
     }
 }
 
-/// Opens the window on `scene` (`compare`: overrides of a second run) and runs until closed.
-pub fn run_gui(scene: &Path, compare: Option<Vec<String>>) -> ExitCode {
+/// How `repose gui` starts.
+#[derive(Clone, Debug, Default)]
+pub struct GuiOptions {
+    /// Overrides of a second run (compare mode).
+    pub compare: Option<Vec<String>>,
+    /// Start playing at once.
+    pub play: bool,
+    /// Print the rates once a second on standard output (CSV).
+    pub stats: bool,
+    /// Close the window after this many seconds of wall time.
+    pub quit_after: Option<f64>,
+}
+
+/// Once a second, the rates of the running app on standard output, as CSV: what the panel
+/// shows, for measurements without reading the screen; and the close after `quit_after`.
+pub struct StatsPlugin {
+    pub print: bool,
+    pub quit_after: Option<f64>,
+}
+
+#[derive(Resource)]
+struct StatsLog {
+    print: bool,
+    quit_after: Option<f64>,
+    start: std::time::Instant,
+    window: (std::time::Instant, u64),
+}
+
+/// Header of the `--stats` lines.
+pub const STATS_HEADER: &str = "wall_s,time_s,real_time_factor,steps_per_s,frame_ms";
+
+impl Plugin for StatsPlugin {
+    fn build(&self, app: &mut App) {
+        let now = std::time::Instant::now();
+        app.insert_resource(StatsLog {
+            print: self.print,
+            quit_after: self.quit_after,
+            start: now,
+            window: (now, 0),
+        })
+        .add_systems(Last, log_stats);
+        if self.print {
+            println!("{STATS_HEADER}");
+        }
+    }
+}
+
+fn log_stats(mut log: ResMut<StatsLog>, sim: Res<Simulation>, mut exit: MessageWriter<AppExit>) {
+    log.window.1 += 1;
+    let elapsed = log.window.0.elapsed().as_secs_f64();
+    if elapsed >= 1.0 {
+        if log.print {
+            println!(
+                "{:.2},{:.4},{:.3},{:.0},{:.1}",
+                log.start.elapsed().as_secs_f64(),
+                sim.time(),
+                sim.real_time_factor,
+                sim.steps_per_s,
+                elapsed * 1e3 / log.window.1 as f64
+            );
+        }
+        log.window = (std::time::Instant::now(), 0);
+    }
+    if log
+        .quit_after
+        .is_some_and(|q| log.start.elapsed().as_secs_f64() >= q)
+    {
+        exit.write(AppExit::Success);
+    }
+}
+
+/// Opens the window on `scene` and runs until closed.
+pub fn run_gui(scene: &Path, opts: GuiOptions) -> ExitCode {
+    let compare = opts.compare;
     let mut sim = Simulation::default();
     sim.background = true;
     let controls = Controls {
@@ -330,20 +402,28 @@ pub fn run_gui(scene: &Path, compare: Option<Vec<String>>) -> ExitCode {
         ..Default::default()
     };
     open_scene(&mut sim, scene, &controls);
-    App::new()
-        .add_plugins(DefaultPlugins.set(WindowPlugin {
-            primary_window: Some(Window {
-                title: "Repose".into(),
-                resolution: (1400, 900).into(),
-                ..default()
-            }),
+    sim.playing = opts.play && sim.error.is_none();
+    let mut app = App::new();
+    app.add_plugins(DefaultPlugins.set(WindowPlugin {
+        primary_window: Some(Window {
+            title: "Repose".into(),
+            resolution: (1400, 900).into(),
             ..default()
-        }))
-        .add_plugins(EguiPlugin::default())
-        .insert_resource(ClearColor(Color::srgb(0.93, 0.94, 0.96)))
-        .insert_resource(sim)
-        .insert_resource(controls)
-        .add_plugins(ReposePlugin)
-        .run();
+        }),
+        ..default()
+    }))
+    .add_plugins(EguiPlugin::default())
+    .insert_resource(ClearColor(Color::srgb(0.93, 0.94, 0.96)))
+    .insert_resource(sim)
+    .insert_resource(controls)
+    .add_plugins(ReposePlugin);
+
+    if opts.stats || opts.quit_after.is_some() {
+        app.add_plugins(StatsPlugin {
+            print: opts.stats,
+            quit_after: opts.quit_after,
+        });
+    }
+    app.run();
     ExitCode::SUCCESS
 }

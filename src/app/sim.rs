@@ -2,17 +2,23 @@
 //!
 //! [`Simulation`] holds one run, or two in compare mode (the same scene with different
 //! corrections or friction, stepped in lockstep to the same times). A fixed-step system asks
-//! for `speed × Δt_fixed` of simulated time per tick, decoupled from the frame rate. In the
-//! GUI (`background`) the steps run on a background thread, on a copy of the runs, in
-//! batches of what was asked since the last one (at most a second of wall time; the 2D solver spreads rows over rayon's threads),
-//! and the runs on screen are replaced by the stepped ones when a batch is done: the UI never
-//! waits for the solver and shows the latest state. What the machine cannot keep up with
-//! shows as a real-time factor below the requested speed. Without `background` (tests,
-//! captures) the steps run inline within a 12 ms budget per tick. Changing the correction,
-//! the friction or the CFL number takes effect on the next step (after the batch in flight);
-//! the resolution applies on reset.
+//! for `speed × Δt_fixed` of simulated time per tick, decoupled from the frame rate.
+//!
+//! In the GUI (`background`) a stepping thread owns a copy of the runs while playing and
+//! steps them without pause, following the wall clock (`speed` simulated seconds per real
+//! second, never ahead of it, and at most a second of debt carried when the machine cannot
+//! keep up; the 2D solver spreads rows over rayon's threads). Each tick asks it for a
+//! snapshot, which it sends after its next step; the runs on screen are replaced by it. The
+//! UI never waits for the solver, and the solver never waits for a frame: with software
+//! rendering a frame takes a large part of a second, and stepping only between frames left
+//! the cores idle. What the machine cannot keep up with shows as a real-time factor below
+//! the requested speed. Changing the correction, the friction or the CFL number stops the
+//! thread, takes its runs back, applies the change and lets the next tick start it again;
+//! the resolution applies on reset. Without `background` (tests, captures) the steps run
+//! inline within a 12 ms budget per tick.
 
-use std::sync::mpsc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 
 use bevy::prelude::*;
@@ -66,25 +72,121 @@ pub struct Simulation {
     pub error: Option<String>,
     /// Step on a background thread while playing (the GUI); otherwise inline (tests).
     pub background: bool,
-    /// A batch of steps out on the background thread.
-    job: Option<Job>,
-    /// Simulated time requested while a job was out.
-    owed: f64,
+    /// The stepping thread, while playing in background mode.
+    worker: Option<Worker>,
     window: (Instant, u64, f64),
 }
 
-/// A batch of steps running on a background thread on a copy of the runs; the runs on
-/// screen stay as they are until it comes back.
-struct Job {
+/// The stepping thread of the GUI, which owns a copy of the runs while it plays.
+struct Worker {
+    shared: Arc<Shared>,
     /// In a mutex only to make the resource `Sync`: one thread ever reads it.
-    rx: std::sync::Mutex<mpsc::Receiver<Done>>,
-    t0: f64,
+    snapshots: Mutex<mpsc::Receiver<Snapshot>>,
+    handle: Option<std::thread::JoinHandle<Snapshot>>,
+    /// Simulated time of the runs on screen when the last snapshot was taken in.
+    t_shown: f64,
 }
 
-struct Done {
+/// What the main thread and the stepping thread share.
+struct Shared {
+    stop: AtomicBool,
+    /// A snapshot is wanted after the next step.
+    want: AtomicBool,
+    /// `speed`, as the bits of an f64.
+    speed: AtomicU64,
+}
+
+/// A copy of the runs from the stepping thread, with the steps taken since the last one.
+struct Snapshot {
     runs: Vec<Run>,
     steps: u64,
     error: Option<String>,
+}
+
+impl Worker {
+    /// Starts stepping `runs` (a copy of those on screen) towards `end`.
+    fn start(runs: Vec<Run>, speed: f64, end: f64) -> Worker {
+        let shared = Arc::new(Shared {
+            stop: AtomicBool::new(false),
+            want: AtomicBool::new(false),
+            speed: AtomicU64::new(speed.to_bits()),
+        });
+        let (tx, rx) = mpsc::channel();
+        let t_shown = runs.first().map_or(0.0, |r| r.solver.time());
+        let theirs = Arc::clone(&shared);
+        let handle = std::thread::Builder::new()
+            .name("repose-stepping".into())
+            .spawn(move || play(runs, end, &theirs, &tx))
+            .ok();
+        Worker {
+            shared,
+            snapshots: Mutex::new(rx),
+            handle,
+            t_shown,
+        }
+    }
+
+    /// Stops the thread and takes its runs back.
+    fn finish(mut self) -> Option<Snapshot> {
+        self.shared.stop.store(true, Ordering::Relaxed);
+        self.handle.take().and_then(|h| h.join().ok())
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        self.shared.stop.store(true, Ordering::Relaxed);
+    }
+}
+
+/// The stepping thread: steps `runs` in lockstep, following the wall clock at the shared
+/// speed, until `end`, an error, or a stop; sends a snapshot whenever one is wanted.
+fn play(mut runs: Vec<Run>, end: f64, shared: &Shared, tx: &mpsc::Sender<Snapshot>) -> Snapshot {
+    let time = |runs: &[Run]| runs.first().map_or(0.0, |r| r.solver.time());
+    let mut speed = f64::from_bits(shared.speed.load(Ordering::Relaxed));
+    // The clock: simulated time `base.1` at wall time `base.0`.
+    let mut base = (Instant::now(), time(&runs));
+    let mut steps = 0;
+    let mut error = None;
+    while !shared.stop.load(Ordering::Relaxed) && time(&runs) < end {
+        let s = f64::from_bits(shared.speed.load(Ordering::Relaxed));
+        if s != speed {
+            speed = s;
+            base = (Instant::now(), time(&runs));
+        }
+        let t = time(&runs);
+        let target = base.1 + speed * base.0.elapsed().as_secs_f64();
+        if target - t > speed {
+            // More than a second behind: the debt beyond a second is dropped.
+            base = (Instant::now() - Duration::from_secs(1), t);
+        }
+        if t >= target {
+            // Ahead of the wall clock: wait for it (in short sleeps, to stay stoppable).
+            let wait = ((t - target) / speed.max(1e-9)).min(0.005);
+            std::thread::sleep(Duration::from_secs_f64(wait));
+        } else {
+            // A step is clipped only at the end time: following the clock exactly would
+            // shorten every step.
+            let (n, e) = advance(&mut runs, end, Instant::now());
+            steps += n;
+            if e.is_some() {
+                error = e;
+                break;
+            }
+        }
+        if shared.want.swap(false, Ordering::Relaxed) {
+            let snap = Snapshot {
+                runs: runs.clone(),
+                steps,
+                error: None,
+            };
+            steps = 0;
+            if tx.send(snap).is_err() {
+                break;
+            }
+        }
+    }
+    Snapshot { runs, steps, error }
 }
 
 /// Steps `runs` in lockstep towards `target` until `deadline`: (steps, error).
@@ -125,8 +227,7 @@ impl Default for Simulation {
             real_time_factor: 0.0,
             error: None,
             background: false,
-            job: None,
-            owed: 0.0,
+            worker: None,
             window: (Instant::now(), 0, 0.0),
         }
     }
@@ -189,31 +290,28 @@ impl Simulation {
         self.record();
     }
 
-    /// Waits for the background batch, if one is out, and takes its result.
+    /// Stops the stepping thread, if one runs, and takes its runs back.
     pub fn settle(&mut self) {
-        if let Some(job) = self.job.take() {
-            let received = job
-                .rx
-                .into_inner()
-                .map_err(|_| ())
-                .and_then(|rx| rx.recv().map_err(|_| ()));
-            match received {
-                Ok(done) => self.integrate(done, job.t0),
-                Err(_) => self.fail("the stepping thread stopped".into()),
+        if let Some(w) = self.worker.take() {
+            let t_shown = w.t_shown;
+            match w.finish() {
+                Some(last) => self.integrate(last, t_shown),
+                None => self.fail("the stepping thread stopped".into()),
             }
         }
     }
 
-    fn integrate(&mut self, done: Done, t0: f64) {
-        self.runs = done.runs;
-        self.window.1 += done.steps;
-        self.window.2 += self.time() - t0;
-        if let Some(e) = done.error {
+    /// Shows a snapshot of the stepping thread's runs (`t_shown`: the time shown until now).
+    fn integrate(&mut self, snap: Snapshot, t_shown: f64) {
+        self.runs = snap.runs;
+        self.window.1 += snap.steps;
+        self.window.2 += self.time() - t_shown;
+        if let Some(e) = snap.error {
             self.fail(e);
         }
         self.record();
         if let Some(r) = self.runs.first()
-            && r.loaded.scene.t_end > t0
+            && r.loaded.scene.t_end > t_shown
             && self.time() >= r.loaded.scene.t_end
         {
             self.playing = false;
@@ -237,59 +335,28 @@ impl Simulation {
     }
 
     /// One fixed tick of `real_dt` seconds: advances by `speed × real_dt` when playing.
-    /// In background mode a batch of steps runs on another thread on a copy of the runs,
-    /// and the runs on screen are replaced when it is done; the time asked for meanwhile is
-    /// carried over to the next batch.
+    /// In background mode the tick only starts or stops the stepping thread, shows the
+    /// snapshot it sent, if any, and asks for the next one.
     pub fn tick(&mut self, real_dt: f64) {
-        if let Some(job) = &self.job {
-            let received = match job.rx.lock() {
-                Ok(rx) => rx.try_recv(),
-                Err(_) => Err(mpsc::TryRecvError::Disconnected),
-            };
-            match received {
-                Ok(done) => {
-                    let t0 = job.t0;
-                    self.job = None;
-                    self.integrate(done, t0);
-                }
-                Err(mpsc::TryRecvError::Empty) => {}
-                Err(mpsc::TryRecvError::Disconnected) => {
-                    self.job = None;
-                    self.fail("the stepping thread stopped".into());
-                }
-            }
-        }
-        if self.playing && !self.runs.is_empty() {
-            let t0 = self.time();
-            let end = self.runs[0].loaded.scene.t_end;
-            let end = if end > t0 { end } else { f64::INFINITY };
-            if !self.background {
-                self.advance_runs(
-                    (t0 + self.speed * real_dt).min(end),
-                    Instant::now() + self.budget,
-                );
-                self.window.2 += self.time() - t0;
-                if self.time() >= end {
-                    self.playing = false;
-                }
+        let end = self.runs.first().map_or(f64::INFINITY, |r| {
+            let end = r.loaded.scene.t_end;
+            if end > r.solver.time() {
+                end
             } else {
-                // At most a second of wall time is carried over.
-                self.owed = (self.owed + self.speed * real_dt).min(self.speed);
-                if self.job.is_none() {
-                    let target = (t0 + self.owed).min(end);
-                    self.owed = 0.0;
-                    let mut runs = self.runs.clone();
-                    let budget = Duration::from_secs(1);
-                    let (tx, rx) = mpsc::channel();
-                    std::thread::spawn(move || {
-                        let (steps, error) = advance(&mut runs, target, Instant::now() + budget);
-                        let _ = tx.send(Done { runs, steps, error });
-                    });
-                    self.job = Some(Job {
-                        rx: std::sync::Mutex::new(rx),
-                        t0,
-                    });
-                }
+                f64::INFINITY
+            }
+        });
+        if self.background {
+            self.tick_background(end);
+        } else if self.playing && !self.runs.is_empty() {
+            let t0 = self.time();
+            self.advance_runs(
+                (t0 + self.speed * real_dt).min(end),
+                Instant::now() + self.budget,
+            );
+            self.window.2 += self.time() - t0;
+            if self.time() >= end {
+                self.playing = false;
             }
         }
         let elapsed = self.window.0.elapsed().as_secs_f64();
@@ -297,6 +364,44 @@ impl Simulation {
             self.steps_per_s = self.window.1 as f64 / elapsed;
             self.real_time_factor = self.window.2 / elapsed;
             self.window = (Instant::now(), 0, 0.0);
+        }
+    }
+
+    fn tick_background(&mut self, end: f64) {
+        if !self.playing || self.runs.is_empty() {
+            self.settle();
+            return;
+        }
+        let Some(w) = &mut self.worker else {
+            let runs = self.runs.clone();
+            self.worker = Some(Worker::start(runs, self.speed, end));
+            if let Some(w) = &self.worker {
+                w.shared.want.store(true, Ordering::Relaxed);
+            }
+            return;
+        };
+        w.shared
+            .speed
+            .store(self.speed.to_bits(), Ordering::Relaxed);
+        let received = match w.snapshots.lock() {
+            Ok(rx) => rx.try_recv(),
+            Err(_) => Err(mpsc::TryRecvError::Disconnected),
+        };
+        match received {
+            Ok(snap) => {
+                let t_shown = w.t_shown;
+                self.integrate(snap, t_shown);
+                if let Some(w) = &mut self.worker {
+                    w.t_shown = self.runs.first().map_or(0.0, |r| r.solver.time());
+                    w.shared.want.store(true, Ordering::Relaxed);
+                }
+            }
+            Err(mpsc::TryRecvError::Empty) => {}
+            Err(mpsc::TryRecvError::Disconnected) => {
+                // The thread ended (end time or error): its last runs come with the join.
+                self.settle();
+                self.playing = false;
+            }
         }
     }
 
