@@ -23,10 +23,15 @@ pub mod ui;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use bevy::camera::visibility::RenderLayers;
+use bevy::camera::{CameraOutputMode, Viewport};
 use bevy::prelude::*;
+use bevy::render::render_resource::BlendState;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy_egui::input::EguiWantsInput;
-use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
+use bevy_egui::{
+    EguiContexts, EguiGlobalSettings, EguiPlugin, EguiPrimaryContextPass, PrimaryEguiContext, egui,
+};
 
 use crate::output::{self, write_atomic};
 use crate::scene::LoadedScene;
@@ -86,8 +91,70 @@ pub struct UiPlugin;
 
 impl Plugin for UiPlugin {
     fn build(&self, app: &mut App) {
+        // The panels get a camera of their own, so that the 3D camera can draw only where
+        // no panel covers it (`ui_system` sets its viewport).
+        if let Some(mut s) = app.world_mut().get_resource_mut::<EguiGlobalSettings>() {
+            s.auto_create_primary_context = false;
+        }
         app.init_resource::<FrameTime>()
+            .add_systems(Startup, spawn_ui_camera)
             .add_systems(EguiPrimaryContextPass, ui_system);
+    }
+}
+
+/// The camera of the egui panels: drawn over the 3D view, into the same window or image.
+fn spawn_ui_camera(mut commands: Commands, target: Option<Res<capture::CaptureTarget>>) {
+    let mut camera = commands.spawn((
+        PrimaryEguiContext,
+        Camera2d,
+        RenderLayers::none(),
+        Msaa::Off,
+        Camera {
+            order: 1,
+            output_mode: CameraOutputMode::Write {
+                blend_state: Some(BlendState::ALPHA_BLENDING),
+                clear_color: ClearColorConfig::None,
+            },
+            clear_color: ClearColorConfig::Custom(Color::NONE),
+            ..default()
+        },
+    ));
+    if let Some(t) = target {
+        camera.insert(bevy::camera::RenderTarget::Image(t.image.clone().into()));
+    }
+}
+
+/// The 3D camera draws only the part of its target that `free` (egui points) leaves, at
+/// `ppp` pixels per point: the view is centred where it can be seen, and a software
+/// renderer shades a third fewer pixels (Test 5 in a 1400 × 900 window: 0.52 → 0.33 s a frame).
+fn fit_viewport(camera: &mut Camera, free: egui::Rect, ppp: f32) {
+    let Some(size) = camera.physical_target_size() else {
+        return;
+    };
+    let lo = (UVec2::new(
+        (free.min.x * ppp).round().max(0.0) as u32,
+        (free.min.y * ppp).round().max(0.0) as u32,
+    ))
+    .min(size);
+    let hi = (UVec2::new(
+        (free.max.x * ppp).round().max(0.0) as u32,
+        (free.max.y * ppp).round().max(0.0) as u32,
+    ))
+    .min(size);
+    let viewport = (hi.x > lo.x + 16 && hi.y > lo.y + 16).then(|| Viewport {
+        physical_position: lo,
+        physical_size: hi - lo,
+        ..default()
+    });
+    let same = match (&camera.viewport, &viewport) {
+        (Some(a), Some(b)) => {
+            a.physical_position == b.physical_position && a.physical_size == b.physical_size
+        }
+        (None, None) => true,
+        _ => false,
+    };
+    if !same {
+        camera.viewport = viewport;
     }
 }
 
@@ -142,6 +209,7 @@ fn setup_scene(
 
 fn ui_system(
     mut contexts: EguiContexts,
+    mut camera: Query<&mut Camera, With<MainCamera>>,
     mut sim: ResMut<Simulation>,
     mut controls: ResMut<Controls>,
     mut pending: ResMut<PendingRequests>,
@@ -221,6 +289,10 @@ fn ui_system(
             .show(&mut root, |ui| {
                 ui::plots_ui(ui, &sim, &mut controls);
             });
+    }
+    let free = root.available_rect_before_wrap();
+    if let Ok(mut camera) = camera.single_mut() {
+        fit_viewport(&mut camera, free, ctx.pixels_per_point());
     }
     Ok(())
 }
