@@ -189,6 +189,37 @@ fn the_stepping_thread_follows_the_wall_clock_between_frames() {
     );
 }
 
+/// A state with no CFL bound (all dry: no waves) follows the clock too, instead of jumping
+/// to the end time in one step.
+#[test]
+fn a_dry_domain_follows_the_clock_instead_of_jumping_to_the_end() {
+    let mut app = app(None);
+    {
+        let mut s = sim(&mut app);
+        let st = &mut s.runs[0].solver.state;
+        for v in [&mut st.h, &mut st.qx, &mut st.qy] {
+            v.iter_mut().for_each(|x| *x = 0.0);
+        }
+        s.background = true;
+        s.playing = true;
+    }
+    let start = std::time::Instant::now();
+    for _ in 0..20 {
+        app.update();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    app.update();
+    let wall = start.elapsed().as_secs_f64();
+    let s = sim(&mut app);
+    assert!(s.playing, "stopped at t = {}", s.time());
+    // At most the look-ahead (50 ms of real time) ahead of the clock.
+    assert!(
+        s.time() <= wall + 0.05 + 1e-9,
+        "t = {} after {wall} s",
+        s.time()
+    );
+}
+
 /// Playing stops at the scene's end time, exactly there, in background mode too.
 #[test]
 fn background_playing_stops_exactly_at_the_end_time() {

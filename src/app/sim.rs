@@ -139,6 +139,9 @@ impl Drop for Worker {
     }
 }
 
+/// How far ahead of the wall clock a step may end, in real seconds.
+const LOOKAHEAD: f64 = 0.05;
+
 /// The stepping thread: steps `runs` in lockstep, following the wall clock at the shared
 /// speed, until `end`, an error, or a stop; sends a snapshot whenever one is wanted.
 fn play(mut runs: Vec<Run>, end: f64, shared: &Shared, tx: &mpsc::Sender<Snapshot>) -> Snapshot {
@@ -165,9 +168,14 @@ fn play(mut runs: Vec<Run>, end: f64, shared: &Shared, tx: &mpsc::Sender<Snapsho
             let wait = ((t - target) / speed.max(1e-9)).min(0.005);
             std::thread::sleep(Duration::from_secs_f64(wait));
         } else {
-            // A step is clipped only at the end time: following the clock exactly would
-            // shorten every step.
-            let (n, e) = advance(&mut runs, end, Instant::now());
+            // A step is clipped at a little ahead of the clock, not at the clock itself
+            // (that would shorten every step), and not only at the end time (a dry or
+            // resting state has no CFL bound, and would jump there).
+            let (n, e) = advance(
+                &mut runs,
+                end.min(target + speed * LOOKAHEAD),
+                Instant::now(),
+            );
             steps += n;
             if e.is_some() {
                 error = e;
