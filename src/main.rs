@@ -28,6 +28,9 @@ enum Command {
         /// Compare mode: a second run with these overrides, e.g. --compare correction=NC.
         #[arg(long, value_name = "KEY=VALUE")]
         compare: Vec<String>,
+        /// Override a scene value, as for `run` (both runs in compare mode).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
         /// Start playing at once.
         #[arg(long)]
         play: bool,
@@ -95,6 +98,7 @@ fn default_scene() -> PathBuf {
 struct GuiArgs {
     scene: Option<PathBuf>,
     compare: Vec<String>,
+    set: Vec<String>,
     play: bool,
     stats: bool,
     quit_after: Option<f64>,
@@ -124,6 +128,7 @@ fn gui(a: GuiArgs) -> Result<(), CliError> {
     }
     let opts = repose::app::GuiOptions {
         compare: (!a.compare.is_empty()).then_some(a.compare),
+        set: a.set,
         play: a.play,
         stats: a.stats,
         quit_after: a.quit_after,
@@ -272,12 +277,14 @@ fn main() -> ExitCode {
         Some(Command::Gui {
             scene,
             compare,
+            set,
             play,
             stats,
             quit_after,
         }) => gui(GuiArgs {
             scene,
             compare,
+            set,
             play,
             stats,
             quit_after,

@@ -393,6 +393,8 @@ pub fn open_scene(sim: &mut Simulation, path: &Path, controls: &Controls) {
 pub struct GuiOptions {
     /// Overrides of a second run (compare mode).
     pub compare: Option<Vec<String>>,
+    /// `--set` overrides of the scene (both runs in compare mode).
+    pub set: Vec<String>,
     /// Start playing at once.
     pub play: bool,
     /// Print the rates once a second on standard output (CSV).
@@ -474,6 +476,16 @@ pub fn run_gui(scene: &Path, opts: GuiOptions) -> ExitCode {
         ..Default::default()
     };
     open_scene(&mut sim, scene, &controls);
+    if !opts.set.is_empty() && sim.error.is_none() {
+        match opts.set.iter().try_for_each(|a| sim.set_on_reset(a)) {
+            Ok(()) => sim.reset(),
+            Err(e) => sim.error = Some(e),
+        }
+    }
+    // Shown in the panel too; the window opens so that another scene can be chosen.
+    if let Some(e) = &sim.error {
+        eprintln!("error: {e}");
+    }
     sim.playing = opts.play && sim.error.is_none();
     let mut app = App::new();
     app.add_plugins(DefaultPlugins.set(WindowPlugin {
