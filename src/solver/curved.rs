@@ -166,6 +166,9 @@ pub(crate) struct CurvedKernel<'a> {
     pub speed_max: f64,
     pub dt: f64,
     pub coulomb_mu: Option<f64>,
+    /// What the stage reports besides the state (the sweep leaves out the rest; the
+    /// reference kernel computes everything).
+    pub needs: super::lanes::Needs,
 }
 
 impl CurvedKernel<'_> {

@@ -13,6 +13,7 @@ use super::curved::{CurvedKernel, driving_slope, topo_norm, wet_bound};
 use super::flux::{Side, hydrostatic_hll};
 use super::grid::{Boundaries, Boundary, Grid};
 use super::lanes::{G, RowOut, Span, active_columns, sweep_bands, wet_span};
+use super::lanes::{NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs};
 use super::scheme::{Kernel, Stats, minmod};
 use crate::physics::correction::{Local, Rule};
 use crate::physics::topography::{Topography, curvature_acceleration, pressure_factor};
@@ -750,23 +751,31 @@ impl CurvedKernel<'_> {
             hyy: &t.hyy[base..base + n],
         };
         let oqy = if TWO_D { &mut oqy[lo..hi] } else { oqy };
-        let negative = update_cells::<TWO_D, M>(
-            k,
-            &inp,
-            [
-                &mut oh[lo..hi],
-                &mut oqx[lo..hi],
-                oqy,
-                &mut oj[lo..hi],
-                &mut oc[lo..hi],
-            ],
-            &mut om[lo..hi],
-            [&mut wa[lo..hi], &mut ws[lo..hi]],
-            mu_of,
-        );
+        let outs = [
+            &mut oh[lo..hi],
+            &mut oqx[lo..hi],
+            oqy,
+            &mut oj[lo..hi],
+            &mut oc[lo..hi],
+        ];
+        let om = &mut om[lo..hi];
+        let waves = [&mut wa[lo..hi], &mut ws[lo..hi]];
+        let negative = match self.needs {
+            Needs::BoundAndSpeed => {
+                update_cells::<TWO_D, M, NEED_ALL>(k, &inp, outs, om, waves, mu_of)
+            }
+            Needs::Speed => update_cells::<TWO_D, M, NEED_SPEED>(k, &inp, outs, om, waves, mu_of),
+            Needs::Nothing => {
+                update_cells::<TWO_D, M, NEED_NOTHING>(k, &inp, outs, om, waves, mu_of)
+            }
+        };
         st.negative |= negative;
-        st.amax = st.amax.max(super::scheme::max_of(&wa[lo..hi]));
-        st.speed_max = st.speed_max.max(super::scheme::max_of(&ws[lo..hi]));
+        if self.needs == Needs::BoundAndSpeed {
+            st.amax = st.amax.max(super::scheme::max_of(&wa[lo..hi]));
+        }
+        if self.needs != Needs::Nothing {
+            st.speed_max = st.speed_max.max(super::scheme::max_of(&ws[lo..hi]));
+        }
     }
 
     /// One stage on the band of rows starting at `j0`.
@@ -946,9 +955,10 @@ struct CellsIn<'a> {
 }
 
 /// The update of `n` cells, branch-free (`CurvedKernel::update_row`, operation for
-/// operation). Outputs [H, qx, qy, J, C], the moving flags, and [wave bound, speed].
+/// operation). Outputs [H, qx, qy, J, C], the moving flags, and [wave bound, speed] as far
+/// as `NEED` asks (`Needs`).
 #[inline(always)]
-fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
+fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
     k: &Consts,
     inp: &CellsIn,
     [oh, oqx, oqy, oj, oc]: [&mut [f64]; 5],
@@ -1086,9 +1096,15 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
         oj[i] = jac;
         oc[i] = if wet { corr } else { 1.0 };
         om[i] = (nqx != 0.0 || nqy != 0.0) as u8;
+        if NEED == NEED_NOTHING {
+            continue;
+        }
+        // With NEED_SPEED the bound is not stored, and its square roots are not computed.
         let geo = [c, sx, sy, bx0[p], by0[p]];
         let (a, speed) = wet_bound::<TWO_D>(g, k.inv_dx, k.inv_dy, geo, hn, nqx, nqy);
-        wa[i] = if wet { a } else { 0.0 };
+        if NEED == NEED_ALL {
+            wa[i] = if wet { a } else { 0.0 };
+        }
         ws[i] = if wet { speed } else { 0.0 };
     }
     negative > 0

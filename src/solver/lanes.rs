@@ -512,3 +512,20 @@ impl Faces {
         self.tang[f] = 0.0;
     }
 }
+
+/// What a stage reports of its output besides the state: the wave-speed bound (the next
+/// time step) and the largest speed (the Velocity corrections). A first-order stage needs
+/// both; the first stage of Heun's scheme only the speed (its second stage limits
+/// Velocity*); the second stage neither (Heun's average computes them for the final state).
+/// Leaving them out saves a division and up to three square roots per cell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Needs {
+    BoundAndSpeed,
+    Speed,
+    Nothing,
+}
+
+/// `Needs` as the code of a const parameter: 2 = bound and speed, 1 = speed, 0 = nothing.
+pub(crate) const NEED_ALL: u8 = 2;
+pub(crate) const NEED_SPEED: u8 = 1;
+pub(crate) const NEED_NOTHING: u8 = 0;

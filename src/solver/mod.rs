@@ -301,6 +301,11 @@ impl Solver {
             moving: &mut self.moving,
         };
         let second = self.numerics.order == Order::Second;
+        let needs = match (second, from_stage1) {
+            (false, _) => lanes::Needs::BoundAndSpeed,
+            (true, false) => lanes::Needs::Speed,
+            (true, true) => lanes::Needs::Nothing,
+        };
         let st = match &self.topography {
             Some(topo) => {
                 let kernel = curved::CurvedKernel {
@@ -313,6 +318,7 @@ impl Solver {
                     speed_max,
                     dt,
                     coulomb_mu,
+                    needs,
                 };
                 if self.reference {
                     kernel.run(out, &mut self.xfaces, &mut self.yfaces)
@@ -331,6 +337,7 @@ impl Solver {
                 speed_max,
                 dt,
                 coulomb_mu,
+                needs,
             }
             .run(out, &mut self.scratch),
         };

@@ -117,7 +117,8 @@ use super::H_DRY;
 use super::curved;
 use super::grid::{Boundaries, Boundary, Grid};
 use super::lanes::{
-    Faces, G, Lane, Padded, RowIn, RowOut, Span, active_columns, faces, sweep_bands,
+    Faces, G, Lane, NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs, Padded, RowIn, RowOut, Span,
+    active_columns, faces, sweep_bands,
 };
 use super::state::State;
 use crate::physics::correction::{Correction, Local, Rule};
@@ -254,6 +255,9 @@ pub(crate) struct Kernel<'a> {
     pub dt: f64,
     /// tan δ0 for Coulomb friction, computed once per stage.
     pub coulomb_mu: Option<f64>,
+    /// What the stage reports besides the state (the sweep leaves out the rest; the
+    /// reference kernel computes everything).
+    pub needs: super::lanes::Needs,
 }
 
 /// Constants of a stage. Divisions by the grid spacings are multiplications by their
@@ -590,23 +594,32 @@ impl Kernel<'_> {
             speed_max: self.speed_max,
         };
         let oqy = if TWO_D { &mut oqy[lo..hi] } else { oqy };
-        let negative = update_cells::<TWO_D, M>(
-            k,
-            &step,
-            &inp,
+        let outs = [
             &mut oh[lo..hi],
             &mut oqx[lo..hi],
             oqy,
             &mut oj[lo..hi],
             &mut oc[lo..hi],
-            &mut om[lo..hi],
-            wa,
-            ws,
-            mu_of,
-        );
+        ];
+        let om = &mut om[lo..hi];
+        let negative = match self.needs {
+            Needs::BoundAndSpeed => {
+                update_cells::<TWO_D, M, NEED_ALL>(k, &step, &inp, outs, om, wa, ws, mu_of)
+            }
+            Needs::Speed => {
+                update_cells::<TWO_D, M, NEED_SPEED>(k, &step, &inp, outs, om, wa, ws, mu_of)
+            }
+            Needs::Nothing => {
+                update_cells::<TWO_D, M, NEED_NOTHING>(k, &step, &inp, outs, om, wa, ws, mu_of)
+            }
+        };
         st.negative |= negative;
-        st.amax = st.amax.max(max_of(wa));
-        st.speed_max = st.speed_max.max(max_of(ws));
+        if self.needs == Needs::BoundAndSpeed {
+            st.amax = st.amax.max(max_of(wa));
+        }
+        if self.needs != Needs::Nothing {
+            st.speed_max = st.speed_max.max(max_of(ws));
+        }
     }
 
     /// The cells of row `j` that can change in this stage: those with a wet cell among
@@ -761,17 +774,14 @@ struct StepConsts {
 /// `Kernel::update`). The outputs are separate `&mut` arguments so that the compiler knows
 /// they overlap nothing and vectorises the loop without run-time overlap checks. Returns
 /// whether a cell would become negative.
+/// `NEED` says which of the wave bound and the speed are written to `wa`, `ws` (`Needs`).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
+fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
     k: &Consts,
     step: &StepConsts,
     inp: &CellsIn,
-    oh: &mut [f64],
-    oqx: &mut [f64],
-    oqy: &mut [f64],
-    oj: &mut [f64],
-    oc: &mut [f64],
+    [oh, oqx, oqy, oj, oc]: [&mut [f64]; 5],
     om: &mut [u8],
     wa: &mut [f64],
     ws: &mut [f64],
@@ -892,15 +902,20 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
         oj[i] = jac;
         oc[i] = if wet { c } else { 1.0 };
         om[i] = (nqx != 0.0 || nqy != 0.0) as u8;
-        let cw = (k.gn * hn).sqrt();
+        if NEED == NEED_NOTHING {
+            continue;
+        }
         let inv_h = 1.0 / hn;
         let (u, v) = (nqx * inv_h, nqy * inv_h);
-        let a = if TWO_D {
-            (u.abs() + cw) * k.inv_dxh + (v.abs() + cw) * k.inv_dy
-        } else {
-            (u.abs() + cw) * k.inv_dxh
-        };
-        wa[i] = if wet { a } else { 0.0 };
+        if NEED == NEED_ALL {
+            let cw = (k.gn * hn).sqrt();
+            let a = if TWO_D {
+                (u.abs() + cw) * k.inv_dxh + (v.abs() + cw) * k.inv_dy
+            } else {
+                (u.abs() + cw) * k.inv_dxh
+            };
+            wa[i] = if wet { a } else { 0.0 };
+        }
         ws[i] = if wet { norm(u, v) } else { 0.0 };
     }
     negative > 0
