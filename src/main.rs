@@ -22,26 +22,7 @@ struct Args {
 #[derive(Subcommand)]
 enum Command {
     /// Open the visualiser on a scene (default: the teaching scene).
-    Gui {
-        /// The scene file (RON).
-        scene: Option<PathBuf>,
-        /// Compare mode: a second run with these overrides, e.g. --compare correction=NC.
-        #[arg(long, value_name = "KEY=VALUE")]
-        compare: Vec<String>,
-        /// Override a scene value, as for `run` (both runs in compare mode).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Start playing at once.
-        #[arg(long)]
-        play: bool,
-        /// Print the simulated time, real-time factor, steps per second and frame time once
-        /// a second on standard output (CSV).
-        #[arg(long)]
-        stats: bool,
-        /// Close the window after this many seconds.
-        #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
-        quit_after: Option<f64>,
-    },
+    Gui(GuiArgs),
     /// Run a scene headless and write CSV outputs.
     Run {
         /// The scene file (RON).
@@ -92,15 +73,27 @@ fn default_scene() -> PathBuf {
     }
 }
 
-/// What `repose gui` was asked for (without the `gui` feature only the scene is used).
-#[derive(Default)]
+/// Arguments of `repose gui` (without the `gui` feature only the scene is used).
+#[derive(clap::Args, Default)]
 #[cfg_attr(not(feature = "gui"), allow(dead_code))]
 struct GuiArgs {
+    /// The scene file (RON).
     scene: Option<PathBuf>,
+    /// Compare mode: a second run with these overrides, e.g. --compare correction=NC.
+    #[arg(long, value_name = "KEY=VALUE")]
     compare: Vec<String>,
+    /// Override a scene value, as for `run` (both runs in compare mode).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Start playing at once.
+    #[arg(long)]
     play: bool,
+    /// Print the simulated time, real-time factor, steps per second and frame time once
+    /// a second on standard output (CSV).
+    #[arg(long)]
     stats: bool,
+    /// Close the window after this many seconds.
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     quit_after: Option<f64>,
 }
 
@@ -274,21 +267,7 @@ fn main() -> ExitCode {
                 cli::bench::bench(quick, csv, &only).map(|_| ())
             }
         }
-        Some(Command::Gui {
-            scene,
-            compare,
-            set,
-            play,
-            stats,
-            quit_after,
-        }) => gui(GuiArgs {
-            scene,
-            compare,
-            set,
-            play,
-            stats,
-            quit_after,
-        }),
+        Some(Command::Gui(args)) => gui(args),
         Some(Command::Screenshot(args)) => screenshot(args),
         None => gui(GuiArgs::default()),
     };

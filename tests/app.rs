@@ -15,16 +15,22 @@ use repose::physics::correction::Correction;
 use repose::physics::friction::FrictionLaw;
 use repose::scene::Friction;
 
-/// 50 ms of real time per `update()`.
+/// The teaching scene, 50 ms of real time per `update()`.
 fn app(compare: Option<&[String]>) -> App {
+    app_with(
+        Simulation::new(load("teaching-rear-threshold.ron", &[]), compare).unwrap(),
+        50,
+    )
+}
+
+/// `sim` stepped by the plugin, `ms` of real time per `update()`.
+fn app_with(sim: Simulation, ms: u64) -> App {
     let mut app = App::new();
     app.add_plugins(MinimalPlugins)
         .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
-            50,
+            ms,
         )))
-        .insert_resource(
-            Simulation::new(load("teaching-rear-threshold.ron", &[]), compare).unwrap(),
-        )
+        .insert_resource(sim)
         .add_plugins(SimulationPlugin);
     app.update();
     app
@@ -223,16 +229,8 @@ fn a_dry_domain_follows_the_clock_instead_of_jumping_to_the_end() {
 /// Playing stops at the scene's end time, exactly there, in background mode too.
 #[test]
 fn background_playing_stops_exactly_at_the_end_time() {
-    let mut app = App::new();
-    app.add_plugins(MinimalPlugins)
-        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
-            50,
-        )))
-        .insert_resource(
-            Simulation::new(load("teaching-rear-threshold.ron", &["t_end=0.04"]), None).unwrap(),
-        )
-        .add_plugins(SimulationPlugin);
-    app.update();
+    let sim0 = Simulation::new(load("teaching-rear-threshold.ron", &["t_end=0.04"]), None);
+    let mut app = app_with(sim0.unwrap(), 50);
     sim(&mut app).background = true;
     sim(&mut app).playing = true;
     for _ in 0..500 {
@@ -252,20 +250,11 @@ fn background_playing_stops_exactly_at_the_end_time() {
 fn the_curvature_switch_changes_a_general_topography_run() {
     // Test 3 (CURV) with and without 𝓗 in the friction, stepped by the plugin side by side:
     // in the concave bend 𝓗 > 0 raises the friction, so the run with it is slower.
-    let mut app = App::new();
-    app.add_plugins(MinimalPlugins)
-        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
-            50,
-        )))
-        .insert_resource(
-            Simulation::new(
-                load("test3-bend-15-45.ron", &["cells=1750"]),
-                Some(&["curvature=true".to_string()]),
-            )
-            .unwrap(),
-        )
-        .add_plugins(SimulationPlugin);
-    app.update();
+    let sim0 = Simulation::new(
+        load("test3-bend-15-45.ron", &["cells=1750"]),
+        Some(&["curvature=true".to_string()]),
+    );
+    let mut app = app_with(sim0.unwrap(), 50);
     sim(&mut app).set_curvature(1, false);
     assert!(!sim(&mut app).runs[1].solver.physics.curvature);
     assert!(sim(&mut app).runs[0].solver.physics.curvature);
@@ -291,14 +280,8 @@ fn the_curvature_switch_changes_a_general_topography_run() {
 /// or the real-time factor is capped at 0.25 / 0.7 by construction.
 #[test]
 fn slow_frames_are_caught_up_in_full() {
-    let mut app = App::new();
-    app.add_plugins(MinimalPlugins)
-        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
-            700,
-        )))
-        .insert_resource(Simulation::new(load("teaching-rear-threshold.ron", &[]), None).unwrap())
-        .add_plugins(SimulationPlugin);
-    app.update();
+    let sim0 = Simulation::new(load("teaching-rear-threshold.ron", &[]), None);
+    let mut app = app_with(sim0.unwrap(), 700);
     sim(&mut app).playing = true;
     sim(&mut app).speed = 0.01;
     updates(&mut app, 4);

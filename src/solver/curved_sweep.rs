@@ -770,12 +770,7 @@ impl CurvedKernel<'_> {
             }
         };
         st.negative |= negative;
-        if self.needs == Needs::BoundAndSpeed {
-            st.amax = st.amax.max(super::scheme::max_of(&wa[lo..hi]));
-        }
-        if self.needs != Needs::Nothing {
-            st.speed_max = st.speed_max.max(super::scheme::max_of(&ws[lo..hi]));
-        }
+        st.take_bounds(self.needs, &wa[lo..hi], &ws[lo..hi]);
     }
 
     /// One stage on the band of rows starting at `j0`.

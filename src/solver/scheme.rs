@@ -185,6 +185,20 @@ pub(crate) struct Stats {
 }
 
 impl Stats {
+    /// Takes in the wave bounds `wa` and speeds `ws` of some cells, as far as `needs` had
+    /// them computed.
+    #[inline(always)]
+    pub(crate) fn take_bounds(&mut self, needs: Needs, wa: &[f64], ws: &[f64]) {
+        if needs == Needs::BoundAndSpeed {
+            self.amax = self.amax.max(max_of(wa));
+        }
+        if needs != Needs::Nothing {
+            self.speed_max = self.speed_max.max(max_of(ws));
+        }
+    }
+}
+
+impl Stats {
     pub(crate) fn merge(self, o: Stats) -> Stats {
         Stats {
             amax: self.amax.max(o.amax),
@@ -614,12 +628,7 @@ impl Kernel<'_> {
             }
         };
         st.negative |= negative;
-        if self.needs == Needs::BoundAndSpeed {
-            st.amax = st.amax.max(max_of(wa));
-        }
-        if self.needs != Needs::Nothing {
-            st.speed_max = st.speed_max.max(max_of(ws));
-        }
+        st.take_bounds(self.needs, wa, ws);
     }
 
     /// The cells of row `j` that can change in this stage: those with a wet cell among
