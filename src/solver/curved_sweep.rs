@@ -399,24 +399,31 @@ fn faces<const SECOND: bool>(
         [&ll, &l, &r, &rr],
         g,
         inv_d,
-        [
-            &mut mass[from..from + n],
-            &mut to_low[from..from + n],
-            &mut to_high[from..from + n],
-            &mut tang[from..from + n],
-            &mut iso_low[from..from + n],
-            &mut iso_high[from..from + n],
-        ],
+        &mut mass[from..from + n],
+        &mut to_low[from..from + n],
+        &mut to_high[from..from + n],
+        &mut tang[from..from + n],
+        &mut iso_low[from..from + n],
+        &mut iso_high[from..from + n],
     );
 }
 
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn face_loop<const SECOND: bool>(
     n: usize,
     [ll, l, r, rr]: [&GLane; 4],
     g: f64,
     inv_d: f64,
-    [mass, to_low, to_high, tang, iso_low, iso_high]: [&mut [f64]; 6],
+    // Separate `&mut` parameters, not an array of them: only parameters carry LLVM's
+    // `noalias`, and without it the loop needs a run-time overlap check between every
+    // output and each of the ~28 input streams, which makes LLVM keep the Y faces scalar.
+    mass: &mut [f64],
+    to_low: &mut [f64],
+    to_high: &mut [f64],
+    tang: &mut [f64],
+    iso_low: &mut [f64],
+    iso_high: &mut [f64],
 ) {
     let (mass, to_low, to_high) = (&mut mass[..n], &mut to_low[..n], &mut to_high[..n]);
     let (tang, iso_low, iso_high) = (&mut tang[..n], &mut iso_low[..n], &mut iso_high[..n]);
@@ -751,23 +758,23 @@ impl CurvedKernel<'_> {
             hyy: &t.hyy[base..base + n],
         };
         let oqy = if TWO_D { &mut oqy[lo..hi] } else { oqy };
-        let outs = [
+        let (oh, oqx, oj, oc) = (
             &mut oh[lo..hi],
             &mut oqx[lo..hi],
-            oqy,
             &mut oj[lo..hi],
             &mut oc[lo..hi],
-        ];
-        let om = &mut om[lo..hi];
-        let waves = [&mut wa[lo..hi], &mut ws[lo..hi]];
+        );
+        let (om, wa_, ws_) = (&mut om[lo..hi], &mut wa[lo..hi], &mut ws[lo..hi]);
         let negative = match self.needs {
-            Needs::BoundAndSpeed => {
-                update_cells::<TWO_D, M, NEED_ALL>(k, &inp, outs, om, waves, mu_of)
-            }
-            Needs::Speed => update_cells::<TWO_D, M, NEED_SPEED>(k, &inp, outs, om, waves, mu_of),
-            Needs::Nothing => {
-                update_cells::<TWO_D, M, NEED_NOTHING>(k, &inp, outs, om, waves, mu_of)
-            }
+            Needs::BoundAndSpeed => update_cells::<TWO_D, M, NEED_ALL>(
+                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, mu_of,
+            ),
+            Needs::Speed => update_cells::<TWO_D, M, NEED_SPEED>(
+                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, mu_of,
+            ),
+            Needs::Nothing => update_cells::<TWO_D, M, NEED_NOTHING>(
+                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, mu_of,
+            ),
         };
         st.negative |= negative;
         st.take_bounds(self.needs, &wa[lo..hi], &ws[lo..hi]);
@@ -956,9 +963,16 @@ struct CellsIn<'a> {
 fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
     k: &Consts,
     inp: &CellsIn,
-    [oh, oqx, oqy, oj, oc]: [&mut [f64]; 5],
+    // Separate `&mut` parameters (see `face_loop`): the loop vectorises without run-time
+    // overlap checks.
+    oh: &mut [f64],
+    oqx: &mut [f64],
+    oqy: &mut [f64],
+    oj: &mut [f64],
+    oc: &mut [f64],
     om: &mut [u8],
-    [wa, ws]: [&mut [f64]; 2],
+    wa: &mut [f64],
+    ws: &mut [f64],
     mu_of: M,
 ) -> bool {
     let n = oh.len();

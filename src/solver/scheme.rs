@@ -608,24 +608,23 @@ impl Kernel<'_> {
             speed_max: self.speed_max,
         };
         let oqy = if TWO_D { &mut oqy[lo..hi] } else { oqy };
-        let outs = [
+        let (oh, oqx, oj, oc) = (
             &mut oh[lo..hi],
             &mut oqx[lo..hi],
-            oqy,
             &mut oj[lo..hi],
             &mut oc[lo..hi],
-        ];
+        );
         let om = &mut om[lo..hi];
         let negative = match self.needs {
-            Needs::BoundAndSpeed => {
-                update_cells::<TWO_D, M, NEED_ALL>(k, &step, &inp, outs, om, wa, ws, mu_of)
-            }
-            Needs::Speed => {
-                update_cells::<TWO_D, M, NEED_SPEED>(k, &step, &inp, outs, om, wa, ws, mu_of)
-            }
-            Needs::Nothing => {
-                update_cells::<TWO_D, M, NEED_NOTHING>(k, &step, &inp, outs, om, wa, ws, mu_of)
-            }
+            Needs::BoundAndSpeed => update_cells::<TWO_D, M, NEED_ALL>(
+                k, &step, &inp, oh, oqx, oqy, oj, oc, om, wa, ws, mu_of,
+            ),
+            Needs::Speed => update_cells::<TWO_D, M, NEED_SPEED>(
+                k, &step, &inp, oh, oqx, oqy, oj, oc, om, wa, ws, mu_of,
+            ),
+            Needs::Nothing => update_cells::<TWO_D, M, NEED_NOTHING>(
+                k, &step, &inp, oh, oqx, oqy, oj, oc, om, wa, ws, mu_of,
+            ),
         };
         st.negative |= negative;
         st.take_bounds(self.needs, wa, ws);
@@ -790,7 +789,11 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
     k: &Consts,
     step: &StepConsts,
     inp: &CellsIn,
-    [oh, oqx, oqy, oj, oc]: [&mut [f64]; 5],
+    oh: &mut [f64],
+    oqx: &mut [f64],
+    oqy: &mut [f64],
+    oj: &mut [f64],
+    oc: &mut [f64],
     om: &mut [u8],
     wa: &mut [f64],
     ws: &mut [f64],
