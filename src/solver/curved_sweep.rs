@@ -959,6 +959,7 @@ struct CellsIn<'a> {
 /// The update of `n` cells, branch-free (`CurvedKernel::update_row`, operation for
 /// operation). Outputs [H, qx, qy, J, C], the moving flags, and [wave bound, speed] as far
 /// as `NEED` asks (`Needs`).
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
     k: &Consts,
