@@ -127,6 +127,10 @@ pub(crate) struct GDyn {
     /// U′ (0 in dry cells).
     u: Vec<f64>,
     v: Vec<f64>,
+    /// s_X H, whose X differences give J: the update reads it only at the neighbours (reading
+    /// `sx` and `h` there as well as at the cell let LLVM carry them from one iteration to
+    /// the next, and such a loop stays scalar).
+    sxh: Vec<f64>,
     rest: Vec<bool>,
     /// Padded cells from the first to the last with H > 0.
     wet: Span,
@@ -141,6 +145,7 @@ pub(crate) struct GRow<'a> {
     eta: &'a [f64],
     u: &'a [f64],
     v: &'a [f64],
+    sxh: &'a [f64],
     rest: &'a [bool],
     wet: Span,
     sx: &'a [f64],
@@ -163,6 +168,7 @@ fn views<'a>(dyns: &'a [GDyn; RING], topo: &'a PaddedTopo) -> [GRow<'a>; RING] {
             eta: &d.eta,
             u: &d.u,
             v: &d.v,
+            sxh: &d.sxh,
             rest: &d.rest,
             wet: d.wet,
             sx: t.sx,
@@ -197,6 +203,7 @@ impl GDyn {
             &mut self.eta,
             &mut self.u,
             &mut self.v,
+            &mut self.sxh,
         ] {
             a.resize(w, 0.0);
         }
@@ -232,7 +239,9 @@ impl GDyn {
             &mut self.v[..w],
             &mut self.rest[..w],
         );
+        let (sx, sxh) = (&t.sx[..w], &mut self.sxh[..w]);
         for p in 0..w {
+            sxh[p] = sx[p] * h[p];
             if flip_y {
                 qy[p] = -qy[p];
             }
@@ -458,7 +467,9 @@ pub(crate) struct Scratch {
     rows: [GDyn; RING],
     xf: GFaces,
     yf: [GFaces; 2],
-    wave: [Vec<f64>; 2],
+    /// Per cell of a row: [wave bound, speed, and H, qx, qy before friction, the driving
+    /// slope, the speed before the step].
+    wave: [Vec<f64>; 7],
 }
 
 /// Constants of a stage.
@@ -678,7 +689,7 @@ impl CurvedKernel<'_> {
         xf: &GFaces,
         yf: &[GFaces; 2],
         out: RowOut,
-        wave: &mut [Vec<f64>; 2],
+        wave: &mut [Vec<f64>; 7],
         mu_of: M,
         st: &mut Stats,
     ) {
@@ -716,7 +727,7 @@ impl CurvedKernel<'_> {
         for w in wave.iter_mut() {
             w.resize(nx, 0.0);
         }
-        let [wa, ws] = wave;
+        let [wa, ws, th, tqx, tqy, tsl, tsp] = wave;
         let t = self.topo;
         let base = j * nx + lo;
         let ny_ = if TWO_D { n } else { 0 };
@@ -740,6 +751,7 @@ impl CurvedKernel<'_> {
             qx: &row.qx[lo..lo + n + 2 * G],
             qy: &row.qy[lo..lo + n + 2 * G],
             sx: &row.sx[lo..lo + n + 2 * G],
+            sxh: &row.sxh[lo..lo + n + 2 * G],
             sy: &row.sy[lo..lo + n + 2 * G],
             c: &row.c[lo..lo + n + 2 * G],
             bx: &row.bx[lo..lo + n + 2 * G],
@@ -765,15 +777,22 @@ impl CurvedKernel<'_> {
             &mut oc[lo..hi],
         );
         let (om, wa_, ws_) = (&mut om[lo..hi], &mut wa[lo..hi], &mut ws[lo..hi]);
+        let tmp = [
+            &mut th[lo..hi],
+            &mut tqx[lo..hi],
+            &mut tqy[lo..hi],
+            &mut tsl[lo..hi],
+            &mut tsp[lo..hi],
+        ];
         let negative = match self.needs {
             Needs::BoundAndSpeed => update_cells::<TWO_D, M, NEED_ALL>(
-                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, mu_of,
+                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, tmp, mu_of,
             ),
             Needs::Speed => update_cells::<TWO_D, M, NEED_SPEED>(
-                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, mu_of,
+                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, tmp, mu_of,
             ),
             Needs::Nothing => update_cells::<TWO_D, M, NEED_NOTHING>(
-                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, mu_of,
+                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, tmp, mu_of,
             ),
         };
         st.negative |= negative;
@@ -938,6 +957,7 @@ struct CellsIn<'a> {
     qx: &'a [f64],
     qy: &'a [f64],
     sx: &'a [f64],
+    sxh: &'a [f64],
     sy: &'a [f64],
     c: &'a [f64],
     bx: &'a [f64],
@@ -974,6 +994,7 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
     om: &mut [u8],
     wa: &mut [f64],
     ws: &mut [f64],
+    [th, tqx, tqy, tsl, tsp]: [&mut [f64]; 5],
     mu_of: M,
 ) -> bool {
     let n = oh.len();
@@ -999,6 +1020,7 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
         &inp.zt[..ny_],
         &inp.zil[..ny_],
     );
+    let sxh0 = &inp.sxh[..w];
     let (h0, qx0, qy0, sx0, sy0, c0) = (
         &inp.h[..w],
         &inp.qx[..w],
@@ -1033,7 +1055,11 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
     );
     let oqy = if TWO_D { &mut oqy[..n] } else { oqy };
     let (g, dt) = (k.g, k.dt);
+    let (th, tqx, tqy) = (&mut th[..n], &mut tqx[..n], &mut tqy[..n]);
+    let (tsl, tsp) = (&mut tsl[..n], &mut tsp[..n]);
     let mut negative = 0u32;
+    // Two passes over the row, so that each loop reads few enough streams for LLVM to
+    // vectorise it: the residual and the curvature acceleration, then the friction.
     for i in 0..n {
         let p = i + G;
         let (h, qx, qy, sx, sy, c) = (h0[p], qx0[p], qy0[p], sx0[p], sy0[p], c0[p]);
@@ -1052,7 +1078,7 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
             ry += off * pix;
         }
         let hn0 = h + dt * c * rm;
-        let round_off = hn0 < 0.0 && hn0 > -1e-13 * h.max(1e-3);
+        let round_off = (hn0 < 0.0) & (hn0 > -1e-13 * h.max(1e-3));
         negative += ((hn0 < 0.0) & !round_off) as u32;
         let hn = if round_off { 0.0 } else { hn0 };
         let (u0, v0) = (u0s[p], v0s[p]);
@@ -1064,24 +1090,42 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
             qxs = if wet0 { qxs + dt * h * ax } else { qxs };
             qys = if wet0 { qys + dt * h * ay } else { qys };
         }
-        let mut jac = 1.0 - (sx0[p + 1] * h0[p + 1] - sx0[p - 1] * h0[p - 1]) * k.inv_2dx;
+        th[i] = hn;
+        tqx[i] = qxs;
+        tqy[i] = qys;
+    }
+    // Then J, the driving slope and the speed before the step.
+    for i in 0..n {
+        let p = i + G;
+        let (h, qx, qy, sx, sy, c) = (h0[p], qx0[p], qy0[p], sx0[p], sy0[p], c0[p]);
+        let mut jac = 1.0 - (sxh0[p + 1] - sxh0[p - 1]) * k.inv_2dx;
         let gx = (eta0[p + 1] - eta0[p - 1]) * k.inv_2dx;
         let mut gy = 0.0;
         if TWO_D {
             jac -= (asy[p] * ah[p] - bsy[p] * bh[p]) * k.inv_2dy;
             gy = (aeta[p] - beta[p]) * k.inv_2dy;
         }
-        let wet = hn > H_DRY;
-        let speed_old = if h > H_DRY {
+        oj[i] = jac;
+        tsl[i] = driving_slope(c, sx, sy, gx, gy);
+        tsp[i] = if h > H_DRY {
             topo_norm(c, sx, sy, qx, qy) * (1.0 / h)
         } else {
             0.0
         };
+    }
+    // Then the friction.
+    for i in 0..n {
+        let p = i + G;
+        let (sx, sy, c) = (sx0[p], sy0[p], c0[p]);
+        let (hn, qxs, qys) = (th[i], tqx[i], tqy[i]);
+        let (u0, v0) = (u0s[p], v0s[p]);
+        let (jac, speed_old) = (oj[i], tsp[i]);
+        let wet = hn > H_DRY;
         let mu = mu_of(hn, speed_old);
         let corr = k.rule.factor(&Local {
             j: jac,
             j_b: 1.0,
-            slope: driving_slope(c, sx, sy, gx, gy),
+            slope: tsl[i],
             mu,
             speed: speed_old,
             speed_max: k.speed_max,
@@ -1095,7 +1139,7 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
         let qn = topo_norm(c, sx, sy, qxs, qys);
         let cap = dt * mu * corr * g * c * hn * curv;
         let f = 1.0 - cap / qn;
-        let keep = wet && qn > cap;
+        let keep = wet & (qn > cap);
         let nqx = if keep { qxs * f } else { 0.0 };
         let nqy = if keep { qys * f } else { 0.0 };
         oh[i] = hn;
@@ -1103,14 +1147,21 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
         if TWO_D {
             oqy[i] = nqy;
         }
-        oj[i] = jac;
         oc[i] = if wet { corr } else { 1.0 };
-        om[i] = (nqx != 0.0 || nqy != 0.0) as u8;
-        if NEED == NEED_NOTHING {
-            continue;
-        }
-        // With NEED_SPEED the bound is not stored, and its square roots are not computed.
-        let geo = [c, sx, sy, bx0[p], by0[p]];
+        om[i] = ((nqx != 0.0) | (nqy != 0.0)) as u8;
+    }
+    if NEED == NEED_NOTHING {
+        return negative > 0;
+    }
+    // Last, the wave bound and speed of the new state (with NEED_SPEED the bound is not
+    // stored, and its square roots are not computed).
+    for i in 0..n {
+        let p = i + G;
+        let (hn, nqx) = (oh[i], oqx[i]);
+        // In 1D the momentum across is 0 (its sign does not enter the bound).
+        let nqy = if TWO_D { oqy[i] } else { 0.0 };
+        let wet = hn > H_DRY;
+        let geo = [c0[p], sx0[p], sy0[p], bx0[p], by0[p]];
         let (a, speed) = wet_bound::<TWO_D>(g, k.inv_dx, k.inv_dy, geo, hn, nqx, nqy);
         if NEED == NEED_ALL {
             wa[i] = if wet { a } else { 0.0 };
