@@ -4,6 +4,13 @@
 //! branch-free loops over contiguous arrays that the compiler vectorises, and only the
 //! cells a wet cell can reach swept.
 //!
+//! What keeps a loop scalar here, found with `-Cllvm-args=-pass-remarks-missed=loop-vectorize`
+//! and the profile: outputs passed as an array of `&mut` or inside a struct (no `noalias`, so
+//! a run-time overlap check per output and input stream, too many to be worth it), a value
+//! read both at a cell and at its neighbour (LLVM carries it across iterations), `&&`/`||`
+//! (branches), and too many streams in one loop: the cell update therefore runs in four
+//! passes over the row, with its intermediate values in the band's scratch.
+//!
 //! The arithmetic is that of `CurvedKernel` (the plain face-by-face kernel, kept as the
 //! reference: `Solver::set_reference_kernel`) operation for operation, so the two give the
 //! same results bit for bit; `tests/topography.rs` checks it on curved beds.
@@ -978,7 +985,8 @@ struct CellsIn<'a> {
 
 /// The update of `n` cells, branch-free (`CurvedKernel::update_row`, operation for
 /// operation). Outputs [H, qx, qy, J, C], the moving flags, and [wave bound, speed] as far
-/// as `NEED` asks (`Needs`).
+/// as `NEED` asks (`Needs`); `tmp` holds [H, qx, qy before friction, driving slope, old
+/// speed] between the passes.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
@@ -994,7 +1002,7 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
     om: &mut [u8],
     wa: &mut [f64],
     ws: &mut [f64],
-    [th, tqx, tqy, tsl, tsp]: [&mut [f64]; 5],
+    tmp: [&mut [f64]; 5],
     mu_of: M,
 ) -> bool {
     let n = oh.len();
@@ -1055,6 +1063,7 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
     );
     let oqy = if TWO_D { &mut oqy[..n] } else { oqy };
     let (g, dt) = (k.g, k.dt);
+    let [th, tqx, tqy, tsl, tsp] = tmp;
     let (th, tqx, tqy) = (&mut th[..n], &mut tqx[..n], &mut tqy[..n]);
     let (tsl, tsp) = (&mut tsl[..n], &mut tsp[..n]);
     let mut negative = 0u32;
