@@ -449,18 +449,14 @@ impl CurvedKernel<'_> {
         let jj = j as isize;
         let xrow = xf;
         let mut st = Stats::default();
-        // Cells that stay dry (all their faces have two dry sides): H + 0, as a zero
-        // residual gives, at rest, J = 1 (no thickness around), C = 1.
-        for i in (0..cells.lo.min(nx)).chain(cells.hi.max(cells.lo)..nx) {
-            oh[i] = self.input.h[j * nx + i] + 0.0;
-            oqx[i] = 0.0;
-            if TWO_D {
-                oqy[i] = 0.0;
-            }
-            oj[i] = 1.0;
-            oc[i] = 1.0;
-            om[i] = 0;
-        }
+        // Cells that stay dry: J = 1 (no thickness around).
+        super::lanes::rest_outside::<TWO_D>(
+            cells,
+            [&mut *oh, &mut *oqx, &mut *oqy, &mut *oj, &mut *oc],
+            om,
+            |i| self.input.h[j * nx + i],
+            |_| 1.0,
+        );
         if cells.is_empty() {
             return st;
         }

@@ -19,7 +19,7 @@ use super::H_DRY;
 use super::curved::{CurvedKernel, driving_slope, topo_norm, wet_bound};
 use super::flux::{Side, hydrostatic_hll};
 use super::grid::{Boundaries, Boundary, Grid};
-use super::lanes::{G, RowOut, Span, active_columns, sweep_bands, wet_span};
+use super::lanes::{G, RowOut, Span, active_columns, pad_row, rest_outside, sweep_bands, wet_span};
 use super::lanes::{NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs};
 use super::scheme::{Kernel, Stats, minmod};
 use crate::physics::correction::{Local, Rule};
@@ -203,35 +203,19 @@ impl GDyn {
         let span = jj * nx..(jj + 1) * nx;
         let s = k.input;
         let w = nx + 2 * G;
-        for a in [
-            &mut self.h,
-            &mut self.qx,
-            &mut self.qy,
-            &mut self.eta,
-            &mut self.u,
-            &mut self.v,
-            &mut self.sxh,
-        ] {
+        let (lo, hi) = (k.bc.x_min, k.bc.x_max);
+        pad_row(&s.h[span.clone()], &mut self.h, lo, hi, false);
+        pad_row(&s.qx[span.clone()], &mut self.qx, lo, hi, true);
+        if TWO_D {
+            pad_row(&s.qy[span], &mut self.qy, lo, hi, false);
+        } else {
+            self.qy.clear();
+            self.qy.resize(w, 0.0);
+        }
+        for a in [&mut self.eta, &mut self.u, &mut self.v, &mut self.sxh] {
             a.resize(w, 0.0);
         }
         self.rest.resize(w, false);
-        self.h[G..G + nx].copy_from_slice(&s.h[span.clone()]);
-        self.qx[G..G + nx].copy_from_slice(&s.qx[span.clone()]);
-        if TWO_D {
-            self.qy[G..G + nx].copy_from_slice(&s.qy[span.clone()]);
-        } else {
-            self.qy.fill(0.0);
-        }
-        let base = jj * nx;
-        for p in (0..G).chain(G + nx..w) {
-            let (ii, flip_x) = Kernel::map(nx, k.bc.x_min, k.bc.x_max, p as isize - G as isize);
-            let q = base + ii;
-            self.h[p] = s.h[q];
-            self.qx[p] = if flip_x { -s.qx[q] } else { s.qx[q] };
-            if TWO_D {
-                self.qy[p] = s.qy[q];
-            }
-        }
         let t = topo.row(r);
         let (h, b, c, qx, qy) = (
             &self.h[..w],
@@ -711,16 +695,13 @@ impl CurvedKernel<'_> {
             c: oc,
             moving: om,
         } = out;
-        for i in (0..cells.lo.min(nx)).chain(cells.hi.max(cells.lo)..nx) {
-            oh[i] = row.h[i + G] + 0.0;
-            oqx[i] = 0.0;
-            if TWO_D {
-                oqy[i] = 0.0;
-            }
-            oj[i] = 1.0;
-            oc[i] = 1.0;
-            om[i] = 0;
-        }
+        rest_outside::<TWO_D>(
+            cells,
+            [&mut *oh, &mut *oqx, &mut *oqy, &mut *oj, &mut *oc],
+            om,
+            |i| row.h[i + G],
+            |_| 1.0,
+        );
         if cells.is_empty() {
             return;
         }

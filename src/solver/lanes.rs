@@ -67,6 +67,31 @@ impl<'a> RowOut<'a> {
     }
 }
 
+/// The cells of a row outside `cells` (no wet cell among them and their neighbours, so
+/// every face they have is dry on both sides) after a stage: H + 0, as a zero residual
+/// gives, at rest, J = `jac(i)` (the bed's), C = 1, not moving.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn rest_outside<const TWO_D: bool>(
+    cells: Span,
+    [oh, oqx, oqy, oj, oc]: [&mut [f64]; 5],
+    om: &mut [u8],
+    h: impl Fn(usize) -> f64,
+    jac: impl Fn(usize) -> f64,
+) {
+    let nx = oh.len();
+    for i in (0..cells.lo.min(nx)).chain(cells.hi.max(cells.lo)..nx) {
+        oh[i] = h(i) + 0.0;
+        oqx[i] = 0.0;
+        if TWO_D {
+            oqy[i] = 0.0;
+        }
+        oj[i] = jac(i);
+        oc[i] = 1.0;
+        om[i] = 0;
+    }
+}
+
 /// Runs a stage as bands of whole rows in parallel, two bands per thread (four cost more in
 /// band edges than they gave in balance: 2-thread speed-up 1.65 instead of 1.82 on 256²;
 /// one band in 1D): `band(two_d, j0, out, scratch)` sweeps the rows of `out` from
@@ -204,6 +229,20 @@ impl Span {
     }
 }
 
+/// Row `src` (nx cells) into `dst`, padded with `G` ghost cells a side mapped through the X
+/// boundaries; `reverse` for the normal momentum, which a wall mirrors.
+#[inline(always)]
+pub(crate) fn pad_row(src: &[f64], dst: &mut Vec<f64>, lo: Boundary, hi: Boundary, reverse: bool) {
+    let nx = src.len();
+    let w = nx + 2 * G;
+    dst.resize(w, 0.0);
+    dst[G..G + nx].copy_from_slice(src);
+    for p in (0..G).chain(G + nx..w) {
+        let (ii, flip) = Kernel::map(nx, lo, hi, p as isize - G as isize);
+        dst[p] = if reverse && flip { -src[ii] } else { src[ii] };
+    }
+}
+
 /// The input fields of one row, before boundary mapping.
 pub(crate) struct RowIn<'a> {
     pub h: &'a [f64],
@@ -223,35 +262,19 @@ impl Padded {
     pub(crate) fn gather(&mut self, r: &RowIn) {
         let nx = r.h.len();
         let w = nx + 2 * G;
-        for a in [
-            &mut self.h,
-            &mut self.b,
-            &mut self.z,
-            &mut self.qx,
-            &mut self.qy,
-            &mut self.u,
-            &mut self.v,
-        ] {
+        pad_row(r.h, &mut self.h, r.lo, r.hi, false);
+        pad_row(r.b, &mut self.b, r.lo, r.hi, false);
+        pad_row(r.qx, &mut self.qx, r.lo, r.hi, true);
+        if r.qy.is_empty() {
+            self.qy.clear();
+            self.qy.resize(w, 0.0);
+        } else {
+            pad_row(r.qy, &mut self.qy, r.lo, r.hi, false);
+        }
+        for a in [&mut self.z, &mut self.u, &mut self.v] {
             a.resize(w, 0.0);
         }
         self.rest.resize(w, false);
-        self.h[G..G + nx].copy_from_slice(r.h);
-        self.b[G..G + nx].copy_from_slice(r.b);
-        self.qx[G..G + nx].copy_from_slice(r.qx);
-        if r.qy.is_empty() {
-            self.qy.fill(0.0);
-        } else {
-            self.qy[G..G + nx].copy_from_slice(r.qy);
-        }
-        for p in (0..G).chain(G + nx..w) {
-            let (ii, flip_x) = Kernel::map(nx, r.lo, r.hi, p as isize - G as isize);
-            self.h[p] = r.h[ii];
-            self.b[p] = r.b[ii];
-            self.qx[p] = if flip_x { -r.qx[ii] } else { r.qx[ii] };
-            if !r.qy.is_empty() {
-                self.qy[p] = r.qy[ii];
-            }
-        }
         let (h, b, qx, qy) = (
             &self.h[..w],
             &self.b[..w],

@@ -118,7 +118,7 @@ use super::curved;
 use super::grid::{Boundaries, Boundary, Grid};
 use super::lanes::{
     Faces, G, Lane, NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs, Padded, RowIn, RowOut, Span,
-    active_columns, faces, sweep_bands,
+    active_columns, faces, rest_outside, sweep_bands,
 };
 use super::state::State;
 use crate::physics::correction::{Correction, Local, Rule};
@@ -551,18 +551,14 @@ impl Kernel<'_> {
             c: oc,
             moving: om,
         } = out;
-        // Cells that stay dry: H + 0 (as a zero residual gives), J of the bed, C = 1.
-        for i in (0..cells.lo.min(nx)).chain(cells.hi.max(cells.lo)..nx) {
-            let p = i + G;
-            oh[i] = row.h[p] + 0.0;
-            oqx[i] = 0.0;
-            if TWO_D {
-                oqy[i] = 0.0;
-            }
-            oj[i] = 1.0 - k.sin * (row.z[p + 1] - row.z[p - 1]) * k.inv_2dx;
-            oc[i] = 1.0;
-            om[i] = 0;
-        }
+        // Cells that stay dry keep the Jacobian of the bed.
+        rest_outside::<TWO_D>(
+            cells,
+            [&mut *oh, &mut *oqx, &mut *oqy, &mut *oj, &mut *oc],
+            om,
+            |i| row.h[i + G],
+            |i| 1.0 - k.sin * (row.z[i + G + 1] - row.z[i + G - 1]) * k.inv_2dx,
+        );
         if cells.is_empty() {
             return;
         }
