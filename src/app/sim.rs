@@ -158,10 +158,11 @@ fn play(mut runs: Vec<Run>, end: f64, shared: &Shared, tx: &mpsc::Sender<Snapsho
             base = (Instant::now(), time(&runs));
         }
         let t = time(&runs);
-        let target = base.1 + speed * base.0.elapsed().as_secs_f64();
+        let mut target = base.1 + speed * base.0.elapsed().as_secs_f64();
         if target - t > speed {
             // More than a second behind: the debt beyond a second is dropped.
             base = (Instant::now() - Duration::from_secs(1), t);
+            target = t + speed;
         }
         if t >= target {
             // Ahead of the wall clock: wait for it (in short sleeps, to stay stoppable).

@@ -21,12 +21,11 @@ const WARM_UP_S: f64 = 0.25;
 /// Steps in one timed batch (a fifth of it with `--quick`).
 const STEPS_PER_BATCH: u64 = 100;
 
-/// A benchmark case: a scene shipped with Repose and overrides.
+/// A benchmark case: a scene run at one order of the scheme.
 pub struct Case {
     pub name: &'static str,
     pub model: &'static str,
     pub scene: &'static str,
-    pub set: &'static [&'static str],
     pub order: u8,
 }
 
@@ -88,99 +87,27 @@ pub fn cases() -> Vec<Case> {
     const TEST1: &str = include_str!("../../scenes/test1-parabola-45.ron");
     const TEST5: &str = include_str!("../../scenes/test5-parabola-45-2d.ron");
     const TEST8: &str = include_str!("../../scenes/test8-gray99-analytic.ron");
-    vec![
-        Case {
-            name: "dam-2d-512x512",
-            model: "RP30",
-            scene: DAM_512,
-            set: &["order=1"],
-            order: 1,
-        },
-        Case {
-            name: "dam-2d-512x512",
-            model: "RP30",
-            scene: DAM_512,
-            set: &["order=2"],
-            order: 2,
-        },
-        Case {
-            name: "test1-1d",
-            model: "RP45",
-            scene: TEST1,
-            set: &["order=1"],
-            order: 1,
-        },
-        Case {
-            name: "test1-1d",
-            model: "RP45",
-            scene: TEST1,
-            set: &["order=2"],
-            order: 2,
-        },
-        Case {
-            name: "test5-2d-480x320",
-            model: "RP45",
-            scene: TEST5,
-            set: &["order=1"],
-            order: 1,
-        },
-        Case {
-            name: "test5-2d-480x320",
-            model: "RP45",
-            scene: TEST5,
-            set: &["order=2"],
-            order: 2,
-        },
-        Case {
-            name: "dam-2d-512x512",
-            model: "GEN",
-            scene: DAM_512_GENERAL,
-            set: &["order=1"],
-            order: 1,
-        },
-        Case {
-            name: "dam-2d-512x512",
-            model: "GEN",
-            scene: DAM_512_GENERAL,
-            set: &["order=2"],
-            order: 2,
-        },
-        Case {
-            name: "dam-wet-2d-512x512",
-            model: "RP30",
-            scene: DAM_512_WET,
-            set: &["order=1"],
-            order: 1,
-        },
-        Case {
-            name: "dam-wet-2d-512x512",
-            model: "RP30",
-            scene: DAM_512_WET,
-            set: &["order=2"],
-            order: 2,
-        },
-        Case {
-            name: "dam-wet-2d-512x512",
-            model: "GEN",
-            scene: DAM_512_WET_GENERAL,
-            set: &["order=1"],
-            order: 1,
-        },
-        Case {
-            name: "dam-wet-2d-512x512",
-            model: "GEN",
-            scene: DAM_512_WET_GENERAL,
-            set: &["order=2"],
-            order: 2,
-        },
-        Case {
-            name: "test8-2d-361x118",
-            model: "GEN",
-            scene: TEST8,
-            set: &["order=2"],
-            order: 2,
-        },
-    ]
+    // (case, model, scene, orders), in the order of the table.
+    let table: [(&'static str, &'static str, &'static str, &[u8]); 7] = [
+        ("dam-2d-512x512", "RP30", DAM_512, &[1, 2]),
+        ("test1-1d", "RP45", TEST1, &[1, 2]),
+        ("test5-2d-480x320", "RP45", TEST5, &[1, 2]),
+        ("dam-2d-512x512", "GEN", DAM_512_GENERAL, &[1, 2]),
+        ("dam-wet-2d-512x512", "RP30", DAM_512_WET, &[1, 2]),
+        ("dam-wet-2d-512x512", "GEN", DAM_512_WET_GENERAL, &[1, 2]),
+        ("test8-2d-361x118", "GEN", TEST8, &[2]),
+    ];
+    table
+        .into_iter()
+        .flat_map(|(name, model, scene, orders)| {
+            orders.iter().map(move |&order| Case {
+                name,
+                model,
+                scene,
+                order,
+            })
+        })
+        .collect()
 }
 
 /// One measured case.
@@ -222,12 +149,8 @@ pub fn measure_with(
 ) -> Result<Measurement, CliError> {
     let mut loaded =
         LoadedScene::parse(case.scene, case.name).map_err(|e| CliError::failure(e.to_string()))?;
-    for s in case
-        .set
-        .iter()
-        .copied()
-        .chain(extra.iter().map(String::as_str))
-    {
+    let order = format!("order={}", case.order);
+    for s in std::iter::once(order.as_str()).chain(extra.iter().map(String::as_str)) {
         overrides::apply(&mut loaded.scene, s).map_err(CliError::failure)?;
     }
     let mut solver = loaded
@@ -249,9 +172,11 @@ pub fn measure_with(
             .map_err(|e| CliError::failure(e.to_string()))
     };
     // A batch is a fixed number of steps from the flowing state, so that every batch does
-    // the same work; the number of batches fills the time budget.
-    let t0 = Instant::now();
+    // the same work; the number of batches fills the time budget. Its first step is not
+    // timed: a cloned solver rebuilds its buffers there.
     let mut probe = flowing.clone();
+    step(&mut probe)?;
+    let t0 = Instant::now();
     for _ in 0..batch_steps {
         step(&mut probe)?;
     }
@@ -261,6 +186,7 @@ pub fn measure_with(
     let (mut steps, mut wall) = (0u64, 0.0);
     for _ in 0..repeats {
         let mut s = flowing.clone();
+        step(&mut s)?;
         let t = Instant::now();
         for _ in 0..batch_steps {
             step(&mut s)?;
@@ -397,7 +323,6 @@ pub fn scaling(quick: bool) -> Result<Vec<ScalingRow>, CliError> {
                 name: "dam-wet",
                 model,
                 scene,
-                set: &["order=1"],
                 order: 1,
             };
             let extra = [format!("cells={n}x{n}")];

@@ -80,17 +80,30 @@ pub struct Solver {
     /// What each Y face gives its two cells, computed once per face (general model, 2D).
     yfaces: Vec<[f64; 6]>,
     /// The RPθ sweep's buffers, one per band of rows.
-    scratch: Vec<scheme::Scratch>,
+    scratch: Cache<Vec<scheme::Scratch>>,
     /// The general-topography sweep's buffers, one per band of rows.
-    gscratch: Vec<curved_sweep::Scratch>,
+    gscratch: Cache<Vec<curved_sweep::Scratch>>,
     /// The bed geometry padded for the sweep, built on first use.
-    ptopo: curved_sweep::PaddedTopo,
+    ptopo: Cache<curved_sweep::PaddedTopo>,
     /// Step the general model with the plain face-by-face kernel (`curved`).
     reference: bool,
     /// X faces of the general-topography scheme in 1D (2D computes them per row).
     xfaces: Vec<[f64; 6]>,
     amax: f64,
     speed_max: f64,
+}
+
+/// Buffers a step rebuilds whenever they do not fit (the sweeps' band buffers, the padded bed
+/// geometry): a cloned solver starts with empty ones rather than copying them, since the
+/// visualiser clones its runs for every snapshot it shows (12 MB of padded geometry on a
+/// 512 × 512 general-topography grid).
+#[derive(Debug, Default)]
+struct Cache<T>(T);
+
+impl<T: Default> Clone for Cache<T> {
+    fn clone(&self) -> Self {
+        Cache(T::default())
+    }
 }
 
 impl Solver {
@@ -177,8 +190,8 @@ impl Solver {
             stage1: state.clone(),
             stage2: state.clone(),
             yfaces: Vec::new(),
-            scratch: Vec::new(),
-            gscratch: Vec::new(),
+            scratch: Default::default(),
+            gscratch: Default::default(),
             ptopo: Default::default(),
             reference: false,
             grid,
@@ -323,8 +336,8 @@ impl Solver {
                 if self.reference {
                     kernel.run(out, &mut self.xfaces, &mut self.yfaces)
                 } else {
-                    self.ptopo.ensure(&self.grid, self.boundaries, topo);
-                    kernel.sweep(out, &mut self.gscratch, &self.ptopo)
+                    self.ptopo.0.ensure(&self.grid, self.boundaries, topo);
+                    kernel.sweep(out, &mut self.gscratch.0, &self.ptopo.0)
                 }
             }
             None => Kernel {
@@ -339,7 +352,7 @@ impl Solver {
                 coulomb_mu,
                 needs,
             }
-            .run(out, &mut self.scratch),
+            .run(out, &mut self.scratch.0),
         };
         output.t = input.t + dt;
         st
