@@ -216,15 +216,15 @@ fn test2_conversion_from_cartesian_is_geometric() {
     let p = s.physics.plane;
     for i in (0..g.nx).step_by(97) {
         let x = g.x(i);
-        let b = p.elevation(x, s.bed[i]);
+        let b = p.elevation(x, s.bed()[i]);
         assert!(
             (b - x.max(0.0)).abs() < 1e-9 * (1.0 + x.abs()),
             "bed at X = {x}: {b}"
         );
         let h = s.state.h[i];
         if h > 0.0 {
-            let eta = p.elevation(x, s.bed[i] + h);
-            let xs = x - (s.bed[i] + h) * p.sin; // Cartesian x of the free-surface point
+            let eta = p.elevation(x, s.bed()[i] + h);
+            let xs = x - (s.bed()[i] + h) * p.sin; // Cartesian x of the free-surface point
             let expect = (6.5 + 3.0 * (xs - 6.5)).min(8.0).max(xs.max(0.0));
             assert!(
                 (eta - expect).abs() < 1e-9,

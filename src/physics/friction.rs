@@ -84,6 +84,15 @@ impl FrictionLaw {
         }
     }
 
+    /// The constant μ = tan δ0 of Coulomb friction; `None` for a law whose μ depends on the
+    /// flow. The schemes take it once per stage rather than once per cell.
+    pub fn coulomb_mu(&self) -> Option<f64> {
+        match self {
+            FrictionLaw::Coulomb { delta0 } => Some(delta0.tan()),
+            FrictionLaw::Pouliquen(_) => None,
+        }
+    }
+
     /// The static threshold: μ at rest.
     pub fn mu_start(&self, h: f64) -> f64 {
         match self {

@@ -105,53 +105,9 @@ impl ThresholdClass {
 }
 
 /// The Cartesian free-surface slope |∂x η| at cell (i, j) (centred differences, the 2D
-/// measure of eq. 41 divided by |J|).
+/// measure of eq. 41 divided by |J|): the model's ([`Solver::cartesian_slope`]).
 pub fn cartesian_slope(s: &Solver, i: usize, j: usize) -> f64 {
-    if let Some(t) = &s.topography {
-        return general_slope(s, t, i, j);
-    }
-    let g = &s.grid;
-    let p = s.physics.plane;
-    let zeta = |i: usize, j: usize| s.state.h[g.idx(i, j)] + s.bed[g.idx(i, j)];
-    let (il, ir) = (i.saturating_sub(1), (i + 1).min(g.nx - 1));
-    let dzx = (zeta(ir, j) - zeta(il, j)) / ((ir - il).max(1) as f64 * g.dx);
-    let dzy = if g.is_2d() {
-        let (jl, jr) = (j.saturating_sub(1), (j + 1).min(g.ny - 1));
-        (zeta(i, jr) - zeta(i, jl)) / ((jr - jl).max(1) as f64 * g.dy)
-    } else {
-        0.0
-    };
-    let jac = 1.0 - p.sin * dzx;
-    (p.tan + p.cos * dzx).hypot(dzy) / jac.abs()
-}
-
-/// The same for the general model: √(Gᵗ(𝓘 − ssᵗ)G) / (c |J|), G = ∇(cH + B),
-/// J = 1 − ∇·(sH) (eq. 41; in 1D exactly the Cartesian slope of the free surface).
-fn general_slope(
-    s: &Solver,
-    t: &crate::physics::topography::Topography,
-    i: usize,
-    j: usize,
-) -> f64 {
-    let g = &s.grid;
-    let h = &s.state.h;
-    let eta = |k: usize| t.c[k] * h[k] + t.b[k];
-    let k = g.idx(i, j);
-    let (il, ir) = (i.saturating_sub(1), (i + 1).min(g.nx - 1));
-    let dx = (ir - il).max(1) as f64 * g.dx;
-    let (kl, kr) = (g.idx(il, j), g.idx(ir, j));
-    let gx = (eta(kr) - eta(kl)) / dx;
-    let mut jac = 1.0 - (t.sx[kr] * h[kr] - t.sx[kl] * h[kl]) / dx;
-    let mut gy = 0.0;
-    if g.is_2d() {
-        let (jl, jr) = (j.saturating_sub(1), (j + 1).min(g.ny - 1));
-        let dy = (jr - jl).max(1) as f64 * g.dy;
-        let (kl, kr) = (g.idx(i, jl), g.idx(i, jr));
-        gy = (eta(kr) - eta(kl)) / dy;
-        jac -= (t.sy[kr] * h[kr] - t.sy[kl] * h[kl]) / dy;
-    }
-    let sg = t.sx[k] * gx + t.sy[k] * gy;
-    (gx * gx + gy * gy - sg * sg).max(0.0).sqrt() / (t.c[k] * jac.abs())
+    s.cartesian_slope(i, j)
 }
 
 /// The threshold class of cell (i, j), or `None` if it is dry (H ≤ `wet_threshold`).

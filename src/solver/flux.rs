@@ -1,4 +1,5 @@
-//! The interface flux: hydrostatic reconstruction (Audusse, Bouchut, Bristeau, Klein &
+//! The interface flux: the minmod limiter of the second-order reconstruction, and
+//! hydrostatic reconstruction (Audusse, Bouchut, Bristeau, Klein &
 //! Perthame 2004) around an HLL solver for the shallow-water part of the RPθ system, written
 //! in the direction normal to a face.
 //!
@@ -14,6 +15,18 @@
 //! `mom_l = F_n − p(h*_L)`, `mom_r = F_n − p(h*_R)`, p(h) = g_n h²/2: this is the
 //! hydrostatic-reconstruction source written as a face contribution, so that a lake at rest
 //! (h + z constant, u = 0) gives zero to both sides.
+
+/// The minmod limiter of two one-sided differences.
+#[inline]
+pub(crate) fn minmod(a: f64, b: f64) -> f64 {
+    if a * b <= 0.0 {
+        0.0
+    } else if a.abs() < b.abs() {
+        a
+    } else {
+        b
+    }
+}
 
 /// One side of a face, reconstructed at the face.
 #[derive(Clone, Copy, Debug, PartialEq)]

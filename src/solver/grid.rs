@@ -101,3 +101,23 @@ impl Grid {
         j * self.nx + i
     }
 }
+
+/// Maps index `i` (any integer) of a direction of `n` cells, whose low and high sides have
+/// boundaries `lo` and `hi`, to the cell whose values its ghost cell takes, and whether that
+/// ghost is a wall's mirror image (the normal velocity reversed).
+#[inline(always)]
+pub(crate) fn map(n: usize, lo: Boundary, hi: Boundary, i: isize) -> (usize, bool) {
+    let n = n as isize;
+    if i >= 0 && i < n {
+        return (i as usize, false);
+    }
+    let low = i < 0;
+    match if low { lo } else { hi } {
+        Boundary::Open => (if low { 0 } else { n as usize - 1 }, false),
+        Boundary::Periodic => (i.rem_euclid(n) as usize, false),
+        Boundary::Wall => {
+            let m = if low { -1 - i } else { 2 * n - 1 - i };
+            (m.clamp(0, n - 1) as usize, true)
+        }
+    }
+}

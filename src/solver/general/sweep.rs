@@ -1,8 +1,7 @@
-//! The general-topography scheme of `solver::curved` as a sweep, the way `solver::scheme`
-//! runs RPθ: bands of rows in parallel, each swept in order with a ring of padded rows
-//! (`RING` rows, `G` ghost cells a side), the faces and cells of a row computed by
-//! branch-free loops over contiguous arrays that the compiler vectorises, and only the
-//! cells a wet cell can reach swept.
+//! The general-topography scheme of `solver::general` as the sweep driver runs it
+//! (`solver::sweep`), as RPθ's is: its padded rows (`G` ghost cells a side, the bed geometry
+//! padded once per solver), and the faces and cells of a row computed by branch-free loops
+//! over contiguous arrays that the compiler vectorises.
 //!
 //! What keeps a loop scalar here, found with `-Cllvm-args=-pass-remarks-missed=loop-vectorize`
 //! and the profile: outputs passed as an array of `&mut` or inside a struct (no `noalias`, so
@@ -11,27 +10,18 @@
 //! (branches), and too many streams in one loop: the cell update therefore runs in four
 //! passes over the row, with its intermediate values in the band's scratch.
 //!
-//! The arithmetic is that of `CurvedKernel` (the plain face-by-face kernel, kept as the
-//! reference: `Solver::set_reference_kernel`) operation for operation, so the two give the
+//! The arithmetic is that of `general::reference` (the plain face-by-face kernel, kept as
+//! the reference: `Solver::set_reference_kernel`) operation for operation, so the two give the
 //! same results bit for bit; `tests/topography.rs` checks it on curved beds.
 
-use super::H_DRY;
-use super::curved::{CurvedKernel, driving_slope, topo_norm, wet_bound};
-use super::flux::{Side, hydrostatic_hll};
-use super::grid::{Boundaries, Boundary, Grid};
-use super::lanes::{G, RowOut, Span, active_columns, pad_row, rest_outside, sweep_bands, wet_span};
-use super::lanes::{NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs};
-use super::scheme::{Kernel, Stats, minmod};
+use super::{Kernel, driving_slope, topo_norm, wet_bound};
 use crate::physics::correction::{Local, Rule};
 use crate::physics::topography::{Topography, curvature_acceleration, pressure_factor};
-
-/// Padded rows a band keeps (rows j − 2..=j + 2 around the current row j).
-const RING: usize = 5;
-
-#[inline(always)]
-fn slot(r: isize) -> usize {
-    r.rem_euclid(RING as isize) as usize
-}
+use crate::solver::H_DRY;
+use crate::solver::flux::{Side, hydrostatic_hll, minmod};
+use crate::solver::grid::{Boundaries, Boundary, Grid, map};
+use crate::solver::stage::{NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs, Stage, Stats};
+use crate::solver::sweep::{G, RING, RowOut, Rows, Span, pad_row, rest_outside, slot, wet_span};
 
 /// The bed geometry padded like the rows (rows −2..ny + 2, `G` ghost cells a side, mapped
 /// through the boundaries), computed once per solver rather than copied every stage.
@@ -80,12 +70,12 @@ impl PaddedTopo {
             for rr in 0..rows {
                 let r = rr as isize - 2;
                 let (jj, _) = if two_d {
-                    Kernel::map(ny, bc.y_min, bc.y_max, r)
+                    map(ny, bc.y_min, bc.y_max, r)
                 } else {
                     (0, false)
                 };
                 for p in 0..w {
-                    let (ii, _) = Kernel::map(nx, bc.x_min, bc.x_max, p as isize - G as isize);
+                    let (ii, _) = map(nx, bc.x_min, bc.x_max, p as isize - G as isize);
                     out[rr * w + p] = src[jj * nx + ii];
                 }
             }
@@ -154,7 +144,6 @@ pub(crate) struct GRow<'a> {
     v: &'a [f64],
     sxh: &'a [f64],
     rest: &'a [bool],
-    wet: Span,
     sx: &'a [f64],
     sy: &'a [f64],
     c: &'a [f64],
@@ -177,7 +166,6 @@ fn views<'a>(dyns: &'a [GDyn; RING], topo: &'a PaddedTopo) -> [GRow<'a>; RING] {
             v: &d.v,
             sxh: &d.sxh,
             rest: &d.rest,
-            wet: d.wet,
             sx: t.sx,
             sy: t.sy,
             c: t.c,
@@ -191,19 +179,19 @@ impl GDyn {
     /// Fills the row from row `r` of the kernel's input (any integer: mapped through the Y
     /// boundary; ghosts through the X boundary, walls reversing the normal momentum).
     #[inline(always)]
-    fn gather<const TWO_D: bool>(&mut self, k: &CurvedKernel, r: isize, topo: &PaddedTopo) {
-        let g = k.grid;
+    fn gather<const TWO_D: bool>(&mut self, k: &Kernel, r: isize, topo: &PaddedTopo) {
+        let g = k.stage.grid;
         let nx = g.nx;
         let (jj, flip_y) = if TWO_D {
-            Kernel::map(g.ny, k.bc.y_min, k.bc.y_max, r)
+            map(g.ny, k.stage.bc.y_min, k.stage.bc.y_max, r)
         } else {
             (0, false)
         };
         self.r = r;
         let span = jj * nx..(jj + 1) * nx;
-        let s = k.input;
+        let s = k.stage.input;
         let w = nx + 2 * G;
-        let (lo, hi) = (k.bc.x_min, k.bc.x_max);
+        let (lo, hi) = (k.stage.bc.x_min, k.stage.bc.x_max);
         pad_row(&s.h[span.clone()], &mut self.h, lo, hi, false);
         pad_row(&s.qx[span.clone()], &mut self.qx, lo, hi, true);
         if TWO_D {
@@ -292,7 +280,7 @@ struct GRecon {
     half_iso: f64,
 }
 
-/// `CurvedKernel::recon` of cell `q` of `c` between `m` and `p`, on its high face (`HIGH`)
+/// `reference::Kernel::recon` of cell `q` of `c` between `m` and `p`, on its high face (`HIGH`)
 /// or its low face.
 #[inline(always)]
 fn recon<const SECOND: bool, const HIGH: bool>(
@@ -375,7 +363,7 @@ impl GFaces {
 }
 
 /// The `n` faces between `l[f]` and `r[f]` (outer neighbours `ll`, `rr`), as
-/// `CurvedKernel::face` computes a moving face; outputs from index `from` of `out`.
+/// `reference::Kernel::face` computes a moving face; outputs from index `from` of `out`.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn faces<const SECOND: bool>(
@@ -452,19 +440,12 @@ fn face_loop<const SECOND: bool>(
     }
 }
 
-/// A band's buffers, kept between stages.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct Scratch {
-    rows: [GDyn; RING],
-    xf: GFaces,
-    yf: [GFaces; 2],
-    /// Per cell of a row: [wave bound, speed, and H, qx, qy before friction, the driving
-    /// slope, the speed before the step].
-    wave: [Vec<f64>; 7],
-}
+/// The update's buffers of a row: per cell, [wave bound, speed, and H, qx, qy before
+/// friction, the driving slope, the speed before the step].
+pub(crate) type Work = [Vec<f64>; 7];
 
 /// Constants of a stage.
-struct Consts {
+pub(crate) struct Consts {
     g: f64,
     dt: f64,
     inv_dx: f64,
@@ -476,23 +457,23 @@ struct Consts {
     curvature: bool,
 }
 
-impl CurvedKernel<'_> {
+impl Kernel<'_> {
     fn sweep_consts(&self) -> Consts {
         Consts {
-            g: self.ph.g,
-            dt: self.dt,
-            inv_dx: 1.0 / self.grid.dx,
-            inv_dy: 1.0 / self.grid.dy,
-            inv_2dx: 0.5 / self.grid.dx,
-            inv_2dy: 0.5 / self.grid.dy,
-            rule: self.ph.correction.rule(),
-            speed_max: self.speed_max,
-            curvature: self.ph.curvature,
+            g: self.stage.ph.g,
+            dt: self.stage.dt,
+            inv_dx: 1.0 / self.stage.grid.dx,
+            inv_dy: 1.0 / self.stage.grid.dy,
+            inv_2dx: 0.5 / self.stage.grid.dx,
+            inv_2dy: 0.5 / self.stage.grid.dy,
+            rule: self.stage.ph.correction.rule(),
+            speed_max: self.stage.speed_max,
+            curvature: self.stage.ph.curvature,
         }
     }
 
     /// Whether the face between padded cells `pl` of row `l` and `pr` of row `r` (both at
-    /// rest) is held: `CurvedKernel::face`'s static test. `(m, p)` are the rows (X faces:
+    /// rest) is held: `reference::Kernel::face`'s static test. `(m, p)` are the rows (X faces:
     /// below and above) or the row (Y faces) that give the tangential differences.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
@@ -529,8 +510,9 @@ impl CurvedKernel<'_> {
         let slope = driving_slope(c_f, sn_f, st_f, g_n, g_t);
         let jac = 1.0 - (sn.1 * r.h[pr] - sn.0 * l.h[pl]) * inv_d - 0.5 * (hl + hr);
         let mu = self
+            .stage
             .coulomb_mu
-            .unwrap_or_else(|| self.ph.friction.mu_start(0.5 * (l.h[pl] + r.h[pr])));
+            .unwrap_or_else(|| self.stage.ph.friction.mu_start(0.5 * (l.h[pl] + r.h[pr])));
         let corr = k.rule.factor(&Local {
             j: jac,
             j_b: 1.0,
@@ -553,7 +535,7 @@ impl CurvedKernel<'_> {
         rows: &[GRow<'_>; RING],
         out: &mut GFaces,
     ) -> f64 {
-        let nx = self.grid.nx;
+        let nx = self.stage.grid.nx;
         let row = &rows[slot(j)];
         let (f0, n) = (cells.lo, cells.len() + 1);
         out.resize(nx + 1);
@@ -582,13 +564,13 @@ impl CurvedKernel<'_> {
             if !(row.rest[pl] && row.rest[pr]) || (row.h[pl] <= 0.0 && row.h[pr] <= 0.0) {
                 continue;
             }
-            let wall = (f == 0 && self.bc.x_min == Boundary::Wall)
-                || (f == nx && self.bc.x_max == Boundary::Wall);
+            let wall = (f == 0 && self.stage.bc.x_min == Boundary::Wall)
+                || (f == nx && self.stage.bc.x_max == Boundary::Wall);
             if wall || self.held_face::<TWO_D>(k, true, (row, pl), (row, pr), &tangential) {
                 out.clear(f);
             }
         }
-        let len = if TWO_D { self.grid.dy } else { 1.0 };
+        let len = if TWO_D { self.stage.grid.dy } else { 1.0 };
         let mut outflow = 0.0;
         if f0 == 0 {
             outflow -= out.mass[0] * len;
@@ -610,7 +592,7 @@ impl CurvedKernel<'_> {
         rows: &[GRow<'_>; RING],
         out: &mut GFaces,
     ) -> f64 {
-        let (nx, ny) = (self.grid.nx, self.grid.ny);
+        let (nx, ny) = (self.stage.grid.nx, self.stage.grid.ny);
         out.resize(nx);
         if cols.is_empty() {
             return 0.0;
@@ -628,8 +610,8 @@ impl CurvedKernel<'_> {
                 (row.sx[p + 1] * row.h[p + 1] - row.sx[p - 1] * row.h[p - 1]) * k.inv_2dx,
             )
         };
-        let wall = (fj == 0 && self.bc.y_min == Boundary::Wall)
-            || (fj == ny && self.bc.y_max == Boundary::Wall);
+        let wall = (fj == 0 && self.stage.bc.y_min == Boundary::Wall)
+            || (fj == ny && self.stage.bc.y_max == Boundary::Wall);
         for i in cols.lo..cols.hi {
             let p = i + G;
             if !(rl.rest[p] && rr.rest[p]) || (rl.h[p] <= 0.0 && rr.h[p] <= 0.0) {
@@ -642,32 +624,17 @@ impl CurvedKernel<'_> {
         let mut outflow = 0.0;
         if fj == 0 {
             for &m in &out.mass[cols.lo..cols.hi] {
-                outflow -= m * self.grid.dx;
+                outflow -= m * self.stage.grid.dx;
             }
         } else if fj == ny {
             for &m in &out.mass[cols.lo..cols.hi] {
-                outflow += m * self.grid.dx;
+                outflow += m * self.stage.grid.dx;
             }
         }
         outflow
     }
 
-    /// The cells of row `j` that can change (a wet cell among them and their neighbours).
-    #[inline(always)]
-    fn sweep_active<const TWO_D: bool>(&self, rows: &[GRow<'_>; RING], j: isize) -> Span {
-        let nx = self.grid.nx;
-        let w = if TWO_D {
-            rows[slot(j - 1)]
-                .wet
-                .hull(rows[slot(j)].wet)
-                .hull(rows[slot(j + 1)].wet)
-        } else {
-            rows[slot(j)].wet
-        };
-        active_columns(w, nx)
-    }
-
-    /// Row `j`'s update (`CurvedKernel::update_row`) over `cells`; the other cells stay
+    /// Row `j`'s update (`reference::Kernel::update_row`) over `cells`; the other cells stay
     /// dry and at rest.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
@@ -680,11 +647,11 @@ impl CurvedKernel<'_> {
         xf: &GFaces,
         yf: &[GFaces; 2],
         out: RowOut,
-        wave: &mut [Vec<f64>; 7],
+        wave: &mut Work,
         mu_of: M,
         st: &mut Stats,
     ) {
-        let nx = self.grid.nx;
+        let nx = self.stage.grid.nx;
         let ji = j as isize;
         let row = &rows[slot(ji)];
         let RowOut {
@@ -772,7 +739,7 @@ impl CurvedKernel<'_> {
             &mut tsl[lo..hi],
             &mut tsp[lo..hi],
         ];
-        let negative = match self.needs {
+        let negative = match self.stage.needs {
             Needs::BoundAndSpeed => update_cells::<TWO_D, M, NEED_ALL>(
                 k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, tmp, mu_of,
             ),
@@ -784,136 +751,86 @@ impl CurvedKernel<'_> {
             ),
         };
         st.negative |= negative;
-        st.take_bounds(self.needs, &wa[lo..hi], &ws[lo..hi]);
+        st.take_bounds(self.stage.needs, &wa[lo..hi], &ws[lo..hi]);
+    }
+}
+
+/// The general model's kernel with its padded bed geometry: what the sweep driver runs.
+pub(crate) struct Swept<'a> {
+    pub k: &'a Kernel<'a>,
+    pub padded: &'a PaddedTopo,
+}
+
+impl Rows for Swept<'_> {
+    type Row = GDyn;
+    type Faces = GFaces;
+    type Work = Work;
+    type Consts = Consts;
+
+    #[inline(always)]
+    fn stage(&self) -> &Stage<'_> {
+        &self.k.stage
     }
 
-    /// One stage on the band of rows starting at `j0`.
     #[inline(always)]
-    fn sweep_band<const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> f64 + Copy>(
+    fn consts(&self) -> Consts {
+        self.k.sweep_consts()
+    }
+
+    #[inline(always)]
+    fn gather<const TWO_D: bool>(&self, r: isize, row: &mut GDyn) {
+        row.gather::<TWO_D>(self.k, r, self.padded);
+    }
+
+    #[inline(always)]
+    fn wet(row: &GDyn) -> Span {
+        row.wet
+    }
+
+    #[inline(always)]
+    fn y_faces<const SECOND: bool>(
         &self,
-        j0: usize,
+        k: &Consts,
+        fj: usize,
+        cols: Span,
+        rows: &[GDyn; RING],
+        out: &mut GFaces,
+    ) -> f64 {
+        let rows = views(rows, self.padded);
+        self.k.sweep_y_faces::<SECOND>(k, fj, cols, &rows, out)
+    }
+
+    #[inline(always)]
+    fn x_faces<const TWO_D: bool, const SECOND: bool>(
+        &self,
+        k: &Consts,
+        j: usize,
+        cells: Span,
+        rows: &[GDyn; RING],
+        out: &mut GFaces,
+    ) -> f64 {
+        let rows = views(rows, self.padded);
+        self.k
+            .sweep_x_faces::<TWO_D, SECOND>(k, j as isize, cells, &rows, out)
+    }
+
+    #[inline(always)]
+    fn update<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
+        &self,
+        k: &Consts,
+        j: usize,
+        cells: Span,
+        rows: &[GDyn; RING],
+        xf: &GFaces,
+        yf: &[GFaces; 2],
         out: RowOut,
-        sc: &mut Scratch,
-        topo: &PaddedTopo,
+        work: &mut Work,
         mu_of: M,
-    ) -> Stats {
-        let k = self.sweep_consts();
-        let nx = self.grid.nx;
-        let n_rows = out.h.len() / nx;
-        let mut st = Stats::default();
-        let Scratch {
-            rows: dyns,
-            xf,
-            yf,
-            wave,
-        } = sc;
-        let j0i = j0 as isize;
-        let mut cells;
-        if TWO_D {
-            for r in j0i - 2..j0i + 2 {
-                dyns[slot(r)].gather::<true>(self, r, topo);
-            }
-            let rows = views(dyns, topo);
-            let below = self.sweep_active::<true>(&rows, j0i - 1);
-            cells = self.sweep_active::<true>(&rows, j0i);
-            st.outflow_rate +=
-                self.sweep_y_faces::<SECOND>(&k, j0, below.hull(cells), &rows, &mut yf[0]);
-        } else {
-            dyns[slot(0)].gather::<false>(self, 0, topo);
-            cells = self.sweep_active::<false>(&views(dyns, topo), 0);
-        }
-        let mut out = out;
-        for j in j0..j0 + n_rows {
-            let ji = j as isize;
-            let mut above = Span::EMPTY;
-            if TWO_D {
-                dyns[slot(ji + 2)].gather::<true>(self, ji + 2, topo);
-            }
-            let rows = views(dyns, topo);
-            if TWO_D {
-                above = self.sweep_active::<true>(&rows, ji + 1);
-                st.outflow_rate +=
-                    self.sweep_y_faces::<SECOND>(&k, j + 1, cells.hull(above), &rows, &mut yf[1]);
-            }
-            if !cells.is_empty() {
-                st.outflow_rate += self.sweep_x_faces::<TWO_D, SECOND>(&k, ji, cells, &rows, xf);
-            }
-            let (this, rest) = out.split(nx);
-            self.sweep_update::<TWO_D, M>(&k, j, cells, &rows, xf, yf, this, wave, mu_of, &mut st);
-            out = rest;
-            if TWO_D {
-                yf.swap(0, 1);
-                cells = above;
-            }
-        }
-        st
-    }
-
-    #[inline(always)]
-    fn sweep_band_order<const TWO_D: bool>(
-        &self,
-        j0: usize,
-        out: RowOut,
-        sc: &mut Scratch,
-        topo: &PaddedTopo,
-    ) -> Stats {
-        let g = self.ph.g;
-        let friction = self.ph.friction;
-        match (self.second, self.coulomb_mu) {
-            (true, Some(m)) => self.sweep_band::<TWO_D, true, _>(j0, out, sc, topo, move |_, _| m),
-            (false, Some(m)) => {
-                self.sweep_band::<TWO_D, false, _>(j0, out, sc, topo, move |_, _| m)
-            }
-            (true, None) => self
-                .sweep_band::<TWO_D, true, _>(j0, out, sc, topo, move |h, u| friction.mu(h, u, g)),
-            (false, None) => self
-                .sweep_band::<TWO_D, false, _>(j0, out, sc, topo, move |h, u| friction.mu(h, u, g)),
-        }
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn sweep_band_avx2<const TWO_D: bool>(
-        &self,
-        j0: usize,
-        out: RowOut,
-        sc: &mut Scratch,
-        topo: &PaddedTopo,
-    ) -> Stats {
-        self.sweep_band_order::<TWO_D>(j0, out, sc, topo)
-    }
-
-    /// `band` with the widest vector instructions the CPU has (bit-identical results).
-    #[inline(always)]
-    fn sweep_band_any<const TWO_D: bool>(
-        &self,
-        j0: usize,
-        out: RowOut,
-        sc: &mut Scratch,
-        topo: &PaddedTopo,
-    ) -> Stats {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { self.sweep_band_avx2::<TWO_D>(j0, out, sc, topo) };
-        }
-        self.sweep_band_order::<TWO_D>(j0, out, sc, topo)
-    }
-
-    /// Runs the stage over the whole grid as a sweep: bands of rows in parallel.
-    pub(crate) fn sweep(
-        &self,
-        out: super::scheme::Out<'_>,
-        scratch: &mut Vec<Scratch>,
-        topo: &PaddedTopo,
-    ) -> Stats {
-        sweep_bands(self.grid, out, scratch, |two_d, j0, o, sc| {
-            if two_d {
-                self.sweep_band_any::<true>(j0, o, sc, topo)
-            } else {
-                self.sweep_band_any::<false>(j0, o, sc, topo)
-            }
-        })
+        st: &mut Stats,
+    ) {
+        let rows = views(rows, self.padded);
+        self.k
+            .sweep_update::<TWO_D, M>(k, j, cells, &rows, xf, yf, out, work, mu_of, st)
     }
 }
 
@@ -964,7 +881,7 @@ struct CellsIn<'a> {
     hyy: &'a [f64],
 }
 
-/// The update of `n` cells, branch-free (`CurvedKernel::update_row`, operation for
+/// The update of `n` cells, branch-free (`reference::Kernel::update_row`, operation for
 /// operation). Outputs [H, qx, qy, J, C], the moving flags, and [wave bound, speed] as far
 /// as `NEED` asks (`Needs`); `tmp` holds [H, qx, qy before friction, driving slope, old
 /// speed] between the passes.

@@ -1,0 +1,204 @@
+//! Heun's scheme (SSP-RK2) closes a step with the average of the initial state and the
+//! second stage, U^{n+1} = (U^n + U^(2))/2, and the wave-speed bound and largest speed of
+//! the result, which give the next time step and |U|max. The average is the same for every
+//! model; the bound is each model's ([`CellBound`]), computed in the same loop.
+
+use rayon::prelude::*;
+
+use super::H_DRY;
+use super::grid::Grid;
+use super::params::Physics;
+use super::stage::max_of;
+use super::state::State;
+
+/// A model's part of Heun's average: the average of a chunk of a row with the model's
+/// wave-speed bound, through [`average_cells`].
+pub(crate) trait CellBound: Sync {
+    /// Averages `n` cells of a row from linear index `k0` (`out = (out + stage2)/2`), sets
+    /// their moving flags `m`, and writes their wave bound and speed (0 when dry) to `w`.
+    #[allow(clippy::too_many_arguments)]
+    fn average_chunk<const TWO_D: bool>(
+        &self,
+        grid: &Grid,
+        ph: &Physics,
+        k0: usize,
+        out: [&mut [f64]; 3],
+        stage2: [&[f64]; 3],
+        m: &mut [u8],
+        w: [&mut [f64]; 2],
+    );
+}
+
+/// Heun's average `state = (state + stage2) / 2`, with the moving flags and the wave-speed
+/// bound of the result (rows in parallel in 2D): (amax, max speed).
+pub(crate) fn average<B: CellBound>(
+    grid: &Grid,
+    ph: &Physics,
+    model: &B,
+    state: &mut State,
+    stage2: &State,
+    moving: &mut [u8],
+) -> (f64, f64) {
+    let nx = grid.nx;
+    let two_d = grid.is_2d();
+    if !two_d {
+        return row_any(
+            grid,
+            ph,
+            model,
+            0,
+            [&mut state.h, &mut state.qx, &mut []],
+            [&stage2.h, &stage2.qx, &[]],
+            moving,
+        );
+    }
+    (
+        state.h.par_chunks_mut(nx),
+        state.qx.par_chunks_mut(nx),
+        state.qy.par_chunks_mut(nx),
+        stage2.h.par_chunks(nx),
+        stage2.qx.par_chunks(nx),
+        stage2.qy.par_chunks(nx),
+        moving.par_chunks_mut(nx),
+    )
+        .into_par_iter()
+        .enumerate()
+        .map(|(j, (h, qx, qy, h2, qx2, qy2, m))| {
+            row_any(grid, ph, model, j, [h, qx, qy], [h2, qx2, qy2], m)
+        })
+        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
+}
+
+/// `row` with AVX2 when the CPU has it (bit-identical results).
+fn row_any<B: CellBound>(
+    grid: &Grid,
+    ph: &Physics,
+    model: &B,
+    j: usize,
+    out: [&mut [f64]; 3],
+    stage2: [&[f64]; 3],
+    m: &mut [u8],
+) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { row_avx2(grid, ph, model, j, out, stage2, m) };
+    }
+    row(grid, ph, model, j, out, stage2, m)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn row_avx2<B: CellBound>(
+    grid: &Grid,
+    ph: &Physics,
+    model: &B,
+    j: usize,
+    out: [&mut [f64]; 3],
+    stage2: [&[f64]; 3],
+    m: &mut [u8],
+) -> (f64, f64) {
+    row(grid, ph, model, j, out, stage2, m)
+}
+
+/// Heun's average of row `j` and its bound, in chunks whose bounds are reduced after each.
+#[inline(always)]
+fn row<B: CellBound>(
+    grid: &Grid,
+    ph: &Physics,
+    model: &B,
+    j: usize,
+    [h, qx, qy]: [&mut [f64]; 3],
+    [h2, qx2, qy2]: [&[f64]; 3],
+    m: &mut [u8],
+) -> (f64, f64) {
+    const CHUNK: usize = 256;
+    let nx = h.len();
+    let two_d = !qy.is_empty();
+    let (mut amax, mut smax) = (0.0f64, 0.0f64);
+    let (mut wa, mut ws) = ([0.0f64; CHUNK], [0.0f64; CHUNK]);
+    let mut lo = 0;
+    while lo < nx {
+        let n = CHUNK.min(nx - lo);
+        let hi = lo + n;
+        let (h, qx, h2, qx2, m) = (
+            &mut h[lo..hi],
+            &mut qx[lo..hi],
+            &h2[lo..hi],
+            &qx2[lo..hi],
+            &mut m[lo..hi],
+        );
+        let (qy, qy2) = if two_d {
+            (&mut qy[lo..hi], &qy2[lo..hi])
+        } else {
+            (&mut [][..], &[][..])
+        };
+        let (wa, ws) = (&mut wa[..n], &mut ws[..n]);
+        let k0 = j * grid.nx + lo;
+        if two_d {
+            model.average_chunk::<true>(
+                grid,
+                ph,
+                k0,
+                [h, qx, qy],
+                [h2, qx2, qy2],
+                m,
+                [&mut *wa, &mut *ws],
+            );
+        } else {
+            model.average_chunk::<false>(
+                grid,
+                ph,
+                k0,
+                [h, qx, qy],
+                [h2, qx2, qy2],
+                m,
+                [&mut *wa, &mut *ws],
+            );
+        }
+        amax = amax.max(max_of(wa));
+        smax = smax.max(max_of(ws));
+        lo = hi;
+    }
+    (amax, smax)
+}
+
+/// The averaging loop; `bound(i, h, qx, qy)` gives (wave bound, speed) of a wet cell.
+#[inline(always)]
+pub(crate) fn average_cells<const TWO_D: bool, B: Fn(usize, f64, f64, f64) -> (f64, f64)>(
+    [h, qx, qy]: [&mut [f64]; 3],
+    [h2, qx2, qy2]: [&[f64]; 3],
+    m: &mut [u8],
+    [wa, ws]: [&mut [f64]; 2],
+    bound: B,
+) {
+    let n = h.len();
+    let (qx, h2, qx2, m, wa, ws) = (
+        &mut qx[..n],
+        &h2[..n],
+        &qx2[..n],
+        &mut m[..n],
+        &mut wa[..n],
+        &mut ws[..n],
+    );
+    let (qy, qy2) = if TWO_D {
+        (&mut qy[..n], &qy2[..n])
+    } else {
+        (qy, qy2)
+    };
+    for i in 0..n {
+        h[i] = 0.5 * (h[i] + h2[i]);
+        qx[i] = 0.5 * (qx[i] + qx2[i]);
+        let y = if TWO_D {
+            qy[i] = 0.5 * (qy[i] + qy2[i]);
+            qy[i]
+        } else {
+            0.0
+        };
+        m[i] = (qx[i] != 0.0 || y != 0.0) as u8;
+        let (a, s) = bound(i, h[i], qx[i], y);
+        let wet = h[i] > H_DRY;
+        wa[i] = if wet { a } else { 0.0 };
+        ws[i] = if wet { s } else { 0.0 };
+    }
+}

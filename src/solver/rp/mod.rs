@@ -1,0 +1,353 @@
+//! The finite-volume scheme for the RPθ models (eq. 21 in 1D, eq. 37 in 2D), with the
+//! friction threshold built into the interface fluxes so that piles below the repose angle
+//! stay exactly at rest.
+//!
+//! # The continuous system it discretises
+//!
+//! With along-slope distance X̂ = X / cosθ, effective gravity g_n = g cosθ, the relative
+//! surface ζ = H + B̃ and the velocity (U, V) of the material along and across the slope
+//! (U′ = (U, V/cosθ) in eq. 37), the RPθ system is, in conservative form,
+//!
+//! ```text
+//! ∂t H      + ∂X̂(HU)               + ∂Y(HV)               = 0
+//! ∂t(HU)    + ∂X̂(HU² + g_n H²/2)   + ∂Y(HUV)              = −g_n H ∂X̂B̃ − g H sinθ − F_x
+//! ∂t(HV)    + ∂X̂(HUV)              + ∂Y(HV² + g_n H²/2)   = −g_n H ∂Y B̃            − F_y
+//! F = μ_b · C g H cosθ · (U, V)/|(U, V)|      (a threshold when (U, V) = 0)
+//! ```
+//!
+//! This is eq. (37) derived from eq. (32) with s = (sinθ, 0), c = cosθ: the matrix
+//! (𝓘 − ssᵗ)/c = diag(c, 1/c) of (32) makes the cross-slope pressure g_n ∂Y H, the isotropic
+//! Savage–Hutter form (eq. 37 as printed writes g cosθ ∇ for both components; for V = c U′_y
+//! this is the same equation). The driving slope at rest is
+//! S = (tanθ + ∂X̂ζ, ∂Yζ) = (∂Xη, ∂Yη / cosθ), η = B̄ + cosθ ζ, and the model holds a pile at
+//! rest where |S| ≤ μ C (eq. 11, 14, 41). With C = |J|, J = 1 − sinθ ∂X ζ, this is the
+//! physical criterion |∂x η| ≤ μ in 1D (eq. 9, 12).
+//!
+//! # Discrete equations (first order)
+//!
+//! Cells k of size ΔX̂ × ΔY hold H_k, (HU)_k, (HV)_k and B̃_k. For every face f between a
+//! left cell L and a right cell R (in the face's normal direction, of spacing d = ΔX̂ or ΔY):
+//!
+//! 1. **Static hold.** If both cells are at rest (momentum exactly zero), the face is
+//!    *held* when the discrete driving slope across it is inside the friction cone:
+//!    |S_f| ≤ μ_start(h̄_f) · C_f, with, for an X face,
+//!    S_f = (tanθ + (ζ_R − ζ_L)/ΔX̂, ½(∂Yζ_L + ∂Yζ_R)), J_f = 1 − sinθ (ζ_R − ζ_L)/ΔX,
+//!    J_B̃,f = 1 − sinθ (B̃_R − B̃_L)/ΔX, h̄_f = ½(H_L + H_R), C_f from Table 1 with |U| = 0
+//!    (∂Yζ is the centred difference; a Y face swaps the roles). In 1D, |S_f|/|J_f| is
+//!    exactly the slope of the chord between the two free-surface points (x, η) of the cells
+//!    in Cartesian coordinates (eq. 12): the hold is the paper's threshold of motion applied
+//!    to the discrete free surface. A wall face next to a cell at rest is always held: the
+//!    wall supplies the normal reaction.
+//!    A held face exchanges **nothing**: no mass flux, and neither the pressure, bed and
+//!    gravity terms it carries (below) nor the numerical diffusion that makes sloped piles
+//!    creep under a plain hydrostatic-reconstruction scheme. Friction can hold the jump, so
+//!    no wave leaves the face. This is the "waves that friction can hold are suppressed"
+//!    treatment of static Coulomb friction at interfaces.
+//! 2. **Moving faces** (not held) exchange the hydrostatic-reconstruction HLL flux
+//!    (`solver::flux`) on the potential z = B̃: mass flux F_H, and normal momentum
+//!    F_n − p(h*_L) to L and F_n − p(h*_R) to R, p(h) = g_n h²/2, tangential momentum F_t.
+//!    An X face also carries half of each neighbour's tangential gravity, −½ g sinθ H_k.
+//!
+//! The residual of cell k is the sum of what its faces give it:
+//!
+//! ```text
+//! R_H  = Σ_f ±F_H / d
+//! R_qn = Σ_f ∓(F_n − p(h*_k)) / d  − Σ_{X faces, not held} ½ g sinθ H_k
+//! ```
+//!
+//! (upper sign for the face on the cell's low side). When no face is held this is exactly
+//! the hydrostatic reconstruction scheme with the source −g H sinθ. Then
+//!
+//! ```text
+//! H^{n+1}  = H^n + Δt R_H
+//! q*       = q^n + Δt R_q
+//! q^{n+1}  = q* · max(0, 1 − Δt μ_b C_k g_n H^{n+1} / |q*|)
+//! ```
+//!
+//! The last line is the friction projection (an implicit Coulomb step): friction removes at
+//! most what would stop the cell, never reverses it, and stops it exactly. μ_b is evaluated
+//! with H^{n+1} and the speed at time n (so μ_start for material at rest); C_k is Table 1 at
+//! the cell with centred differences J_k = 1 − sinθ (ζ_{k+1} − ζ_{k−1})/(2ΔX) and
+//! |S_k| from centred differences, and |U|max the domain's maximum speed at the start of
+//! the stage.
+//!
+//! **Exact rest.** A cell at rest whose faces are all held has R = 0 exactly, so q* = 0,
+//! q^{n+1} = 0 and H^{n+1} = H^n + 0 bit for bit, for any number of steps. A state at rest
+//! whose every face chord is within the threshold therefore never changes.
+//!
+//! # Second order
+//!
+//! Option `order = 2`: H, ζ and the velocities are reconstructed linearly with the minmod
+//! limiter (cells at walls and dry cells stay first order), the face values feed the same
+//! flux, and each cell adds the in-cell part of the well-balanced source,
+//! −g_n H_k σ_ζ / d (σ_ζ the limited difference of ζ), half through each of its two faces in
+//! that direction, so that a held face again removes everything it carries. Time stepping is
+//! Heun's SSP-RK2: two such stages, then the average of the initial and final states.
+//!
+//! # Time step and positivity
+//!
+//! Δt = CFL / max_k((|U| + c)/ΔX̂ + (|V| + c)/ΔY), c = √(g_n H). H ≥ 0 is checked in the
+//! update: a step that would make any cell negative (beyond round-off) is redone with half
+//! the time step, so thickness stays non-negative and mass is never clipped. Mass changes
+//! only through open boundaries, whose fluxes are accounted in `outflow`.
+//!
+//! # How it runs
+//!
+//! [`sweep`] lays these equations out for the sweep driver (`solver::sweep`): bands of rows
+//! in parallel, a ring of five padded input rows per band, every face computed once, and
+//! only the cells a wet cell can reach swept (the others provably stay dry and at rest).
+//! None of this changes a bit of the results: the operations are those of the face-by-face
+//! form above, in the same order (the sweep replaced a face-by-face kernel and reproduced
+//! its output files byte for byte on 21 runs of the shipped scenes, walls and periodic
+//! sides included; `tests/topography.rs::reference_path` compares it with the plain
+//! general-model kernel on a flat bed, where the equations coincide).
+
+mod sweep;
+
+use crate::physics::correction::Local;
+use crate::solver::H_DRY;
+use crate::solver::grid::Grid;
+use crate::solver::heun::{self, CellBound};
+use crate::solver::model::Family;
+use crate::solver::params::Physics;
+use crate::solver::stage::{Out, Stage, Stats};
+use crate::solver::state::State;
+use crate::solver::sweep::{self as driver, Band, Cache};
+
+/// The RPθ model of a run: the bed offset B̃ over the reference plane, and the sweep's
+/// buffers.
+#[derive(Clone, Debug)]
+pub struct ReferencePlaneModel {
+    /// B̃ per cell.
+    pub bed: Vec<f64>,
+    /// The sweep's buffers, one per band of rows.
+    bands: Cache<Vec<Band<sweep::Padded, sweep::Faces, sweep::Work>>>,
+}
+
+impl ReferencePlaneModel {
+    /// The model over the bed offset `bed` (B̃ per cell).
+    pub fn new(bed: Vec<f64>) -> Self {
+        ReferencePlaneModel {
+            bed,
+            bands: Default::default(),
+        }
+    }
+}
+
+impl Family for ReferencePlaneModel {
+    fn bed(&self) -> &[f64] {
+        &self.bed
+    }
+
+    fn stage(&mut self, stage: Stage<'_>, out: Out<'_>) -> Stats {
+        let kernel = Kernel {
+            stage,
+            bed: &self.bed,
+        };
+        driver::run(&kernel, out, &mut self.bands.0)
+    }
+
+    fn wave_bound(&self, grid: &Grid, ph: &Physics, s: &State) -> (f64, f64) {
+        wave_bound(grid, ph, s)
+    }
+
+    fn heun_average(
+        &self,
+        grid: &Grid,
+        ph: &Physics,
+        state: &mut State,
+        stage2: &State,
+        moving: &mut [u8],
+    ) -> (f64, f64) {
+        heun::average(grid, ph, self, state, stage2, moving)
+    }
+
+    /// ΔX̂ ΔY.
+    fn cell_area(&self, grid: &Grid, ph: &Physics) -> f64 {
+        grid.dx / ph.plane.cos * grid.dy
+    }
+
+    fn mass_sum(&self, h: &[f64]) -> f64 {
+        h.iter().sum::<f64>()
+    }
+
+    #[inline]
+    fn volume(&self, _k: usize, h: f64, area: f64) -> f64 {
+        h * area
+    }
+
+    /// |(U, V)|.
+    #[inline]
+    fn speed(&self, _k: usize, u: f64, v: f64) -> f64 {
+        norm(u, v)
+    }
+
+    /// Eq. (5).
+    fn point(&self, grid: &Grid, ph: &Physics, i: usize, j: usize, w: f64) -> (f64, f64, f64) {
+        let k = grid.idx(i, j);
+        let (cx, cz) = ph.plane.to_cartesian(grid.x(i), self.bed[k] + w);
+        (cx, cz, grid.y(j))
+    }
+
+    /// |∂x η| from centred differences of ζ = H + B̃ (one-sided at the domain's edges):
+    /// |(tanθ + cosθ ∂Xζ, ∂Yζ)| / |J|, J = 1 − sinθ ∂Xζ (eqs. 12, 41).
+    fn cartesian_slope(&self, grid: &Grid, ph: &Physics, h: &[f64], i: usize, j: usize) -> f64 {
+        let g = grid;
+        let p = ph.plane;
+        let zeta = |i: usize, j: usize| h[g.idx(i, j)] + self.bed[g.idx(i, j)];
+        let (il, ir) = (i.saturating_sub(1), (i + 1).min(g.nx - 1));
+        let dzx = (zeta(ir, j) - zeta(il, j)) / ((ir - il).max(1) as f64 * g.dx);
+        let dzy = if g.is_2d() {
+            let (jl, jr) = (j.saturating_sub(1), (j + 1).min(g.ny - 1));
+            (zeta(i, jr) - zeta(i, jl)) / ((jr - jl).max(1) as f64 * g.dy)
+        } else {
+            0.0
+        };
+        let jac = 1.0 - p.sin * dzx;
+        (p.tan + p.cos * dzx).hypot(dzy) / jac.abs()
+    }
+}
+
+impl CellBound for ReferencePlaneModel {
+    #[inline(always)]
+    fn average_chunk<const TWO_D: bool>(
+        &self,
+        grid: &Grid,
+        ph: &Physics,
+        _k0: usize,
+        out: [&mut [f64]; 3],
+        stage2: [&[f64]; 3],
+        m: &mut [u8],
+        w: [&mut [f64]; 2],
+    ) {
+        let gn = ph.g * ph.plane.cos;
+        let dxh = grid.dx / ph.plane.cos;
+        let dy = grid.dy;
+        heun::average_cells::<TWO_D, _>(out, stage2, m, w, |_, h, qx, qy| {
+            wet_bound::<TWO_D>(gn, dxh, dy, h, qx, qy)
+        });
+    }
+}
+
+/// √(a² + b²): `hypot` guards against overflow that thicknesses and speeds never reach, at
+/// several times the cost (11 % of a 2D step when it was used). In 1D (b = 0) it is |a|
+/// exactly, as `hypot` was.
+#[inline(always)]
+pub(crate) fn norm(a: f64, b: f64) -> f64 {
+    (a * a + b * b).sqrt()
+}
+
+/// What one stage of the RPθ scheme reads: the stage and the bed offset B̃.
+pub(crate) struct Kernel<'a> {
+    pub stage: Stage<'a>,
+    pub bed: &'a [f64],
+}
+
+/// Constants of a stage. Divisions by the grid spacings are multiplications by their
+/// reciprocals: the divider is the kernel's bottleneck (a third of its cycles went to
+/// divisions by constants).
+pub(crate) struct Consts {
+    gn: f64,
+    dy: f64,
+    sin: f64,
+    tan: f64,
+    /// 1/ΔX̂, 1/ΔY.
+    inv_dxh: f64,
+    inv_dy: f64,
+    /// 1/(2ΔX̂), 1/(2ΔX), 1/(2ΔY) (centred differences), 1/ΔX.
+    inv_2dxh: f64,
+    inv_2dx: f64,
+    inv_2dy: f64,
+    inv_dx: f64,
+    /// ½ g sinθ: the tangential gravity an X face gives each neighbour, per unit H.
+    half_g_sin: f64,
+}
+
+impl Consts {
+    pub(super) fn of(s: &Stage) -> Consts {
+        let p = s.ph.plane;
+        let (dx, dy) = (s.grid.dx, s.grid.dy);
+        let dxh = dx / p.cos;
+        Consts {
+            gn: s.ph.g * p.cos,
+            dy,
+            sin: p.sin,
+            tan: p.tan,
+            inv_dxh: 1.0 / dxh,
+            inv_dy: 1.0 / dy,
+            inv_2dxh: 0.5 / dxh,
+            inv_2dx: 0.5 / dx,
+            inv_2dy: 0.5 / dy,
+            inv_dx: 1.0 / dx,
+            half_g_sin: 0.5 * s.ph.g * p.sin,
+        }
+    }
+}
+
+impl Kernel<'_> {
+    /// Whether a face between two cells at rest is held by friction (see module docs).
+    #[inline]
+    fn held(&self, hl: f64, hr: f64, s_n: f64, s_t: f64, j: f64, j_b: f64) -> bool {
+        let slope = norm(s_n, s_t);
+        let mu = self
+            .stage
+            .coulomb_mu
+            .unwrap_or_else(|| self.stage.ph.friction.mu_start(0.5 * (hl + hr)));
+        let c = self.stage.ph.correction.factor(&Local {
+            j,
+            j_b,
+            slope,
+            mu,
+            speed: 0.0,
+            speed_max: self.stage.speed_max,
+        });
+        slope <= mu * c
+    }
+}
+
+/// The wave-speed bound and speed of one cell, as `wave_bound` takes them.
+#[inline(always)]
+fn cell_bound(two_d: bool, gn: f64, dxh: f64, dy: f64, h: f64, qx: f64, qy: f64) -> (f64, f64) {
+    if h <= H_DRY {
+        (0.0, 0.0)
+    } else if two_d {
+        wet_bound::<true>(gn, dxh, dy, h, qx, qy)
+    } else {
+        wet_bound::<false>(gn, dxh, dy, h, qx, qy)
+    }
+}
+
+/// `cell_bound` of a wet cell (H > H_DRY), without a branch (for the vectorised loops).
+#[inline(always)]
+fn wet_bound<const TWO_D: bool>(
+    gn: f64,
+    dxh: f64,
+    dy: f64,
+    h: f64,
+    qx: f64,
+    qy: f64,
+) -> (f64, f64) {
+    let (u, v) = (qx / h, qy / h);
+    let c = (gn * h).sqrt();
+    let a = if TWO_D {
+        (u.abs() + c) / dxh + (v.abs() + c) / dy
+    } else {
+        (u.abs() + c) / dxh
+    };
+    (a, norm(u, v))
+}
+
+/// max over cells of (|U| + c)/ΔX̂ + (|V| + c)/ΔY, and the maximum speed.
+pub(crate) fn wave_bound(grid: &Grid, ph: &Physics, s: &State) -> (f64, f64) {
+    let gn = ph.g * ph.plane.cos;
+    let dxh = grid.dx / ph.plane.cos;
+    let two_d = grid.is_2d();
+    let (mut amax, mut smax) = (0.0f64, 0.0f64);
+    for k in 0..s.h.len() {
+        let qy = if two_d { s.qy[k] } else { 0.0 };
+        let (a, sp) = cell_bound(two_d, gn, dxh, grid.dy, s.h[k], s.qx[k], qy);
+        amax = amax.max(a);
+        smax = smax.max(sp);
+    }
+    (amax, smax)
+}

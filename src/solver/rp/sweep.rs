@@ -1,0 +1,823 @@
+//! The RPθ scheme as the sweep driver runs it (`solver::sweep`): its padded rows, its face
+//! loops with the limited reconstruction done inside them, and its cell update, each a loop
+//! over contiguous arrays without branches (choices are selects; negativity is counted;
+//! Table 1 is a set of flags) over arrays sliced to their exact length, with outputs as
+//! separate `&mut` arguments, so that the compiler vectorises them; with AVX2 four faces or
+//! cells go through each division and square root, which is where the time goes. Faces
+//! between two cells at rest are then tested for the hold one by one (they are few where
+//! anything moves).
+//!
+//! The arithmetic is that of the discrete equations of `solver::rp`, operation for
+//! operation: this file only lays them out lane by lane.
+
+use super::{Consts, Kernel, norm};
+use crate::physics::correction::{Local, Rule};
+use crate::solver::H_DRY;
+use crate::solver::flux::{Side, hydrostatic_hll, minmod};
+use crate::solver::grid::{Boundary, map};
+use crate::solver::stage::{NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs, Stage, Stats};
+use crate::solver::sweep::{G, RING, RowOut, Rows, Span, pad_row, rest_outside, slot, wet_span};
+
+/// One row of the input mapped through the boundaries, with `G` ghost cells on each side:
+/// padded index p is column p − G.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Padded {
+    pub h: Vec<f64>,
+    /// B̃.
+    pub b: Vec<f64>,
+    /// ζ = H + B̃.
+    pub z: Vec<f64>,
+    pub qx: Vec<f64>,
+    pub qy: Vec<f64>,
+    /// Velocities (0 in dry cells).
+    pub u: Vec<f64>,
+    pub v: Vec<f64>,
+    /// Momentum exactly zero.
+    pub rest: Vec<bool>,
+    /// The padded cells from the first to the last with H > 0 (empty when all are dry).
+    pub wet: Span,
+}
+
+/// The input fields of one row, before boundary mapping.
+pub(crate) struct RowIn<'a> {
+    pub h: &'a [f64],
+    pub b: &'a [f64],
+    pub qx: &'a [f64],
+    /// Empty in 1D.
+    pub qy: &'a [f64],
+    /// The row is a wall's mirror image: V reversed.
+    pub flip_y: bool,
+    pub lo: Boundary,
+    pub hi: Boundary,
+}
+
+impl Padded {
+    /// Fills the row from `r`, ghosts mapped through the X boundaries.
+    #[inline(always)]
+    pub(crate) fn gather(&mut self, r: &RowIn) {
+        let nx = r.h.len();
+        let w = nx + 2 * G;
+        pad_row(r.h, &mut self.h, r.lo, r.hi, false);
+        pad_row(r.b, &mut self.b, r.lo, r.hi, false);
+        pad_row(r.qx, &mut self.qx, r.lo, r.hi, true);
+        if r.qy.is_empty() {
+            self.qy.clear();
+            self.qy.resize(w, 0.0);
+        } else {
+            pad_row(r.qy, &mut self.qy, r.lo, r.hi, false);
+        }
+        for a in [&mut self.z, &mut self.u, &mut self.v] {
+            a.resize(w, 0.0);
+        }
+        self.rest.resize(w, false);
+        let (h, b, qx, qy) = (
+            &self.h[..w],
+            &self.b[..w],
+            &mut self.qx[..w],
+            &mut self.qy[..w],
+        );
+        let (z, u, v, rest) = (
+            &mut self.z[..w],
+            &mut self.u[..w],
+            &mut self.v[..w],
+            &mut self.rest[..w],
+        );
+        for p in 0..w {
+            if r.flip_y {
+                qy[p] = -qy[p];
+            }
+            z[p] = h[p] + b[p];
+            let inv = 1.0 / h[p];
+            let wet = h[p] > H_DRY;
+            u[p] = if wet { qx[p] * inv } else { 0.0 };
+            v[p] = if wet { qy[p] * inv } else { 0.0 };
+            rest[p] = qx[p] == 0.0 && qy[p] == 0.0;
+        }
+        self.wet = wet_span(h);
+    }
+}
+
+/// Cells of a stencil in one direction: thickness, bed, ζ, normal and tangential velocity.
+#[derive(Clone, Copy)]
+pub(crate) struct Lane<'a> {
+    pub h: &'a [f64],
+    pub b: &'a [f64],
+    pub z: &'a [f64],
+    pub un: &'a [f64],
+    pub ut: &'a [f64],
+}
+
+impl<'a> Lane<'a> {
+    /// Columns `r` of a padded row, X normal (`along_x`) or Y normal.
+    #[inline(always)]
+    pub(crate) fn of(row: &'a Padded, r: std::ops::Range<usize>, along_x: bool) -> Self {
+        let (un, ut) = if along_x {
+            (&row.u, &row.v)
+        } else {
+            (&row.v, &row.u)
+        };
+        Lane {
+            h: &row.h[r.clone()],
+            b: &row.b[r.clone()],
+            z: &row.z[r.clone()],
+            un: &un[r.clone()],
+            ut: &ut[r],
+        }
+    }
+
+    /// The same cells shifted by `d` along the lane.
+    #[inline(always)]
+    pub(crate) fn shift(&self, d: usize, n: usize) -> Self {
+        Lane {
+            h: &self.h[d..d + n],
+            b: &self.b[d..d + n],
+            z: &self.z[d..d + n],
+            un: &self.un[d..d + n],
+            ut: &self.ut[d..d + n],
+        }
+    }
+}
+
+/// One side of a face, reconstructed: the state at the face and half the cell's in-cell
+/// source (second order; 0 at first order).
+#[derive(Clone, Copy)]
+struct Recon {
+    side: Side,
+    half_source: f64,
+}
+
+/// The limited linear reconstruction (minmod on H, ζ and both velocities; dry cells stay
+/// first order) of cell `q` of lane `c` between its neighbours in `m` and `p`, on its low
+/// face (`HIGH` false) or its high face (`HIGH` true).
+#[inline(always)]
+fn reconstruct<const HIGH: bool>(
+    m: &Lane,
+    c: &Lane,
+    p: &Lane,
+    q: usize,
+    gn: f64,
+    inv_d: f64,
+) -> Recon {
+    let (h, zeta) = (c.h[q], c.z[q]);
+    let (un, ut) = (c.un[q], c.ut[q]);
+    let sh = minmod(h - m.h[q], p.h[q] - h);
+    let sz = minmod(zeta - m.z[q], p.z[q] - zeta);
+    let sun = minmod(un - m.un[q], p.un[q] - un);
+    let sut = minmod(ut - m.ut[q], p.ut[q] - ut);
+    let (hf, zf, unf, utf) = if HIGH {
+        (
+            h + 0.5 * sh,
+            zeta + 0.5 * sz,
+            un + 0.5 * sun,
+            ut + 0.5 * sut,
+        )
+    } else {
+        (
+            h - 0.5 * sh,
+            zeta - 0.5 * sz,
+            un - 0.5 * sun,
+            ut - 0.5 * sut,
+        )
+    };
+    let dry = h <= H_DRY;
+    Recon {
+        side: Side {
+            h: if dry { h } else { hf },
+            z: if dry { c.b[q] } else { zf - hf },
+            un: if dry { un } else { unf },
+            ut: if dry { ut } else { utf },
+        },
+        half_source: if dry { 0.0 } else { -0.5 * gn * h * sz * inv_d },
+    }
+}
+
+/// A row of faces: output arrays, one value per face.
+pub(crate) struct FaceOut<'a> {
+    /// Mass flux, left to right.
+    pub mass: &'a mut [f64],
+    /// Normal momentum the low (left) cell receives, divided by the spacing, with its
+    /// tangential gravity and half source.
+    pub to_low: &'a mut [f64],
+    /// The same for the high (right) cell.
+    pub to_high: &'a mut [f64],
+    /// Tangential momentum flux divided by the spacing.
+    pub tang: &'a mut [f64],
+}
+
+/// The `n` faces f between cells `l[f]` (left) and `r[f]` (right), whose outer neighbours
+/// are `ll[f]` and `rr[f]` (used at second order): hydrostatic reconstruction + HLL with
+/// effective gravity `gn`, divided by the spacing (`inv_d` = 1/d); each side also gets
+/// −`grav` H of its cell (½ g sinθ on X faces, 0 on Y faces) and its half source. The
+/// reconstruction is done here, per face, rather than stored: it costs no division.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn faces<const SECOND: bool>(
+    n: usize,
+    [ll, l, r, rr]: [Lane; 4],
+    gn: f64,
+    inv_d: f64,
+    grav: f64,
+    out: FaceOut,
+) {
+    let (ll, l, r, rr) = (ll.shift(0, n), l.shift(0, n), r.shift(0, n), rr.shift(0, n));
+    face_loop::<SECOND>(
+        n,
+        &ll,
+        &l,
+        &r,
+        &rr,
+        gn,
+        inv_d,
+        grav,
+        out.mass,
+        out.to_low,
+        out.to_high,
+        out.tang,
+    );
+}
+
+/// The loop of `faces`, its outputs separate `&mut` arguments so that the compiler knows
+/// they overlap nothing (no run-time overlap checks to keep the loop from vectorising).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn face_loop<const SECOND: bool>(
+    n: usize,
+    ll: &Lane,
+    l: &Lane,
+    r: &Lane,
+    rr: &Lane,
+    gn: f64,
+    inv_d: f64,
+    grav: f64,
+    mass: &mut [f64],
+    to_low: &mut [f64],
+    to_high: &mut [f64],
+    tang: &mut [f64],
+) {
+    let (mass, to_low, to_high, tang) = (
+        &mut mass[..n],
+        &mut to_low[..n],
+        &mut to_high[..n],
+        &mut tang[..n],
+    );
+    for f in 0..n {
+        let (a, b) = if SECOND {
+            (
+                reconstruct::<true>(ll, l, r, f, gn, inv_d),
+                reconstruct::<false>(l, r, rr, f, gn, inv_d),
+            )
+        } else {
+            (first_order(l, f), first_order(r, f))
+        };
+        let fl = hydrostatic_hll(a.side, b.side, gn);
+        mass[f] = fl.mass;
+        to_low[f] = -fl.mom_l * inv_d - grav * l.h[f] + a.half_source;
+        to_high[f] = fl.mom_r * inv_d - grav * r.h[f] + b.half_source;
+        tang[f] = fl.tang * inv_d;
+    }
+}
+
+/// First order: a cell is its own face state (potential z = B̃), with no in-cell source.
+#[inline(always)]
+fn first_order(c: &Lane, q: usize) -> Recon {
+    Recon {
+        side: Side {
+            h: c.h[q],
+            z: c.b[q],
+            un: c.un[q],
+            ut: c.ut[q],
+        },
+        half_source: 0.0,
+    }
+}
+
+/// What a row of faces exchanges (see `FaceOut`), kept between the faces' computation and
+/// the update of the cells on each side.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Faces {
+    pub mass: Vec<f64>,
+    pub to_low: Vec<f64>,
+    pub to_high: Vec<f64>,
+    pub tang: Vec<f64>,
+}
+
+impl Faces {
+    /// The arrays of a row of `n` faces, from face `from` on.
+    #[inline(always)]
+    pub(crate) fn out(&mut self, n: usize, from: usize) -> FaceOut<'_> {
+        for a in [
+            &mut self.mass,
+            &mut self.to_low,
+            &mut self.to_high,
+            &mut self.tang,
+        ] {
+            a.resize(n, 0.0);
+        }
+        FaceOut {
+            mass: &mut self.mass[from..],
+            to_low: &mut self.to_low[from..],
+            to_high: &mut self.to_high[from..],
+            tang: &mut self.tang[from..],
+        }
+    }
+
+    /// Face `f` exchanges nothing (held by friction or a wall).
+    #[inline(always)]
+    pub(crate) fn clear(&mut self, f: usize) {
+        self.mass[f] = 0.0;
+        self.to_low[f] = 0.0;
+        self.to_high[f] = 0.0;
+        self.tang[f] = 0.0;
+    }
+}
+
+/// The update's buffers of a row: per cell, the wave-speed bound and the speed after the
+/// update.
+pub(crate) type Work = [Vec<f64>; 2];
+
+impl Kernel<'_> {
+    /// Row `r` of the input (any integer: mapped through the Y boundary).
+    #[inline(always)]
+    fn row_in<const TWO_D: bool>(&self, r: isize) -> RowIn<'_> {
+        let g = self.stage.grid;
+        let (jj, flip_y) = if TWO_D {
+            map(g.ny, self.stage.bc.y_min, self.stage.bc.y_max, r)
+        } else {
+            (0, false)
+        };
+        let span = jj * g.nx..(jj + 1) * g.nx;
+        let s = self.stage.input;
+        RowIn {
+            h: &s.h[span.clone()],
+            b: &self.bed[span.clone()],
+            qx: &s.qx[span.clone()],
+            qy: if TWO_D { &s.qy[span] } else { &[] },
+            flip_y,
+            lo: self.stage.bc.x_min,
+            hi: self.stage.bc.x_max,
+        }
+    }
+}
+
+impl Rows for Kernel<'_> {
+    type Row = Padded;
+    type Faces = Faces;
+    type Work = Work;
+    type Consts = Consts;
+
+    #[inline(always)]
+    fn stage(&self) -> &Stage<'_> {
+        &self.stage
+    }
+
+    #[inline(always)]
+    fn consts(&self) -> Consts {
+        Consts::of(&self.stage)
+    }
+
+    #[inline(always)]
+    fn gather<const TWO_D: bool>(&self, r: isize, row: &mut Padded) {
+        row.gather(&self.row_in::<TWO_D>(r));
+    }
+
+    #[inline(always)]
+    fn wet(row: &Padded) -> Span {
+        row.wet
+    }
+
+    /// The Y faces between rows `fj − 1` and `fj` (`fj` in 0..=ny) in columns `cols`, held
+    /// faces cleared. Returns the outflow rate through the domain's Y sides.
+    #[inline(always)]
+    fn y_faces<const SECOND: bool>(
+        &self,
+        k: &Consts,
+        fj: usize,
+        cols: Span,
+        rows: &[Padded; RING],
+        out: &mut Faces,
+    ) -> f64 {
+        let (nx, ny) = (self.stage.grid.nx, self.stage.grid.ny);
+        let (jl, jr) = (fj as isize - 1, fj as isize);
+        let (rl, rr) = (&rows[slot(jl)], &rows[slot(jr)]);
+        let lane = |r: isize| Lane::of(&rows[slot(r)], G + cols.lo..G + cols.hi, false);
+        // The outer rows matter only to the second-order reconstruction.
+        let (reach_l, reach_r) = if SECOND { (jl - 1, jr + 1) } else { (jl, jr) };
+        let stencil = [lane(reach_l), lane(jl), lane(jr), lane(reach_r)];
+        faces::<SECOND>(
+            cols.len(),
+            stencil,
+            k.gn,
+            k.inv_dy,
+            0.0,
+            out.out(nx, cols.lo),
+        );
+        // Faces between two cells at rest: held by a wall, or by friction (module docs).
+        let wall = (fj == 0 && self.stage.bc.y_min == Boundary::Wall)
+            || (fj == ny && self.stage.bc.y_max == Boundary::Wall);
+        for i in cols.lo..cols.hi {
+            let p = i + G;
+            if !(rl.rest[p] && rr.rest[p]) || (rl.h[p] <= 0.0 && rr.h[p] <= 0.0) {
+                continue;
+            }
+            let held = wall || {
+                // Centred X differences of ζ and B̃ on both rows.
+                let dz = 0.5 * ((rl.z[p + 1] - rl.z[p - 1]) + (rr.z[p + 1] - rr.z[p - 1]));
+                let db = 0.5 * ((rl.b[p + 1] - rl.b[p - 1]) + (rr.b[p + 1] - rr.b[p - 1]));
+                self.held(
+                    rl.h[p],
+                    rr.h[p],
+                    (rr.z[p] - rl.z[p]) * k.inv_dy,
+                    k.tan + dz * k.inv_2dxh,
+                    1.0 - k.sin * dz * k.inv_2dx,
+                    1.0 - k.sin * db * k.inv_2dx,
+                )
+            };
+            if held {
+                out.clear(i);
+            }
+        }
+        let dxh = self.stage.grid.dx / self.stage.ph.plane.cos;
+        let mut outflow = 0.0;
+        if fj == 0 {
+            for &m in &out.mass[cols.lo..cols.hi] {
+                outflow -= m * dxh;
+            }
+        } else if fj == ny {
+            for &m in &out.mass[cols.lo..cols.hi] {
+                outflow += m * dxh;
+            }
+        }
+        outflow
+    }
+
+    /// The X faces of row `j` that touch its cells `cells` (faces cells.lo..=cells.hi),
+    /// held faces cleared. Returns the outflow rate through the domain's X sides.
+    #[inline(always)]
+    fn x_faces<const TWO_D: bool, const SECOND: bool>(
+        &self,
+        k: &Consts,
+        j: usize,
+        cells: Span,
+        rows: &[Padded; RING],
+        out: &mut Faces,
+    ) -> f64 {
+        let nx = self.stage.grid.nx;
+        let ji = j as isize;
+        let row = &rows[slot(ji)];
+        // Face f lies between padded cells f + 1 and f + 2.
+        let (f0, n) = (cells.lo, cells.len() + 1);
+        let lane = Lane::of(row, f0..f0 + n + 3, true);
+        let stencil = if SECOND {
+            [
+                lane.shift(0, n),
+                lane.shift(1, n),
+                lane.shift(2, n),
+                lane.shift(3, n),
+            ]
+        } else {
+            [
+                lane.shift(1, n),
+                lane.shift(1, n),
+                lane.shift(2, n),
+                lane.shift(2, n),
+            ]
+        };
+        faces::<SECOND>(
+            n,
+            stencil,
+            k.gn,
+            k.inv_dxh,
+            k.half_g_sin,
+            out.out(nx + 1, f0),
+        );
+        // ∂Yζ at padded column p of this row, centred.
+        let dyz = |p: usize| {
+            if TWO_D {
+                (rows[slot(ji + 1)].z[p] - rows[slot(ji - 1)].z[p]) * k.inv_2dy
+            } else {
+                0.0
+            }
+        };
+        for f in f0..f0 + n {
+            let (pl, pr) = (f + 1, f + 2);
+            if !(row.rest[pl] && row.rest[pr]) || (row.h[pl] <= 0.0 && row.h[pr] <= 0.0) {
+                continue;
+            }
+            let wall = (f == 0 && self.stage.bc.x_min == Boundary::Wall)
+                || (f == nx && self.stage.bc.x_max == Boundary::Wall);
+            let held = wall || {
+                let dz = row.z[pr] - row.z[pl];
+                let s_t = if TWO_D {
+                    0.5 * (dyz(pl) + dyz(pr))
+                } else {
+                    0.0
+                };
+                self.held(
+                    row.h[pl],
+                    row.h[pr],
+                    k.tan + dz * k.inv_dxh,
+                    s_t,
+                    1.0 - k.sin * dz * k.inv_dx,
+                    1.0 - k.sin * (row.b[pr] - row.b[pl]) * k.inv_dx,
+                )
+            };
+            if held {
+                out.clear(f);
+            }
+        }
+        let ylen = if TWO_D { k.dy } else { 1.0 };
+        let mut outflow = 0.0;
+        if f0 + n == nx + 1 {
+            outflow += out.mass[nx] * ylen;
+        }
+        if f0 == 0 {
+            outflow -= out.mass[0] * ylen;
+        }
+        outflow
+    }
+
+    /// Row `j`'s residual from its faces, the update and the friction projection, into
+    /// `out` (this row's slices); `mu` gives μ_b(H, |U|). Only the cells `cells` can
+    /// change (every face outside them has two dry sides): the others stay dry and at rest.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn update<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
+        &self,
+        k: &Consts,
+        j: usize,
+        cells: Span,
+        rows: &[Padded; RING],
+        xf: &Faces,
+        yf: &[Faces; 2],
+        out: RowOut,
+        wave: &mut Work,
+        mu_of: M,
+        st: &mut Stats,
+    ) {
+        let nx = self.stage.grid.nx;
+        let ji = j as isize;
+        let row = &rows[slot(ji)];
+        let RowOut {
+            h: oh,
+            qx: oqx,
+            qy: oqy,
+            j: oj,
+            c: oc,
+            moving: om,
+        } = out;
+        // Cells that stay dry keep the Jacobian of the bed.
+        rest_outside::<TWO_D>(
+            cells,
+            [&mut *oh, &mut *oqx, &mut *oqy, &mut *oj, &mut *oc],
+            om,
+            |i| row.h[i + G],
+            |i| 1.0 - k.sin * (row.z[i + G + 1] - row.z[i + G - 1]) * k.inv_2dx,
+        );
+        if cells.is_empty() {
+            return;
+        }
+        let (lo, hi) = (cells.lo, cells.hi);
+        // ζ of the rows below and above (this row's in 1D, where they are not used).
+        let (zm, zp) = if TWO_D {
+            (&rows[slot(ji - 1)].z, &rows[slot(ji + 1)].z)
+        } else {
+            (&row.z, &row.z)
+        };
+        for w in wave.iter_mut() {
+            w.resize(nx, 0.0);
+        }
+        let [wa, ws] = wave;
+        let (wa, ws) = (&mut wa[lo..hi], &mut ws[lo..hi]);
+        // In 1D the Y faces are not used.
+        let (low, high) = (&yf[0], &yf[1]);
+        fn y<const TWO_D: bool>(a: &[f64], lo: usize) -> &[f64] {
+            if TWO_D { &a[lo..] } else { &[] }
+        }
+        let inp = CellsIn {
+            xm: &xf.mass[lo..],
+            xl: &xf.to_low[lo..],
+            xh: &xf.to_high[lo..],
+            xt: &xf.tang[lo..],
+            lm: y::<TWO_D>(&low.mass, lo),
+            lh: y::<TWO_D>(&low.to_high, lo),
+            hm: y::<TWO_D>(&high.mass, lo),
+            hl: y::<TWO_D>(&high.to_low, lo),
+            lt: y::<TWO_D>(&low.tang, lo),
+            ht: y::<TWO_D>(&high.tang, lo),
+            h0: &row.h[lo..],
+            qx0: &row.qx[lo..],
+            qy0: &row.qy[lo..],
+            z0: &row.z[lo..],
+            b0: &row.b[lo..],
+            zm: &zm[lo..],
+            zp: &zp[lo..],
+        };
+        let step = StepConsts {
+            dt: self.stage.dt,
+            rule: self.stage.ph.correction.rule(),
+            speed_max: self.stage.speed_max,
+        };
+        let oqy = if TWO_D { &mut oqy[lo..hi] } else { oqy };
+        let outs = [
+            &mut oh[lo..hi],
+            &mut oqx[lo..hi],
+            oqy,
+            &mut oj[lo..hi],
+            &mut oc[lo..hi],
+        ];
+        let om = &mut om[lo..hi];
+        let negative = match self.stage.needs {
+            Needs::BoundAndSpeed => {
+                update_cells::<TWO_D, M, NEED_ALL>(k, &step, &inp, outs, om, wa, ws, mu_of)
+            }
+            Needs::Speed => {
+                update_cells::<TWO_D, M, NEED_SPEED>(k, &step, &inp, outs, om, wa, ws, mu_of)
+            }
+            Needs::Nothing => {
+                update_cells::<TWO_D, M, NEED_NOTHING>(k, &step, &inp, outs, om, wa, ws, mu_of)
+            }
+        };
+        st.negative |= negative;
+        st.take_bounds(self.stage.needs, wa, ws);
+    }
+}
+
+/// What `update_cells` reads: one row's face contributions (X faces 0..=nx, and in 2D the
+/// Y faces below and above) and its padded cells with the ζ of the rows around it.
+struct CellsIn<'a> {
+    xm: &'a [f64],
+    xl: &'a [f64],
+    xh: &'a [f64],
+    xt: &'a [f64],
+    lm: &'a [f64],
+    lh: &'a [f64],
+    hm: &'a [f64],
+    hl: &'a [f64],
+    lt: &'a [f64],
+    ht: &'a [f64],
+    h0: &'a [f64],
+    qx0: &'a [f64],
+    qy0: &'a [f64],
+    z0: &'a [f64],
+    b0: &'a [f64],
+    zm: &'a [f64],
+    zp: &'a [f64],
+}
+
+/// The time step's constants of the update.
+struct StepConsts {
+    dt: f64,
+    rule: Rule,
+    speed_max: f64,
+}
+
+/// The residual, update and friction projection of a row of `nx` cells (see
+/// `Kernel::update`). Returns whether a cell would become negative. `NEED` says which of the
+/// wave bound and the speed are written to `wa`, `ws` (`Needs`). The outputs [H, qx, qy, J,
+/// C] come as an array: here that measured 10–20 % faster at second order than separate
+/// `&mut` parameters (the general sweep's face loop needs those: `curved_sweep::face_loop`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
+    k: &Consts,
+    step: &StepConsts,
+    inp: &CellsIn,
+    [oh, oqx, oqy, oj, oc]: [&mut [f64]; 5],
+    om: &mut [u8],
+    wa: &mut [f64],
+    ws: &mut [f64],
+    mu_of: M,
+) -> bool {
+    let nx = oh.len();
+    let CellsIn {
+        xm,
+        xl,
+        xh,
+        xt,
+        lm,
+        lh,
+        hm,
+        hl,
+        lt,
+        ht,
+        h0,
+        qx0,
+        qy0,
+        z0,
+        b0,
+        zm,
+        zp,
+    } = *inp;
+    let StepConsts {
+        dt,
+        rule,
+        speed_max,
+    } = *step;
+    // Every array is sliced to the length the loop reads, so that it has no bounds checks
+    // (an early exit keeps a loop scalar).
+    let w = nx + 2 * G;
+    let ny_ = if TWO_D { nx } else { 0 };
+    let (xm, xl, xh, xt) = (&xm[..nx + 1], &xl[..nx + 1], &xh[..nx + 1], &xt[..nx + 1]);
+    let (lm, lh, hm, hl, lt, ht) = (
+        &lm[..ny_],
+        &lh[..ny_],
+        &hm[..ny_],
+        &hl[..ny_],
+        &lt[..ny_],
+        &ht[..ny_],
+    );
+    let (h0, qx0, qy0, z0, b0, zm, zp) = (
+        &h0[..w],
+        &qx0[..w],
+        &qy0[..w],
+        &z0[..w],
+        &b0[..w],
+        &zm[..w],
+        &zp[..w],
+    );
+    let oqy = if TWO_D { &mut oqy[..nx] } else { oqy };
+    let (oqx, oj, oc, om, wa, ws) = (
+        &mut oqx[..nx],
+        &mut oj[..nx],
+        &mut oc[..nx],
+        &mut om[..nx],
+        &mut wa[..nx],
+        &mut ws[..nx],
+    );
+    let mut negative = 0u32;
+    for i in 0..nx {
+        let p = i + G;
+        let mut rh = xm[i] * k.inv_dxh - xm[i + 1] * k.inv_dxh;
+        let mut rqx = xh[i] + xl[i + 1];
+        let mut rqy = xt[i] - xt[i + 1];
+        if TWO_D {
+            // Low face: this cell is its high side; high face: its low side.
+            rh = rh + lm[i] * k.inv_dy - hm[i] * k.inv_dy;
+            rqy = rqy + lh[i] + hl[i];
+            rqx = rqx + lt[i] - ht[i];
+        }
+        let (h, qx, qy) = (h0[p], qx0[p], qy0[p]);
+        let hn0 = h + dt * rh;
+        // Round-off below zero is zero; anything more makes the step be redone.
+        let round_off = hn0 < 0.0 && hn0 > -1e-13 * h.max(1e-3);
+        // Counted, not or-ed: an integer sum is a reduction the vectoriser knows.
+        negative += ((hn0 < 0.0) & !round_off) as u32;
+        let hn = if round_off { 0.0 } else { hn0 };
+        let qxs = qx + dt * rqx;
+        let qys = if TWO_D { qy + dt * rqy } else { 0.0 };
+        let dzx = z0[p + 1] - z0[p - 1];
+        let dbx = b0[p + 1] - b0[p - 1];
+        let jac = 1.0 - k.sin * dzx * k.inv_2dx;
+        let wet = hn > H_DRY;
+        let speed_old = if h > H_DRY {
+            norm(qx, qy) * (1.0 / h)
+        } else {
+            0.0
+        };
+        let mu = mu_of(hn, speed_old);
+        let s_y = if TWO_D {
+            (zp[p] - zm[p]) * k.inv_2dy
+        } else {
+            0.0
+        };
+        let slope = norm(k.tan + dzx * k.inv_2dxh, s_y);
+        let c = rule.factor(&Local {
+            j: jac,
+            j_b: 1.0 - k.sin * dbx * k.inv_2dx,
+            slope,
+            mu,
+            speed: speed_old,
+            speed_max,
+        });
+        let qn = norm(qxs, qys);
+        let cap = dt * mu * c * k.gn * hn;
+        let f = 1.0 - cap / qn;
+        let keep = wet && qn > cap;
+        let nqx = if keep { qxs * f } else { 0.0 };
+        let nqy = if keep { qys * f } else { 0.0 };
+        oh[i] = hn;
+        oqx[i] = nqx;
+        if TWO_D {
+            oqy[i] = nqy;
+        }
+        oj[i] = jac;
+        oc[i] = if wet { c } else { 1.0 };
+        om[i] = (nqx != 0.0 || nqy != 0.0) as u8;
+        if NEED == NEED_NOTHING {
+            continue;
+        }
+        let inv_h = 1.0 / hn;
+        let (u, v) = (nqx * inv_h, nqy * inv_h);
+        if NEED == NEED_ALL {
+            let cw = (k.gn * hn).sqrt();
+            let a = if TWO_D {
+                (u.abs() + cw) * k.inv_dxh + (v.abs() + cw) * k.inv_dy
+            } else {
+                (u.abs() + cw) * k.inv_dxh
+            };
+            wa[i] = if wet { a } else { 0.0 };
+        }
+        ws[i] = if wet { norm(u, v) } else { 0.0 };
+    }
+    negative > 0
+}

@@ -1,0 +1,359 @@
+//! [`Solver`] owns a run and steps it: it chooses the time step from the CFL number, applies
+//! first order (forward Euler) or second order (Heun / SSP-RK2: two stages, then
+//! `solver::heun`), redoes a step with half the time step if it would make any thickness
+//! negative, and keeps count of the mass leaving the domain. It knows the model only
+//! through [`Model`]: each stage is the model's, and so are the wave bound, volumes,
+//! speeds and positions.
+
+use super::grid::{Boundaries, Boundary, Grid};
+use super::model::Model;
+use super::params::{Numerics, Order, Physics};
+use super::stage::{Needs, Out, Stage, Stats};
+use super::state::State;
+use crate::physics::topography::Topography;
+use crate::solver::general::GeneralModel;
+use crate::solver::rp::ReferencePlaneModel;
+
+/// Why a run cannot go on.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SolverError {
+    #[error("the fields have {got} cells, the grid {expected}")]
+    Size { expected: usize, got: usize },
+    #[error("periodic boundaries must be set on both sides of the {0} direction")]
+    Periodic(&'static str),
+    #[error("CFL number {0} is outside (0, 1]")]
+    Cfl(f64),
+    #[error("the thickness would become negative even with a time step of {dt:e} s at t = {t} s")]
+    Positivity { t: f64, dt: f64 },
+    #[error("the state is no longer finite at t = {t} s")]
+    NotFinite { t: f64 },
+}
+
+/// A running simulation.
+#[derive(Clone, Debug)]
+pub struct Solver {
+    pub grid: Grid,
+    pub boundaries: Boundaries,
+    pub physics: Physics,
+    pub numerics: Numerics,
+    /// The model family and its bed geometry, chosen when the solver is built.
+    model: Model,
+    pub state: State,
+    /// J used in the last step, per cell.
+    pub jacobian: Vec<f64>,
+    /// C used in the last step, per cell.
+    pub correction: Vec<f64>,
+    /// 1 where the cell moved (non-zero velocity) after the last step.
+    pub moving: Vec<u8>,
+    /// Volume that has left through the boundaries so far.
+    pub outflow: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// The last time step.
+    pub last_dt: f64,
+    stage1: State,
+    stage2: State,
+    amax: f64,
+    speed_max: f64,
+}
+
+impl Solver {
+    /// A solver of RPθ over `grid` with bed offset `bed` (B̃) and initial `state`.
+    pub fn new(
+        grid: Grid,
+        boundaries: Boundaries,
+        physics: Physics,
+        numerics: Numerics,
+        bed: Vec<f64>,
+        state: State,
+    ) -> Result<Self, SolverError> {
+        let n = grid.cells();
+        if bed.len() != n {
+            return Err(SolverError::Size {
+                expected: n,
+                got: bed.len(),
+            });
+        }
+        let model = Model::ReferencePlane(ReferencePlaneModel::new(bed));
+        Self::build(grid, boundaries, physics, numerics, model, state)
+    }
+
+    /// A solver of the general-topography model over the bed geometry `topography`.
+    pub fn on_topography(
+        grid: Grid,
+        boundaries: Boundaries,
+        physics: Physics,
+        numerics: Numerics,
+        topography: Topography,
+        state: State,
+    ) -> Result<Self, SolverError> {
+        let n = grid.cells();
+        if topography.b.len() != n {
+            return Err(SolverError::Size {
+                expected: n,
+                got: topography.b.len(),
+            });
+        }
+        let model = Model::General(GeneralModel::new(topography));
+        Self::build(grid, boundaries, physics, numerics, model, state)
+    }
+
+    fn build(
+        grid: Grid,
+        boundaries: Boundaries,
+        physics: Physics,
+        numerics: Numerics,
+        model: Model,
+        state: State,
+    ) -> Result<Self, SolverError> {
+        let n = grid.cells();
+        for len in [state.h.len(), state.qx.len()] {
+            if len != n {
+                return Err(SolverError::Size {
+                    expected: n,
+                    got: len,
+                });
+            }
+        }
+        if grid.is_2d() && state.qy.len() != n {
+            return Err(SolverError::Size {
+                expected: n,
+                got: state.qy.len(),
+            });
+        }
+        if (boundaries.x_min == Boundary::Periodic) != (boundaries.x_max == Boundary::Periodic) {
+            return Err(SolverError::Periodic("X"));
+        }
+        if (boundaries.y_min == Boundary::Periodic) != (boundaries.y_max == Boundary::Periodic) {
+            return Err(SolverError::Periodic("Y"));
+        }
+        if !(numerics.cfl > 0.0 && numerics.cfl <= 1.0) {
+            return Err(SolverError::Cfl(numerics.cfl));
+        }
+        let mut state = state;
+        if !grid.is_2d() {
+            state.qy.clear();
+        }
+        let (amax, speed_max) = model.family().wave_bound(&grid, &physics, &state);
+        let mut solver = Solver {
+            model,
+            jacobian: vec![1.0; n],
+            correction: vec![1.0; n],
+            moving: state.qx.iter().map(|&q| (q != 0.0) as u8).collect(),
+            stage1: state.clone(),
+            stage2: state.clone(),
+            grid,
+            boundaries,
+            physics,
+            numerics,
+            state,
+            outflow: 0.0,
+            steps: 0,
+            last_dt: 0.0,
+            amax,
+            speed_max,
+        };
+        // A stage with Δt = 0 fills J, C and the moving flags of the initial state.
+        solver.stage(false, 0.0, speed_max);
+        Ok(solver)
+    }
+
+    /// Simulated time.
+    pub fn time(&self) -> f64 {
+        self.state.t
+    }
+
+    /// The time step the CFL condition allows now (infinite when nothing is wet).
+    pub fn stable_dt(&self) -> f64 {
+        if self.amax > 0.0 {
+            self.numerics.cfl / self.amax
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Maximum speed over the domain.
+    pub fn max_speed(&self) -> f64 {
+        self.speed_max
+    }
+
+    /// The model family of the run.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The bed per cell: B̃ (RPθ) or the bed elevation B (general topography).
+    pub fn bed(&self) -> &[f64] {
+        self.model.family().bed()
+    }
+
+    /// The bed geometry of the general-topography model; `None` for RPθ.
+    pub fn topography(&self) -> Option<&Topography> {
+        self.model.family().topography()
+    }
+
+    /// Area of one cell in the reference plane (ΔX̂ ΔY); for the general model, the
+    /// horizontal area ΔX ΔY (the volume of cell k is then H_k / c_k times it).
+    pub fn cell_area(&self) -> f64 {
+        self.model.family().cell_area(&self.grid, &self.physics)
+    }
+
+    /// Volume of material in the domain.
+    pub fn mass(&self) -> f64 {
+        self.model.family().mass_sum(&self.state.h) * self.cell_area()
+    }
+
+    /// Volume of material in cell k (H ΔX̂ ΔY, or H/c ΔX ΔY for the general model).
+    #[inline]
+    pub fn volume(&self, k: usize) -> f64 {
+        self.model.volume(k, self.state.h[k], self.cell_area())
+    }
+
+    /// Speed of the material in cell k: |(U, V)| for RPθ, the norm of the 3D velocity of
+    /// eq. (31), √(c²|U′|² + (s·U′)²), for the general model.
+    #[inline]
+    pub fn speed(&self, k: usize) -> f64 {
+        let (u, v) = self.state.velocity(k);
+        self.model.speed(k, u, v)
+    }
+
+    /// Steps the general-topography model with its plain face-by-face kernel
+    /// (`solver::general::reference`) instead of the vectorised sweep: the two give the
+    /// same results bit for bit, and tests compare them. No effect on RPθ.
+    pub fn set_reference_kernel(&mut self, on: bool) {
+        self.model.set_reference_kernel(on);
+    }
+
+    /// Whether this is the general-topography model (eq. 32) rather than RPθ.
+    pub fn is_general(&self) -> bool {
+        self.model.is_general()
+    }
+
+    /// Cartesian position (x, z, y), z up, of the point at normal distance `w` above the bed
+    /// of cell (i, j): eq. (5) for RPθ, eq. (30) for the general model.
+    pub fn point(&self, i: usize, j: usize, w: f64) -> (f64, f64, f64) {
+        self.model
+            .family()
+            .point(&self.grid, &self.physics, i, j, w)
+    }
+
+    /// The Cartesian slope of the free surface |∂x η| at cell (i, j), centred differences
+    /// (the 2D measure of eq. 41 divided by |J|).
+    pub fn cartesian_slope(&self, i: usize, j: usize) -> f64 {
+        self.model
+            .family()
+            .cartesian_slope(&self.grid, &self.physics, &self.state.h, i, j)
+    }
+
+    fn stage(&mut self, from_stage1: bool, dt: f64, speed_max: f64) -> Stats {
+        let (input, output) = if from_stage1 {
+            (&self.stage1, &mut self.stage2)
+        } else {
+            (&self.state, &mut self.stage1)
+        };
+        let out = Out {
+            state: &mut *output,
+            j: &mut self.jacobian,
+            c: &mut self.correction,
+            moving: &mut self.moving,
+        };
+        let second = self.numerics.order == Order::Second;
+        let needs = match (second, from_stage1) {
+            (false, _) => Needs::BoundAndSpeed,
+            (true, false) => Needs::Speed,
+            (true, true) => Needs::Nothing,
+        };
+        let stage = Stage {
+            grid: &self.grid,
+            bc: self.boundaries,
+            ph: self.physics,
+            second,
+            input,
+            speed_max,
+            dt,
+            coulomb_mu: self.physics.friction.coulomb_mu(),
+            needs,
+        };
+        let st = self.model.stage(stage, out);
+        output.t = input.t + dt;
+        st
+    }
+    /// Advances by one time step of at most `dt_cap`; returns the step taken.
+    pub fn step(&mut self, dt_cap: f64) -> Result<f64, SolverError> {
+        let mut dt = self.stable_dt().min(dt_cap);
+        if !dt.is_finite() {
+            // Nothing is wet: time passes and nothing happens.
+            dt = dt_cap;
+            self.state.t += dt;
+            self.last_dt = dt;
+            self.steps += 1;
+            return Ok(dt);
+        }
+        for _ in 0..40 {
+            let s1 = self.stage(false, dt, self.speed_max);
+            if s1.negative {
+                dt *= 0.5;
+                continue;
+            }
+            match self.numerics.order {
+                Order::First => {
+                    std::mem::swap(&mut self.state, &mut self.stage1);
+                    self.finish(dt, s1.outflow_rate, s1.amax, s1.speed_max)?;
+                    return Ok(dt);
+                }
+                Order::Second => {
+                    let s2 = self.stage(true, dt, s1.speed_max);
+                    if s2.negative {
+                        dt *= 0.5;
+                        continue;
+                    }
+                    // Heun: average of the initial state and the second stage.
+                    let (a, s) = self.model.heun_average(
+                        &self.grid,
+                        &self.physics,
+                        &mut self.state,
+                        &self.stage2,
+                        &mut self.moving,
+                    );
+                    self.state.t = self.stage1.t; // t + Δt: Heun's two stages span one step
+                    self.finish(dt, 0.5 * (s1.outflow_rate + s2.outflow_rate), a, s)?;
+                    return Ok(dt);
+                }
+            }
+        }
+        Err(SolverError::Positivity {
+            t: self.state.t,
+            dt,
+        })
+    }
+
+    fn finish(
+        &mut self,
+        dt: f64,
+        outflow_rate: f64,
+        amax: f64,
+        speed_max: f64,
+    ) -> Result<(), SolverError> {
+        if !amax.is_finite() {
+            return Err(SolverError::NotFinite { t: self.state.t });
+        }
+        self.outflow += outflow_rate * dt;
+        self.amax = amax;
+        self.speed_max = speed_max;
+        self.last_dt = dt;
+        self.steps += 1;
+        Ok(())
+    }
+
+    /// Steps until time `t` exactly (the last step is shortened to land on it).
+    pub fn advance_to(&mut self, t: f64) -> Result<(), SolverError> {
+        while self.state.t < t {
+            let left = t - self.state.t;
+            self.step(left)?;
+            if t - self.state.t <= 1e-12 * t.abs().max(1.0) {
+                self.state.t = t;
+            }
+        }
+        Ok(())
+    }
+}

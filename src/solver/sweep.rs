@@ -1,0 +1,450 @@
+//! The sweep driver that runs a stage of any model: bands of whole rows in parallel, each
+//! band swept in order with a ring of padded input rows, so that every face is computed once
+//! and nothing round-trips through a whole-grid buffer. Like Clawpack's stepper, which is
+//! passed a Riemann solver and knows nothing of it, the driver knows nothing of the
+//! equations: a model implements [`Rows`] (gather a row, its X faces, the Y faces between two
+//! rows, the cell update of a row) and the driver calls it.
+//!
+//! For a band starting at row j0 the driver keeps rows j − 2..=j + 2 around the current row
+//! j in the ring (the second-order stencil of the faces of rows j and j + 1, and the wet
+//! cells of row j + 1), and for each row: gathers row j + 2, computes the Y faces above row
+//! j (those below were computed for the previous row), the X faces of row j, and the update
+//! of row j. Only the cells with a wet cell among themselves and their four neighbours are
+//! handed to the model ([`active_columns`]); the others provably stay dry and at rest.
+//!
+//! The order (first or second), the friction law's μ (constant for Coulomb) and the CPU's
+//! vector width (AVX2, checked at run time) are chosen once per band and passed down as
+//! const and generic parameters, so that the model's loops are compiled once per case and
+//! vectorised: this changes no result, since vector square roots and divisions are
+//! correctly rounded like scalar ones and no operation is fused.
+//!
+//! Also here, shared by the models' row buffers: [`Span`] (a range of columns),
+//! [`pad_row`] (a row with `G` ghost cells a side mapped through the X boundaries) and
+//! [`RowOut`] (a band's or a row's slices of the stage's outputs).
+
+use rayon::prelude::*;
+
+use super::grid::{Boundary, Grid, map};
+use super::stage::{Out, Stage, Stats};
+
+/// Ghost cells on each side of a padded row (the second-order stencil reaches two cells).
+pub(crate) const G: usize = 2;
+
+/// Bands have at least this many rows (each band recomputes one row of Y faces).
+const MIN_BAND_ROWS: usize = 8;
+
+/// One band's (or one row's) slices of the stage's outputs.
+pub(crate) struct RowOut<'a> {
+    pub h: &'a mut [f64],
+    pub qx: &'a mut [f64],
+    /// Empty in 1D.
+    pub qy: &'a mut [f64],
+    pub j: &'a mut [f64],
+    pub c: &'a mut [f64],
+    pub moving: &'a mut [u8],
+}
+
+impl<'a> RowOut<'a> {
+    /// The first `n` cells, and the rest.
+    pub(crate) fn split(self, n: usize) -> (RowOut<'a>, RowOut<'a>) {
+        let (h, h2) = self.h.split_at_mut(n);
+        let (qx, qx2) = self.qx.split_at_mut(n);
+        let (qy, qy2) = if self.qy.is_empty() {
+            (self.qy, &mut [][..])
+        } else {
+            self.qy.split_at_mut(n)
+        };
+        let (j, j2) = self.j.split_at_mut(n);
+        let (c, c2) = self.c.split_at_mut(n);
+        let (m, m2) = self.moving.split_at_mut(n);
+        (
+            RowOut {
+                h,
+                qx,
+                qy,
+                j,
+                c,
+                moving: m,
+            },
+            RowOut {
+                h: h2,
+                qx: qx2,
+                qy: qy2,
+                j: j2,
+                c: c2,
+                moving: m2,
+            },
+        )
+    }
+}
+
+/// The cells of a row outside `cells` (no wet cell among them and their neighbours, so
+/// every face they have is dry on both sides) after a stage: H + 0, as a zero residual
+/// gives, at rest, J = `jac(i)` (the bed's), C = 1, not moving.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn rest_outside<const TWO_D: bool>(
+    cells: Span,
+    [oh, oqx, oqy, oj, oc]: [&mut [f64]; 5],
+    om: &mut [u8],
+    h: impl Fn(usize) -> f64,
+    jac: impl Fn(usize) -> f64,
+) {
+    let nx = oh.len();
+    for i in (0..cells.lo.min(nx)).chain(cells.hi.max(cells.lo)..nx) {
+        oh[i] = h(i) + 0.0;
+        oqx[i] = 0.0;
+        if TWO_D {
+            oqy[i] = 0.0;
+        }
+        oj[i] = jac(i);
+        oc[i] = 1.0;
+        om[i] = 0;
+    }
+}
+
+/// Runs a stage as bands of whole rows in parallel, two bands per thread (four cost more in
+/// band edges than they gave in balance: 2-thread speed-up 1.65 instead of 1.82 on 256²;
+/// one band in 1D): `band(two_d, j0, out, scratch)` sweeps the rows of `out` from
+/// row j0 with that band's buffers, kept in `scratch` between stages.
+pub(crate) fn sweep_bands<S: Default + Send>(
+    grid: &Grid,
+    out: Out<'_>,
+    scratch: &mut Vec<S>,
+    band: impl Fn(bool, usize, RowOut, &mut S) -> Stats + Sync,
+) -> Stats {
+    let (nx, ny) = (grid.nx, grid.ny);
+    let s = out.state;
+    if !grid.is_2d() {
+        scratch.resize_with(1, Default::default);
+        let o = RowOut {
+            h: &mut s.h,
+            qx: &mut s.qx,
+            qy: &mut [],
+            j: out.j,
+            c: out.c,
+            moving: out.moving,
+        };
+        return band(false, 0, o, &mut scratch[0]);
+    }
+    let rows = ny
+        .div_ceil(2 * rayon::current_num_threads())
+        .max(MIN_BAND_ROWS);
+    scratch.resize_with(ny.div_ceil(rows), Default::default);
+    let chunk = rows * nx;
+    (
+        s.h.par_chunks_mut(chunk),
+        s.qx.par_chunks_mut(chunk),
+        s.qy.par_chunks_mut(chunk),
+        out.j.par_chunks_mut(chunk),
+        out.c.par_chunks_mut(chunk),
+        out.moving.par_chunks_mut(chunk),
+        scratch.par_iter_mut(),
+    )
+        .into_par_iter()
+        .enumerate()
+        .map(|(b, (h, qx, qy, j, c, moving, sc))| {
+            let o = RowOut {
+                h,
+                qx,
+                qy,
+                j,
+                c,
+                moving,
+            };
+            band(true, b * rows, o, sc)
+        })
+        .reduce(Stats::default, Stats::merge)
+}
+
+/// The cells from the first to the last with H > 0 (empty when all are dry).
+#[inline(always)]
+pub(crate) fn wet_span(h: &[f64]) -> Span {
+    match h.iter().position(|&x| x > 0.0) {
+        Some(lo) => Span {
+            lo,
+            hi: h.iter().rposition(|&x| x > 0.0).map_or(lo, |i| i) + 1,
+        },
+        None => Span::EMPTY,
+    }
+}
+
+/// The columns of a row that can change, from the wet span `w` (padded indices) of the row
+/// and of its neighbour rows: one more cell on each side (the X neighbours), clipped to the
+/// row's `nx` columns.
+#[inline(always)]
+pub(crate) fn active_columns(w: Span, nx: usize) -> Span {
+    if w.is_empty() {
+        return Span::EMPTY;
+    }
+    let lo = w.lo.saturating_sub(1).max(G) - G;
+    let hi = (w.hi + 1).clamp(G, G + nx) - G;
+    if lo < hi {
+        Span { lo, hi }
+    } else {
+        Span::EMPTY
+    }
+}
+
+/// A half-open range of indices, `lo..hi` (empty when `lo >= hi`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Span {
+    pub lo: usize,
+    pub hi: usize,
+}
+
+impl Span {
+    pub(crate) const EMPTY: Span = Span { lo: 0, hi: 0 };
+
+    #[inline(always)]
+    pub(crate) fn is_empty(self) -> bool {
+        self.lo >= self.hi
+    }
+
+    #[inline(always)]
+    pub(crate) fn len(self) -> usize {
+        self.hi.saturating_sub(self.lo)
+    }
+
+    /// The smallest span holding both.
+    #[inline(always)]
+    pub(crate) fn hull(self, o: Span) -> Span {
+        match (self.is_empty(), o.is_empty()) {
+            (true, _) => o,
+            (_, true) => self,
+            _ => Span {
+                lo: self.lo.min(o.lo),
+                hi: self.hi.max(o.hi),
+            },
+        }
+    }
+}
+
+/// Row `src` (nx cells) into `dst`, padded with `G` ghost cells a side mapped through the X
+/// boundaries; `reverse` for the normal momentum, which a wall mirrors.
+#[inline(always)]
+pub(crate) fn pad_row(src: &[f64], dst: &mut Vec<f64>, lo: Boundary, hi: Boundary, reverse: bool) {
+    let nx = src.len();
+    let w = nx + 2 * G;
+    dst.resize(w, 0.0);
+    dst[G..G + nx].copy_from_slice(src);
+    for p in (0..G).chain(G + nx..w) {
+        let (ii, flip) = map(nx, lo, hi, p as isize - G as isize);
+        dst[p] = if reverse && flip { -src[ii] } else { src[ii] };
+    }
+}
+
+/// Padded rows a band keeps: the second-order stencil of row j reaches rows j − 2..=j + 2.
+pub(crate) const RING: usize = 5;
+
+/// Ring slot of row `r`.
+#[inline(always)]
+pub(crate) fn slot(r: isize) -> usize {
+    r.rem_euclid(RING as isize) as usize
+}
+
+/// What a model gives the sweep driver: its row buffers and the four operations on them.
+/// Each operation works on the rows of the ring (`rows[slot(r)]` holds row r) and only on
+/// the columns it is given; `TWO_D` and `SECOND` are the grid's dimension and the order.
+pub(crate) trait Rows: Sync {
+    /// One row of the input, mapped through the boundaries and padded with `G` ghost cells.
+    type Row: Default + Send + std::fmt::Debug;
+    /// What a row of faces gives the cells on its two sides.
+    type Faces: Default + Send + std::fmt::Debug;
+    /// The update's buffers for one row.
+    type Work: Default + Send + std::fmt::Debug;
+    /// Constants of a stage, computed once per band.
+    type Consts;
+
+    /// What the stage reads.
+    fn stage(&self) -> &Stage<'_>;
+    fn consts(&self) -> Self::Consts;
+    /// Fills `row` with row `r` of the input (any integer: mapped through the Y boundary).
+    fn gather<const TWO_D: bool>(&self, r: isize, row: &mut Self::Row);
+    /// The padded cells of a row from the first to the last with H > 0.
+    fn wet(row: &Self::Row) -> Span;
+    /// The Y faces between rows `fj − 1` and `fj` (`fj` in 0..=ny) in columns `cols`, held
+    /// faces cleared; returns the outflow rate through the domain's Y sides.
+    fn y_faces<const SECOND: bool>(
+        &self,
+        k: &Self::Consts,
+        fj: usize,
+        cols: Span,
+        rows: &[Self::Row; RING],
+        out: &mut Self::Faces,
+    ) -> f64;
+    /// The X faces of row `j` that touch its cells `cells` (faces cells.lo..=cells.hi),
+    /// held faces cleared; returns the outflow rate through the domain's X sides.
+    fn x_faces<const TWO_D: bool, const SECOND: bool>(
+        &self,
+        k: &Self::Consts,
+        j: usize,
+        cells: Span,
+        rows: &[Self::Row; RING],
+        out: &mut Self::Faces,
+    ) -> f64;
+    /// Row `j`'s residual from its X faces `xf` and the Y faces below and above it `yf`,
+    /// the update and the friction projection into `out` (this row's slices), `mu_of`
+    /// giving μ_b(H, |U|). Only `cells` can change; the others stay dry and at rest.
+    #[allow(clippy::too_many_arguments)]
+    fn update<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
+        &self,
+        k: &Self::Consts,
+        j: usize,
+        cells: Span,
+        rows: &[Self::Row; RING],
+        xf: &Self::Faces,
+        yf: &[Self::Faces; 2],
+        out: RowOut,
+        work: &mut Self::Work,
+        mu_of: M,
+        st: &mut Stats,
+    );
+}
+
+/// A band's buffers, kept between stages (the model holds one per band): the ring of
+/// padded rows `R`, the faces `F` of the current row (X) and below and above it (Y), and the
+/// update's buffers `W`.
+#[derive(Debug, Default)]
+pub(crate) struct Band<R, F, W> {
+    rows: [R; RING],
+    xf: F,
+    yf: [F; 2],
+    work: W,
+}
+
+/// The band buffers of model `K`.
+pub(crate) type BandOf<K> = Band<<K as Rows>::Row, <K as Rows>::Faces, <K as Rows>::Work>;
+
+/// Buffers a step rebuilds whenever they do not fit (the sweeps' band buffers, the padded bed
+/// geometry): a cloned solver starts with empty ones rather than copying them, since the
+/// visualiser clones its runs for every snapshot it shows (12 MB of padded geometry on a
+/// 512 × 512 general-topography grid).
+#[derive(Debug, Default)]
+pub(crate) struct Cache<T>(pub T);
+
+impl<T: Default> Clone for Cache<T> {
+    fn clone(&self) -> Self {
+        Cache(T::default())
+    }
+}
+
+/// Runs a stage of model `k` over the whole grid: bands of rows in parallel.
+pub(crate) fn run<K: Rows>(k: &K, out: Out<'_>, bands: &mut Vec<BandOf<K>>) -> Stats {
+    sweep_bands(k.stage().grid, out, bands, |two_d, j0, o, b| {
+        if two_d {
+            band_any::<K, true>(k, j0, o, b)
+        } else {
+            band_any::<K, false>(k, j0, o, b)
+        }
+    })
+}
+
+/// `band` with the widest vector instructions the CPU has (checked once per process; the
+/// results are the same bit for bit).
+#[inline(always)]
+fn band_any<K: Rows, const TWO_D: bool>(k: &K, j0: usize, out: RowOut, b: &mut BandOf<K>) -> Stats {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { band_avx2::<K, TWO_D>(k, j0, out, b) };
+    }
+    band_order::<K, TWO_D>(k, j0, out, b)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn band_avx2<K: Rows, const TWO_D: bool>(
+    k: &K,
+    j0: usize,
+    out: RowOut,
+    b: &mut BandOf<K>,
+) -> Stats {
+    band_order::<K, TWO_D>(k, j0, out, b)
+}
+
+/// `band` for the scheme's order and friction law.
+#[inline(always)]
+fn band_order<K: Rows, const TWO_D: bool>(
+    k: &K,
+    j0: usize,
+    out: RowOut,
+    b: &mut BandOf<K>,
+) -> Stats {
+    let s = k.stage();
+    let g = s.ph.g;
+    let friction = s.ph.friction;
+    match (s.second, s.coulomb_mu) {
+        (true, Some(m)) => band::<K, TWO_D, true, _>(k, j0, out, b, move |_, _| m),
+        (false, Some(m)) => band::<K, TWO_D, false, _>(k, j0, out, b, move |_, _| m),
+        (true, None) => band::<K, TWO_D, true, _>(k, j0, out, b, move |h, u| friction.mu(h, u, g)),
+        (false, None) => {
+            band::<K, TWO_D, false, _>(k, j0, out, b, move |h, u| friction.mu(h, u, g))
+        }
+    }
+}
+
+/// The cells of row `j` that can change in this stage: those with a wet cell among
+/// themselves and their four neighbours (rows j − 1..=j + 1 must be in the ring).
+#[inline(always)]
+fn active<K: Rows, const TWO_D: bool>(rows: &[K::Row; RING], j: isize, nx: usize) -> Span {
+    let w = if TWO_D {
+        K::wet(&rows[slot(j - 1)])
+            .hull(K::wet(&rows[slot(j)]))
+            .hull(K::wet(&rows[slot(j + 1)]))
+    } else {
+        K::wet(&rows[slot(j)])
+    };
+    active_columns(w, nx)
+}
+
+/// One stage on the rows j0.. of `out` (a band of whole rows), sweeping them in order with
+/// the ring of padded rows: each row's X faces, and each Y face once.
+#[inline(always)]
+fn band<K: Rows, const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> f64 + Copy>(
+    k: &K,
+    j0: usize,
+    out: RowOut,
+    b: &mut BandOf<K>,
+    mu_of: M,
+) -> Stats {
+    let c = k.consts();
+    let nx = k.stage().grid.nx;
+    let n_rows = out.h.len() / nx;
+    let mut st = Stats::default();
+    let Band { rows, xf, yf, work } = b;
+    let j0i = j0 as isize;
+    let mut cells;
+    if TWO_D {
+        for r in j0i - 2..j0i + 2 {
+            k.gather::<true>(r, &mut rows[slot(r)]);
+        }
+        let below = active::<K, true>(rows, j0i - 1, nx);
+        cells = active::<K, true>(rows, j0i, nx);
+        st.outflow_rate += k.y_faces::<SECOND>(&c, j0, below.hull(cells), rows, &mut yf[0]);
+    } else {
+        k.gather::<false>(0, &mut rows[slot(0)]);
+        cells = active::<K, false>(rows, 0, nx);
+    }
+    let mut out = out;
+    for j in j0..j0 + n_rows {
+        let ji = j as isize;
+        let mut above = Span::EMPTY;
+        if TWO_D {
+            k.gather::<true>(ji + 2, &mut rows[slot(ji + 2)]);
+            above = active::<K, true>(rows, ji + 1, nx);
+            st.outflow_rate += k.y_faces::<SECOND>(&c, j + 1, cells.hull(above), rows, &mut yf[1]);
+        }
+        if !cells.is_empty() {
+            st.outflow_rate += k.x_faces::<TWO_D, SECOND>(&c, j, cells, rows, xf);
+        }
+        let (this, rest) = out.split(nx);
+        k.update::<TWO_D, M>(&c, j, cells, rows, xf, yf, this, work, mu_of, &mut st);
+        out = rest;
+        if TWO_D {
+            yf.swap(0, 1);
+            cells = above;
+        }
+    }
+    st
+}
