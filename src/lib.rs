@@ -12,8 +12,9 @@
 //! - [`physics`]: the paper's equations without numerics: [`physics::friction`] (eqs. 3, 4),
 //!   [`physics::correction`] (Table 1, eqs. 13, 15), [`physics::reference_plane`]
 //!   (eqs. 5, 6, 12, 34–36), [`physics::topography`] (eqs. 28, 31, 33, 43).
-//! - [`solver`]: the finite-volume schemes; [`solver::scheme`] (RPθ) and [`solver::curved`]
-//!   (general topography) state their discrete equations.
+//! - [`solver`]: the finite-volume schemes: a time stepper and a sweep driver shared by the
+//!   models, and one folder per model, [`solver::rp`] (RPθ) and [`solver::general`]
+//!   (general topography), each stating its discrete equations (`ARCHITECTURE.md`).
 //! - [`scene`]: RON scene files, validation, formulas, rasters, analytic beds, `--set`
 //!   overrides.
 //! - [`output`]: CSV files written atomically.

@@ -9,7 +9,7 @@
 //!   At rest (Fr = 0) the threshold is μ_start(h).
 //!
 //! Friction is a threshold, not a drag: how it is applied (a projection that stops material
-//! exactly and never reverses a velocity) is the scheme's business, see `solver::scheme`.
+//! exactly and never reverses a velocity) is the scheme's business, see `solver::rp`.
 
 /// Parameters of the Pouliquen–Forterre law, angles in radians, lengths in metres.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -49,7 +49,7 @@ pub struct FaceFlux {
     /// Tangential momentum flux.
     pub tang: f64,
     /// The pressure part of `mom_l`: the HLL interface pressure minus p(h*_L) (the general
-    /// topography scheme needs the pressure apart from the advection, `solver::curved`).
+    /// topography scheme needs the pressure apart from the advection, `solver::general`).
     pub pres_l: f64,
     /// The pressure part of `mom_r`.
     pub pres_r: f64,
@@ -66,7 +66,7 @@ pub fn hydrostatic_hll(l: Side, r: Side, gn: f64) -> FaceFlux {
     let wet_l = hl > 0.0;
     let wet_r = hr > 0.0;
     // No early return for two dry sides: every choice below is a select, so that a loop of
-    // faces vectorises (`solver::lanes`). Dry on both sides gives h = u = 0 and s_L = s_R = 0,
+    // faces vectorises (`solver::sweep`). Dry on both sides gives h = u = 0 and s_L = s_R = 0,
     // so the upwind branch returns the zero flux.
     let cl = (gn * hl).sqrt();
     let cr = (gn * hr).sqrt();

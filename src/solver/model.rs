@@ -2,11 +2,13 @@
 //! plane ([`rp`](super::rp), eqs. 21 and 37) or the general-topography model
 //! ([`general`](super::general), eq. 32). Each is a folder that implements [`Family`], what
 //! the time stepper and the diagnostics ask of a model; the stepper calls [`Model`], which
-//! passes each call on to the family of the run, and never looks at which one it is. A
+//! passes each call on to the family of the run (statically: the calls inline), and never
+//! looks at which one it is. A
 //! third model is a third folder and a third variant here.
 
 use super::general::GeneralModel;
 use super::grid::Grid;
+use super::heun;
 use super::params::Physics;
 use super::rp::ReferencePlaneModel;
 use super::stage::{Out, Stage, Stats};
@@ -27,16 +29,6 @@ pub(crate) trait Family {
     /// The wave-speed bound (1/s: the CFL condition is Δt ≤ CFL / bound) and the largest
     /// speed of a state.
     fn wave_bound(&self, grid: &Grid, ph: &Physics, s: &State) -> (f64, f64);
-    /// Heun's average `state = (state + stage2)/2` with its moving flags, and the wave
-    /// bound and largest speed of the result.
-    fn heun_average(
-        &self,
-        grid: &Grid,
-        ph: &Physics,
-        state: &mut State,
-        stage2: &State,
-        moving: &mut [u8],
-    ) -> (f64, f64);
     /// The area that a cell's H multiplies into a volume.
     fn cell_area(&self, grid: &Grid, ph: &Physics) -> f64;
     /// Σ of what H multiplies into volume over the cells (Σ H, or Σ H/c).
@@ -76,10 +68,16 @@ macro_rules! each {
 }
 
 impl Model {
-    /// The family as the trait the stepper uses.
+    /// The bed per cell: B̃ (RPθ) or the bed elevation B (general topography).
     #[inline]
-    pub(crate) fn family(&self) -> &dyn Family {
-        each!(self, m => m)
+    pub fn bed(&self) -> &[f64] {
+        each!(self, m => m.bed())
+    }
+
+    /// The bed geometry of the general-topography model; `None` for RPθ.
+    #[inline]
+    pub fn topography(&self) -> Option<&Topography> {
+        each!(self, m => m.topography())
     }
 
     /// Whether this is the general-topography model.
@@ -91,6 +89,8 @@ impl Model {
         each!(self, m => m.stage(stage, out))
     }
 
+    /// Heun's average `state = (state + stage2)/2` with its moving flags, and the wave
+    /// bound and largest speed of the result, with the model's bound (`heun::CellBound`).
     pub(crate) fn heun_average(
         &self,
         grid: &Grid,
@@ -99,11 +99,47 @@ impl Model {
         stage2: &State,
         moving: &mut [u8],
     ) -> (f64, f64) {
-        each!(self, m => m.heun_average(grid, ph, state, stage2, moving))
+        each!(self, m => heun::average(grid, ph, m, state, stage2, moving))
     }
 
     pub(crate) fn set_reference_kernel(&mut self, on: bool) {
         each!(self, m => m.set_reference_kernel(on))
+    }
+
+    pub(crate) fn wave_bound(&self, grid: &Grid, ph: &Physics, s: &State) -> (f64, f64) {
+        each!(self, m => m.wave_bound(grid, ph, s))
+    }
+
+    #[inline]
+    pub(crate) fn cell_area(&self, grid: &Grid, ph: &Physics) -> f64 {
+        each!(self, m => m.cell_area(grid, ph))
+    }
+
+    pub(crate) fn mass_sum(&self, h: &[f64]) -> f64 {
+        each!(self, m => m.mass_sum(h))
+    }
+
+    #[inline]
+    pub(crate) fn point(
+        &self,
+        grid: &Grid,
+        ph: &Physics,
+        i: usize,
+        j: usize,
+        w: f64,
+    ) -> (f64, f64, f64) {
+        each!(self, m => m.point(grid, ph, i, j, w))
+    }
+
+    pub(crate) fn cartesian_slope(
+        &self,
+        grid: &Grid,
+        ph: &Physics,
+        h: &[f64],
+        i: usize,
+        j: usize,
+    ) -> f64 {
+        each!(self, m => m.cartesian_slope(grid, ph, h, i, j))
     }
 
     #[inline]

@@ -134,7 +134,7 @@ impl Solver {
         if !grid.is_2d() {
             state.qy.clear();
         }
-        let (amax, speed_max) = model.family().wave_bound(&grid, &physics, &state);
+        let (amax, speed_max) = model.wave_bound(&grid, &physics, &state);
         let mut solver = Solver {
             model,
             jacobian: vec![1.0; n],
@@ -184,23 +184,23 @@ impl Solver {
 
     /// The bed per cell: B̃ (RPθ) or the bed elevation B (general topography).
     pub fn bed(&self) -> &[f64] {
-        self.model.family().bed()
+        self.model.bed()
     }
 
     /// The bed geometry of the general-topography model; `None` for RPθ.
     pub fn topography(&self) -> Option<&Topography> {
-        self.model.family().topography()
+        self.model.topography()
     }
 
     /// Area of one cell in the reference plane (ΔX̂ ΔY); for the general model, the
     /// horizontal area ΔX ΔY (the volume of cell k is then H_k / c_k times it).
     pub fn cell_area(&self) -> f64 {
-        self.model.family().cell_area(&self.grid, &self.physics)
+        self.model.cell_area(&self.grid, &self.physics)
     }
 
     /// Volume of material in the domain.
     pub fn mass(&self) -> f64 {
-        self.model.family().mass_sum(&self.state.h) * self.cell_area()
+        self.model.mass_sum(&self.state.h) * self.cell_area()
     }
 
     /// Volume of material in cell k (H ΔX̂ ΔY, or H/c ΔX ΔY for the general model).
@@ -232,16 +232,13 @@ impl Solver {
     /// Cartesian position (x, z, y), z up, of the point at normal distance `w` above the bed
     /// of cell (i, j): eq. (5) for RPθ, eq. (30) for the general model.
     pub fn point(&self, i: usize, j: usize, w: f64) -> (f64, f64, f64) {
-        self.model
-            .family()
-            .point(&self.grid, &self.physics, i, j, w)
+        self.model.point(&self.grid, &self.physics, i, j, w)
     }
 
     /// The Cartesian slope of the free surface |∂x η| at cell (i, j), centred differences
     /// (the 2D measure of eq. 41 divided by |J|).
     pub fn cartesian_slope(&self, i: usize, j: usize) -> f64 {
         self.model
-            .family()
             .cartesian_slope(&self.grid, &self.physics, &self.state.h, i, j)
     }
 

@@ -283,9 +283,14 @@ pub(crate) trait Rows: Sync {
         rows: &[Self::Row; RING],
         out: &mut Self::Faces,
     ) -> f64;
+    /// H of column `i` of a padded row.
+    fn thickness(row: &Self::Row, i: usize) -> f64;
+    /// J of a dry cell at rest in column `i` of a row (the bed's own).
+    fn rest_jacobian(k: &Self::Consts, row: &Self::Row, i: usize) -> f64;
     /// Row `j`'s residual from its X faces `xf` and the Y faces below and above it `yf`,
     /// the update and the friction projection into `out` (this row's slices), `mu_of`
-    /// giving μ_b(H, |U|). Only `cells` can change; the others stay dry and at rest.
+    /// giving μ_b(H, |U|), for the cells `cells` (not empty); the driver has written the
+    /// others, which stay dry and at rest.
     #[allow(clippy::too_many_arguments)]
     fn update<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
         &self,
@@ -439,7 +444,33 @@ fn band<K: Rows, const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> f64 +
             st.outflow_rate += k.x_faces::<TWO_D, SECOND>(&c, j, cells, rows, xf);
         }
         let (this, rest) = out.split(nx);
-        k.update::<TWO_D, M>(&c, j, cells, rows, xf, yf, this, work, mu_of, &mut st);
+        let row = &rows[slot(ji)];
+        let RowOut {
+            h,
+            qx,
+            qy,
+            j: jac,
+            c: corr,
+            moving,
+        } = this;
+        rest_outside::<TWO_D>(
+            cells,
+            [&mut *h, &mut *qx, &mut *qy, &mut *jac, &mut *corr],
+            moving,
+            |i| K::thickness(row, i),
+            |i| K::rest_jacobian(&c, row, i),
+        );
+        if !cells.is_empty() {
+            let this = RowOut {
+                h,
+                qx,
+                qy,
+                j: jac,
+                c: corr,
+                moving,
+            };
+            k.update::<TWO_D, M>(&c, j, cells, rows, xf, yf, this, work, mu_of, &mut st);
+        }
         out = rest;
         if TWO_D {
             yf.swap(0, 1);

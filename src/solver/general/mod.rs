@@ -162,17 +162,6 @@ impl Family for GeneralModel {
         wave_bound(grid, ph, &self.topography, s)
     }
 
-    fn heun_average(
-        &self,
-        grid: &Grid,
-        ph: &Physics,
-        state: &mut State,
-        stage2: &State,
-        moving: &mut [u8],
-    ) -> (f64, f64) {
-        heun::average(grid, ph, self, state, stage2, moving)
-    }
-
     /// The horizontal area ΔX ΔY (the volume of cell k is H_k / c_k times it).
     fn cell_area(&self, grid: &Grid, _ph: &Physics) -> f64 {
         grid.dx * grid.dy

@@ -21,7 +21,7 @@ use crate::solver::H_DRY;
 use crate::solver::flux::{Side, hydrostatic_hll, minmod};
 use crate::solver::grid::{Boundaries, Boundary, Grid, map};
 use crate::solver::stage::{NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs, Stage, Stats};
-use crate::solver::sweep::{G, RING, RowOut, Rows, Span, pad_row, rest_outside, slot, wet_span};
+use crate::solver::sweep::{G, RING, RowOut, Rows, Span, pad_row, slot, wet_span};
 
 /// The bed geometry padded like the rows (rows −2..ny + 2, `G` ghost cells a side, mapped
 /// through the boundaries), computed once per solver rather than copied every stage.
@@ -662,16 +662,6 @@ impl Kernel<'_> {
             c: oc,
             moving: om,
         } = out;
-        rest_outside::<TWO_D>(
-            cells,
-            [&mut *oh, &mut *oqx, &mut *oqy, &mut *oj, &mut *oc],
-            om,
-            |i| row.h[i + G],
-            |_| 1.0,
-        );
-        if cells.is_empty() {
-            return;
-        }
         let (lo, hi) = (cells.lo, cells.hi);
         let n = hi - lo;
         let (below, above) = if TWO_D {
@@ -785,6 +775,17 @@ impl Rows for Swept<'_> {
     #[inline(always)]
     fn wet(row: &GDyn) -> Span {
         row.wet
+    }
+
+    #[inline(always)]
+    fn thickness(row: &GDyn, i: usize) -> f64 {
+        row.h[i + G]
+    }
+
+    /// J = 1 − ∇·(sH) is 1 where nothing is wet around.
+    #[inline(always)]
+    fn rest_jacobian(_: &Consts, _: &GDyn, _: usize) -> f64 {
+        1.0
     }
 
     #[inline(always)]

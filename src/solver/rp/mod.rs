@@ -151,17 +151,6 @@ impl Family for ReferencePlaneModel {
         wave_bound(grid, ph, s)
     }
 
-    fn heun_average(
-        &self,
-        grid: &Grid,
-        ph: &Physics,
-        state: &mut State,
-        stage2: &State,
-        moving: &mut [u8],
-    ) -> (f64, f64) {
-        heun::average(grid, ph, self, state, stage2, moving)
-    }
-
     /// ΔX̂ ΔY.
     fn cell_area(&self, grid: &Grid, ph: &Physics) -> f64 {
         grid.dx / ph.plane.cos * grid.dy

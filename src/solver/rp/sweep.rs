@@ -16,7 +16,7 @@ use crate::solver::H_DRY;
 use crate::solver::flux::{Side, hydrostatic_hll, minmod};
 use crate::solver::grid::{Boundary, map};
 use crate::solver::stage::{NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs, Stage, Stats};
-use crate::solver::sweep::{G, RING, RowOut, Rows, Span, pad_row, rest_outside, slot, wet_span};
+use crate::solver::sweep::{G, RING, RowOut, Rows, Span, pad_row, slot, wet_span};
 
 /// One row of the input mapped through the boundaries, with `G` ghost cells on each side:
 /// padded index p is column p − G.
@@ -385,6 +385,17 @@ impl Rows for Kernel<'_> {
         row.wet
     }
 
+    #[inline(always)]
+    fn thickness(row: &Padded, i: usize) -> f64 {
+        row.h[i + G]
+    }
+
+    /// Dry cells keep the Jacobian of the bed, 1 − sinθ ∂X B̃.
+    #[inline(always)]
+    fn rest_jacobian(k: &Consts, row: &Padded, i: usize) -> f64 {
+        1.0 - k.sin * (row.z[i + G + 1] - row.z[i + G - 1]) * k.inv_2dx
+    }
+
     /// The Y faces between rows `fj − 1` and `fj` (`fj` in 0..=ny) in columns `cols`, held
     /// faces cleared. Returns the outflow rate through the domain's Y sides.
     #[inline(always)]
@@ -565,17 +576,6 @@ impl Rows for Kernel<'_> {
             c: oc,
             moving: om,
         } = out;
-        // Cells that stay dry keep the Jacobian of the bed.
-        rest_outside::<TWO_D>(
-            cells,
-            [&mut *oh, &mut *oqx, &mut *oqy, &mut *oj, &mut *oc],
-            om,
-            |i| row.h[i + G],
-            |i| 1.0 - k.sin * (row.z[i + G + 1] - row.z[i + G - 1]) * k.inv_2dx,
-        );
-        if cells.is_empty() {
-            return;
-        }
         let (lo, hi) = (cells.lo, cells.hi);
         // ζ of the rows below and above (this row's in 1D, where they are not used).
         let (zm, zp) = if TWO_D {
