@@ -10,6 +10,55 @@ fn solver(scene: &str, set: &[&str]) -> Solver {
     load(scene, set).build().unwrap()
 }
 
+/// Test 1's worked check (section 5.1): at the rear, X = 61, ∂X H = −10 on RP45, the
+/// Cartesian free-surface slope is |∂x η| = |tanθ + cosθ ∂X H| / |1 − sinθ ∂X H|, 36.95°.
+/// Taken from a built Test 1 solver: its J and its Cartesian slope at the last cells whose
+/// centred stencils are wet equal the formula with ∂X H = −10(X − 60) (the centred
+/// difference is exact on the parabola), and their slope continued linearly to X = 61 is the
+/// paper's 36.95° (to its two decimals).
+#[test]
+fn test1_worked_check_rear_slope_is_36_95_degrees() {
+    let s = solver("test1-parabola-45.ron", &["correction=J", "delta0=37"]);
+    let g = &s.grid;
+    let k = (1..g.nx - 1)
+        .filter(|&i| s.state.h[i - 1] > 0.0 && s.state.h[i + 1] > 0.0)
+        .max()
+        .expect("a wet pile");
+    let (sin, tan, cos) = (
+        s.physics.plane.sin,
+        s.physics.plane.tan,
+        s.physics.plane.cos,
+    );
+    let angle_at = |i: usize| {
+        let (x, dh) = (g.x(i), -10.0 * (g.x(i) - 60.0));
+        let j_exact = 1.0 - sin * dh;
+        assert!(
+            (s.jacobian[i] - j_exact).abs() < 1e-9,
+            "J at X = {x}: solver {}, exact {j_exact}",
+            s.jacobian[i]
+        );
+        let angle = repose::solver::diagnostics::cartesian_slope(&s, i, 0)
+            .atan()
+            .to_degrees();
+        let exact = ((tan + cos * dh) / j_exact).abs().atan().to_degrees();
+        assert!(
+            (angle - exact).abs() < 1e-6,
+            "X = {x}: {angle}° vs {exact}°"
+        );
+        angle
+    };
+    let (a1, a0) = (angle_at(k), angle_at(k - 1));
+    let at_61 = a1 + (a1 - a0) / g.dx * (61.0 - g.x(k));
+    eprintln!(
+        "rear slope {a1:.3}° at X = {}, continued to X = 61: {at_61:.3}°",
+        g.x(k)
+    );
+    assert!(
+        (at_61 - 36.95).abs() < 0.005,
+        "rear slope at X = 61: {at_61}°, paper 36.95°"
+    );
+}
+
 /// Test 1 (Fig. 8), δ0 = 37°: the rear face is at most 36.95° steep in Cartesian terms.
 #[test]
 fn test1_delta37_rear_rests_with_j_and_climbs_with_nc() {

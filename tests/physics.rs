@@ -285,3 +285,148 @@ mod conservation {
         assert!(((s.mass() - m0) / m0).abs() < 1e-12);
     }
 }
+
+mod lakes {
+    //! A layer whose Cartesian free surface is horizontal is a lake at rest: it must stay
+    //! exactly at rest for every δ0 ≥ 0 (δ0 = 0 is a frictionless lake), in both models,
+    //! 1D and 2D, at both orders, shorelines included, where the wet cells meet a dry bed
+    //! that rises above the lake.
+    use super::*;
+
+    fn lake(model: &str, domain: &str, bed: &str, delta0: f64, order: u8) -> Solver {
+        solver_from(&format!(
+            "Scene(name: \"lake\", model: {model}, domain: {domain}, bed: {bed},
+              mass: Surface(\"1.0\"), friction: Coulomb(delta0: {delta0}), correction: J,
+              cfl: 0.5, order: {order}, t_end: 1.0)"
+        ))
+    }
+
+    // A bowl of B̃ on a 20° plane (RPθ) and a Cartesian bowl (general model): the level
+    // z = 1 wets about half of each, between two shorelines on rising beds.
+    const RP: &str = "ReferencePlane(theta: 20.0)";
+    const RP_BOWL_1D: &str = "Offset(\"0.5*(X-2)^2\")";
+    const RP_BOWL_2D: &str = "Offset(\"0.5*((X-2)^2 + Y^2)\")";
+    const GEN: &str = "Topography(curvature: true)";
+    const GEN_BOWL_1D: &str = "Cartesian(\"0.8 + 0.5*(x-2)^2\")";
+    const GEN_BOWL_2D: &str = "Cartesian(\"0.8 + 0.5*((x-2)^2 + y^2)\")";
+    const LINE: &str = "Line(x: (0.0, 4.0), cells: 400)";
+    const PLANE: &str = "Plane(x: (0.0, 4.0), y: (-2.0, 2.0), cells: (60, 60))";
+
+    #[test]
+    fn rp_lake_1d_stays_at_rest_for_any_friction() {
+        for delta0 in [0.0, 1.0, 20.0] {
+            for order in [1, 2] {
+                assert_exact_rest(lake(RP, LINE, RP_BOWL_1D, delta0, order), 3000);
+            }
+        }
+    }
+
+    #[test]
+    fn rp_lake_2d_stays_at_rest_for_any_friction() {
+        for delta0 in [0.0, 1.0] {
+            for order in [1, 2] {
+                assert_exact_rest(lake(RP, PLANE, RP_BOWL_2D, delta0, order), 500);
+            }
+        }
+    }
+
+    #[test]
+    fn general_lake_1d_stays_at_rest_for_any_friction() {
+        for delta0 in [0.0, 1.0, 20.0] {
+            for order in [1, 2] {
+                assert_exact_rest(lake(GEN, LINE, GEN_BOWL_1D, delta0, order), 3000);
+            }
+        }
+    }
+
+    #[test]
+    fn general_lake_2d_stays_at_rest_for_any_friction() {
+        for delta0 in [0.0, 1.0] {
+            for order in [1, 2] {
+                assert_exact_rest(lake(GEN, PLANE, GEN_BOWL_2D, delta0, order), 500);
+            }
+        }
+    }
+}
+
+mod walls {
+    //! A wall supplies a normal reaction: it can hold material that presses against it, but
+    //! it cannot pull. A layer against an upslope wall feels its whole downslope weight and,
+    //! with δ0 < θ, slides away from the wall, all of it.
+    use super::*;
+
+    /// A uniform 0.5 mm layer on X ∈ [1, 2] of a 30° plane (RPθ: the bed rises with X, so
+    /// downslope is −X) against a wall at X = 2, δ0 = 20°. The layer slides at
+    /// a = g(sinθ − tanδ0 cosθ) = 1.81 m/s²; its rear is a rarefaction whose dry edge moves
+    /// at 2c = 2√(g cosθ H) = 0.13 m/s against the flow, so it leaves the wall at
+    /// t = 2c/a = 0.07 s and at t = 0.5 s lies ½at² − 2ct = 0.16 m from it. No material may
+    /// be left within 0.1 m of the wall (numerical diffusion spreads the edge by a few cells
+    /// of 1 cm, far less than the 6 cm margin).
+    #[test]
+    fn a_layer_slides_away_from_an_upslope_wall() {
+        for order in [1, 2] {
+            let mut s = solver_from(&format!(
+                "Scene(name: \"wall\", model: ReferencePlane(theta: 30.0),
+                  domain: Line(x: (-2.0, 2.0), cells: 400), boundaries: (x_max: Wall),
+                  mass: Thickness(\"if(X > 1, 0.0005, 0)\"), friction: Coulomb(delta0: 20.0),
+                  correction: J, cfl: 0.5, order: {order}, t_end: 1.0)"
+            ));
+            let m0 = s.mass();
+            run_to(&mut s, 0.5);
+            let g = s.grid.clone();
+            let near: f64 = (0..g.nx)
+                .filter(|&i| g.x(i) > 1.9)
+                .map(|i| s.volume(i))
+                .sum();
+            assert!(
+                near < 1e-6 * m0,
+                "order {order}: {near:e} m³ of {m0:e} left within 0.1 m of the wall"
+            );
+            assert!((s.mass() - m0).abs() < 1e-12 * m0, "a wall loses no mass");
+        }
+    }
+
+    /// The same on the general model over the bed z = tan30° x (second order, which these
+    /// scenes use: at first order a layer thinner than the bed step between two cells feels
+    /// only part of its weight, `solver::general`).
+    #[test]
+    #[ignore = "known defect: the general model's wall ghost mirrors the bed, so the wall cell \
+                loses the weight its continued bed would give (issue 16, item 3)"]
+    fn general_layer_slides_away_from_an_upslope_wall() {
+        let mut s = solver_from(
+            "Scene(name: \"wall\", model: Topography(curvature: true),
+              domain: Line(x: (-2.0, 2.0), cells: 400), boundaries: (x_max: Wall),
+              bed: Cartesian(\"tan(rad(30))*x\"),
+              mass: Thickness(\"if(X > 1, 0.0005, 0)\"), friction: Coulomb(delta0: 20.0),
+              correction: J, cfl: 0.5, order: 2, t_end: 1.0)",
+        );
+        let m0 = s.mass();
+        run_to(&mut s, 0.5);
+        let g = s.grid.clone();
+        let near: f64 = (0..g.nx)
+            .filter(|&i| g.x(i) > 1.9)
+            .map(|i| s.volume(i))
+            .sum();
+        assert!(
+            near < 1e-6 * m0,
+            "{near:e} m³ of {m0:e} left within 0.1 m of the wall"
+        );
+    }
+
+    /// The same layer against a downslope wall (at X = −2, the layer on X ∈ [−2, −1])
+    /// presses against it: with δ0 = 20° < 30° it moves into the wall and stops there, and
+    /// the wall holds it (no mass lost, the last cell at rest).
+    #[test]
+    fn a_downslope_wall_holds_what_presses_against_it() {
+        let mut s = solver_from(
+            "Scene(name: \"wall\", model: ReferencePlane(theta: 30.0),
+              domain: Line(x: (-2.0, 2.0), cells: 400), boundaries: (x_min: Wall),
+              mass: Thickness(\"if(X < -1, 0.005, 0)\"), friction: Coulomb(delta0: 20.0),
+              correction: J, cfl: 0.5, order: 2, t_end: 1.0)",
+        );
+        let m0 = s.mass();
+        run_to(&mut s, 0.5);
+        assert!((s.mass() - m0).abs() < 1e-12 * m0);
+        assert!(s.state.h[0] > 0.005, "material gathers against the wall");
+    }
+}

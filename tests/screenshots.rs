@@ -189,7 +189,7 @@ fn golden_images() {
     if !can_render() {
         return;
     }
-    let update = std::env::var_os("UPDATE_GOLDEN").is_some();
+    let update = std::env::var("UPDATE_GOLDEN").is_ok_and(|v| v == "1");
     let dir = golden_dir();
     let tmp = tempfile::tempdir().unwrap();
     let mut failures = Vec::new();

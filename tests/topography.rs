@@ -119,7 +119,7 @@ fn changes_in_one_step(mut s: Solver) -> bool {
 
 /// The steepest chord, in degrees, between the Cartesian free-surface points of two
 /// neighbouring cells of a 1D solver (the bed point where a cell is dry): with C = |J| the
-/// discrete threshold of motion (`solver::scheme`, `solver::curved`).
+/// discrete threshold of motion (`solver::rp`, `solver::general`).
 fn steepest_chord(s: &Solver) -> f64 {
     let h = &s.state.h;
     (0..s.grid.nx - 1)
@@ -434,10 +434,10 @@ mod errors {
 }
 
 mod reference_path {
-    //! The solver's kernels are sweeps (`solver::scheme` for RPθ, `solver::curved_sweep` for
+    //! The solver's kernels are sweeps (`solver::rp::sweep` for RPθ, `solver::general::sweep` for
     //! the general model): bands of padded rows, vectorised face and cell loops, dry regions
     //! skipped. The general model also keeps its plain face-by-face kernel
-    //! (`solver::curved`, `Solver::set_reference_kernel`). On a flat horizontal bed the two
+    //! (`solver::general::reference`, `Solver::set_reference_kernel`). On a flat horizontal bed the two
     //! models are the same equations (c = 1, s = 0, 𝓗 = 0; on any other bed H is measured
     //! differently) and the schemes the same arithmetic, so the RPθ sweep must agree with the
     //! plain general kernel to round-off; on curved beds the general sweep must reproduce the

@@ -185,17 +185,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn paper_worked_check_test1_rear() {
-        // ../shared/notes/paper-tests.md: X = 61, ∂X H = −10, θ = 45° gives 36.95°.
-        let p = ReferencePlane::new(45f64.to_radians());
-        let dxh = -10.0;
-        let dx_eta = p.tan + p.cos * dxh;
-        let j = 1.0 - p.sin * dxh;
-        let angle = (dx_eta / j).abs().atan().to_degrees();
-        assert!((angle - 36.95).abs() < 0.01, "{angle}");
-    }
-
-    #[test]
     fn horizontal_bed_under_45_degree_plane() {
         // Test 2: for x < 0 the horizontal bed b = 0 lies above the plane z = x: B̃ = −√2 X
         // (positive for X < 0), and zero on the slope.

@@ -255,12 +255,18 @@ pub(crate) trait Rows: Sync {
     type Work: Default + Send + std::fmt::Debug;
     /// Constants of a stage, computed once per band.
     type Consts;
+    /// The ring as the operations read it, made once per row after its gather.
+    type View<'a>
+    where
+        Self: 'a;
 
     /// What the stage reads.
     fn stage(&self) -> &Stage<'_>;
     fn consts(&self) -> Self::Consts;
     /// Fills `row` with row `r` of the input (any integer: mapped through the Y boundary).
     fn gather<const TWO_D: bool>(&self, r: isize, row: &mut Self::Row);
+    /// The ring's rows as the operations read them.
+    fn view<'a>(&'a self, rows: &'a [Self::Row; RING]) -> Self::View<'a>;
     /// The padded cells of a row from the first to the last with H > 0.
     fn wet(row: &Self::Row) -> Span;
     /// The Y faces between rows `fj − 1` and `fj` (`fj` in 0..=ny) in columns `cols`, held
@@ -270,7 +276,7 @@ pub(crate) trait Rows: Sync {
         k: &Self::Consts,
         fj: usize,
         cols: Span,
-        rows: &[Self::Row; RING],
+        rows: &Self::View<'_>,
         out: &mut Self::Faces,
     ) -> f64;
     /// The X faces of row `j` that touch its cells `cells` (faces cells.lo..=cells.hi),
@@ -280,7 +286,7 @@ pub(crate) trait Rows: Sync {
         k: &Self::Consts,
         j: usize,
         cells: Span,
-        rows: &[Self::Row; RING],
+        rows: &Self::View<'_>,
         out: &mut Self::Faces,
     ) -> f64;
     /// H of column `i` of a padded row.
@@ -297,7 +303,7 @@ pub(crate) trait Rows: Sync {
         k: &Self::Consts,
         j: usize,
         cells: Span,
-        rows: &[Self::Row; RING],
+        rows: &Self::View<'_>,
         xf: &Self::Faces,
         yf: &[Self::Faces; 2],
         out: RowOut,
@@ -426,7 +432,8 @@ fn band<K: Rows, const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> f64 +
         }
         let below = active::<K, true>(rows, j0i - 1, nx);
         cells = active::<K, true>(rows, j0i, nx);
-        st.outflow_rate += k.y_faces::<SECOND>(&c, j0, below.hull(cells), rows, &mut yf[0]);
+        let v = k.view(rows);
+        st.outflow_rate += k.y_faces::<SECOND>(&c, j0, below.hull(cells), &v, &mut yf[0]);
     } else {
         k.gather::<false>(0, &mut rows[slot(0)]);
         cells = active::<K, false>(rows, 0, nx);
@@ -438,10 +445,13 @@ fn band<K: Rows, const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> f64 +
         if TWO_D {
             k.gather::<true>(ji + 2, &mut rows[slot(ji + 2)]);
             above = active::<K, true>(rows, ji + 1, nx);
-            st.outflow_rate += k.y_faces::<SECOND>(&c, j + 1, cells.hull(above), rows, &mut yf[1]);
+        }
+        let v = k.view(rows);
+        if TWO_D {
+            st.outflow_rate += k.y_faces::<SECOND>(&c, j + 1, cells.hull(above), &v, &mut yf[1]);
         }
         if !cells.is_empty() {
-            st.outflow_rate += k.x_faces::<TWO_D, SECOND>(&c, j, cells, rows, xf);
+            st.outflow_rate += k.x_faces::<TWO_D, SECOND>(&c, j, cells, &v, xf);
         }
         let (this, rest) = out.split(nx);
         let row = &rows[slot(ji)];
@@ -469,7 +479,7 @@ fn band<K: Rows, const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> f64 +
                 c: corr,
                 moving,
             };
-            k.update::<TWO_D, M>(&c, j, cells, rows, xf, yf, this, work, mu_of, &mut st);
+            k.update::<TWO_D, M>(&c, j, cells, &v, xf, yf, this, work, mu_of, &mut st);
         }
         out = rest;
         if TWO_D {

@@ -47,7 +47,14 @@
 //!    x = X − sH of eq. 38; the paper's 1 − s·∇H to leading order), J_B̃ = 1 (the bed is its
 //!    own reference). In 1D, |G|/|J_f| is *exactly* the slope of the chord between the two
 //!    free-surface points (X − sH, B + cH) of eq. (30): with C = |J| a face is held iff that
-//!    chord is within the repose angle. A held face exchanges nothing.
+//!    chord is within the repose angle. A held face exchanges nothing. As in RPθ, the test
+//!    allows the round-off of its own slope (a lake level to round-off is held without
+//!    friction), and the tangential differences of η continue the free surface across a dry
+//!    neighbour whose bed rises above it (`eta_seen`). A shoreline needs no rule of its own
+//!    here: the reconstruction is on the full potential η, so a dry bed above the wet
+//!    surface gives h* = 0 on both sides and the face exchanges exactly nothing.
+//!    A wall mirrors the bed into its ghost cell, so the cell beside an upslope wall gets no
+//!    weight through that face (a known defect, `tests/physics.rs::walls`).
 //! 2. **Moving faces** exchange the hydrostatic-reconstruction HLL flux (`solver::flux`) on
 //!    the potential η: with face values c_f, α_f, the two sides enter as h = c_k H_k / c_f,
 //!    z = B_k / c_f (so z* = max(B_L, B_R)/c_f and h* = (η_k − max B)₊ / c_f), and the
@@ -252,6 +259,26 @@ impl CellBound for GeneralModel {
             wet_bound::<TWO_D>(g, inv_dx, inv_dy, geo, h, qx, qy)
         });
     }
+}
+
+/// η of a neighbour as the free surface of a cell with surface `eta_c` sees it: a dry
+/// neighbour (H ≤ H_DRY) whose bed is at or above that surface bounds the layer without
+/// being part of its surface, so the surface is continued there (a lake's tangential slope
+/// at its shoreline is then its own, zero). Elsewhere the neighbour's η itself.
+#[inline(always)]
+pub(crate) fn eta_seen(eta: f64, h: f64, eta_c: f64) -> f64 {
+    if h <= H_DRY && eta >= eta_c {
+        eta_c
+    } else {
+        eta
+    }
+}
+
+/// The held test's allowance for round-off in the driving slope (`rp::ROUND_OFF`): a lake
+/// level to round-off must be held even without friction.
+#[inline(always)]
+pub(crate) fn round_off_allowance(eta_l: f64, eta_r: f64, inv_d: f64, inv_dt: f64) -> f64 {
+    crate::solver::rp::ROUND_OFF * (eta_l.abs() + eta_r.abs()) * (inv_d + inv_dt)
 }
 
 /// |q|_topo = √(c²|q|² + (s·q)²): H times the material speed.

@@ -6,7 +6,7 @@
 
 use rayon::prelude::*;
 
-use super::{Kernel, cell_bound, driving_slope, topo_norm};
+use super::{Kernel, cell_bound, driving_slope, eta_seen, round_off_allowance, topo_norm};
 use crate::physics::correction::Local;
 use crate::physics::topography::{curvature_acceleration, pressure_factor};
 use crate::solver::H_DRY;
@@ -161,6 +161,7 @@ impl Kernel<'_> {
             self.nb::<TWO_D>(!along_x, i, j, 1),
             self.nb::<TWO_D>(!along_x, i, j, -1),
         );
+        let e = self.cell::<TWO_D>(i, j).eta();
         let d = if along_x {
             self.stage.grid.dy
         } else {
@@ -168,7 +169,7 @@ impl Kernel<'_> {
         };
         let st = |c: &GCell| if along_x { c.sy } else { c.sx };
         (
-            (a.eta() - b.eta()) * (0.5 / d),
+            (eta_seen(a.eta(), a.h, e) - eta_seen(b.eta(), b.h, e)) * (0.5 / d),
             (st(&a) * a.h - st(&b) * b.h) * (0.5 / d),
         )
     }
@@ -230,7 +231,15 @@ impl Kernel<'_> {
                     speed: 0.0,
                     speed_max: self.stage.speed_max,
                 });
-                slope <= mu * corr
+                let (g, inv_dt) = (self.stage.grid, 0.0);
+                let inv_dt = if !TWO_D {
+                    inv_dt
+                } else if along_x {
+                    1.0 / g.dy
+                } else {
+                    1.0 / g.dx
+                };
+                slope <= mu * corr + round_off_allowance(cl.eta(), cr.eta(), inv_d, inv_dt)
             };
             if held {
                 return ([0.0; 6], 0.0);

@@ -14,7 +14,7 @@
 //! the reference: `Solver::set_reference_kernel`) operation for operation, so the two give the
 //! same results bit for bit; `tests/topography.rs` checks it on curved beds.
 
-use super::{Kernel, driving_slope, topo_norm, wet_bound};
+use super::{Kernel, driving_slope, eta_seen, round_off_allowance, topo_norm, wet_bound};
 use crate::physics::correction::{Local, Rule};
 use crate::physics::topography::{Topography, curvature_acceleration, pressure_factor};
 use crate::solver::H_DRY;
@@ -521,7 +521,14 @@ impl Kernel<'_> {
             speed: 0.0,
             speed_max: k.speed_max,
         });
-        slope <= mu * corr
+        let inv_dt = if !TWO_D {
+            0.0
+        } else if along_x {
+            k.inv_dy
+        } else {
+            k.inv_dx
+        };
+        slope <= mu * corr + round_off_allowance(l.eta[pl], r.eta[pr], inv_d, inv_dt)
     }
 
     /// The X faces of row `j` touching `cells` (faces cells.lo..=cells.hi), held faces
@@ -551,8 +558,10 @@ impl Kernel<'_> {
         // (∂_t η, ∂_t(s_t H)) at a cell of this row, centred in Y.
         let tangential = |_: &GRow<'_>, p: usize| {
             if TWO_D {
+                let e = row.eta[p];
                 (
-                    (above.eta[p] - below.eta[p]) * k.inv_2dy,
+                    (eta_seen(above.eta[p], above.h[p], e) - eta_seen(below.eta[p], below.h[p], e))
+                        * k.inv_2dy,
                     (above.sy[p] * above.h[p] - below.sy[p] * below.h[p]) * k.inv_2dy,
                 )
             } else {
@@ -605,8 +614,11 @@ impl Kernel<'_> {
         let (rl, rr) = (&rows[slot(jl)], &rows[slot(jr)]);
         // (∂_t η, ∂_t(s_t H)) at a cell, centred in X within its row.
         let tangential = |row: &GRow<'_>, p: usize| {
+            let e = row.eta[p];
             (
-                (row.eta[p + 1] - row.eta[p - 1]) * k.inv_2dx,
+                (eta_seen(row.eta[p + 1], row.h[p + 1], e)
+                    - eta_seen(row.eta[p - 1], row.h[p - 1], e))
+                    * k.inv_2dx,
                 (row.sx[p + 1] * row.h[p + 1] - row.sx[p - 1] * row.h[p - 1]) * k.inv_2dx,
             )
         };
@@ -756,6 +768,10 @@ impl Rows for Swept<'_> {
     type Faces = GFaces;
     type Work = Work;
     type Consts = Consts;
+    type View<'a>
+        = [GRow<'a>; RING]
+    where
+        Self: 'a;
 
     #[inline(always)]
     fn stage(&self) -> &Stage<'_> {
@@ -770,6 +786,11 @@ impl Rows for Swept<'_> {
     #[inline(always)]
     fn gather<const TWO_D: bool>(&self, r: isize, row: &mut GDyn) {
         row.gather::<TWO_D>(self.k, r, self.padded);
+    }
+
+    #[inline(always)]
+    fn view<'a>(&'a self, rows: &'a [GDyn; RING]) -> [GRow<'a>; RING] {
+        views(rows, self.padded)
     }
 
     #[inline(always)]
@@ -794,11 +815,10 @@ impl Rows for Swept<'_> {
         k: &Consts,
         fj: usize,
         cols: Span,
-        rows: &[GDyn; RING],
+        rows: &[GRow<'_>; RING],
         out: &mut GFaces,
     ) -> f64 {
-        let rows = views(rows, self.padded);
-        self.k.sweep_y_faces::<SECOND>(k, fj, cols, &rows, out)
+        self.k.sweep_y_faces::<SECOND>(k, fj, cols, rows, out)
     }
 
     #[inline(always)]
@@ -807,12 +827,11 @@ impl Rows for Swept<'_> {
         k: &Consts,
         j: usize,
         cells: Span,
-        rows: &[GDyn; RING],
+        rows: &[GRow<'_>; RING],
         out: &mut GFaces,
     ) -> f64 {
-        let rows = views(rows, self.padded);
         self.k
-            .sweep_x_faces::<TWO_D, SECOND>(k, j as isize, cells, &rows, out)
+            .sweep_x_faces::<TWO_D, SECOND>(k, j as isize, cells, rows, out)
     }
 
     #[inline(always)]
@@ -821,7 +840,7 @@ impl Rows for Swept<'_> {
         k: &Consts,
         j: usize,
         cells: Span,
-        rows: &[GDyn; RING],
+        rows: &[GRow<'_>; RING],
         xf: &GFaces,
         yf: &[GFaces; 2],
         out: RowOut,
@@ -829,9 +848,8 @@ impl Rows for Swept<'_> {
         mu_of: M,
         st: &mut Stats,
     ) {
-        let rows = views(rows, self.padded);
         self.k
-            .sweep_update::<TWO_D, M>(k, j, cells, &rows, xf, yf, out, work, mu_of, st)
+            .sweep_update::<TWO_D, M>(k, j, cells, rows, xf, yf, out, work, mu_of, st)
     }
 }
 

@@ -36,13 +36,31 @@
 //!    (∂Yζ is the centred difference; a Y face swaps the roles). In 1D, |S_f|/|J_f| is
 //!    exactly the slope of the chord between the two free-surface points (x, η) of the cells
 //!    in Cartesian coordinates (eq. 12): the hold is the paper's threshold of motion applied
-//!    to the discrete free surface. A wall face next to a cell at rest is always held: the
-//!    wall supplies the normal reaction.
-//!    A held face exchanges **nothing**: no mass flux, and neither the pressure, bed and
-//!    gravity terms it carries (below) nor the numerical diffusion that makes sloped piles
-//!    creep under a plain hydrostatic-reconstruction scheme. Friction can hold the jump, so
-//!    no wave leaves the face. This is the "waves that friction can hold are suppressed"
-//!    treatment of static Coulomb friction at interfaces.
+//!    to the discrete free surface. The comparison allows the round-off of the slope's own
+//!    computation, 16 ε times the magnitudes it is computed from (`ROUND_OFF`), so that a
+//!    lake level to round-off is held even without friction (δ0 = 0).
+//!
+//!    At a **shoreline** (one side dry, H ≤ H_DRY) the face is also held whenever the dry
+//!    side's bed is not below the wet side's free surface continued along a level surface
+//!    (s_n ≤ 0 with the low side dry, s_n ≥ 0 with the high side dry: ζ + X̂ tanθ of the
+//!    dry side at or above that of the wet side): nothing can flow across, whatever the
+//!    friction, as in the continuum, where a lake meets a rising shore. For the same reason
+//!    the tangential differences ∂ζ seen by a face or a cell continue the free surface across
+//!    a dry neighbour whose bed rises above it (`sweep::surface_seen`), so that a lake's
+//!    surface slope at its shoreline is its own, zero, not that of the shore.
+//!
+//!    A wall face next to a cell at rest is always held: the wall supplies the normal
+//!    reaction to what presses against it. It cannot pull: the cell beside it keeps the half
+//!    of its tangential gravity, −½ g sinθ H, that the face carries when that weight points
+//!    away from the wall (an upslope wall), so a layer there feels its whole weight.
+//!    Otherwise a held face exchanges **nothing**: no mass flux, and neither the pressure,
+//!    bed and gravity terms it carries (below) nor the numerical diffusion that makes sloped
+//!    piles creep under a plain hydrostatic-reconstruction scheme. Friction can hold the
+//!    jump, so no wave leaves the face. This is the "waves that friction can hold are
+//!    suppressed" treatment of static Coulomb friction at interfaces. The discrete rest
+//!    criterion of a cell is therefore that of its faces: a cell at rest stays at rest
+//!    exactly when all its faces are held; a cell with one held face and one open face
+//!    feels the terms of the open face only (a one-sided criterion next to the hold).
 //! 2. **Moving faces** (not held) exchange the hydrostatic-reconstruction HLL flux
 //!    (`solver::flux`) on the potential z = B̃: mass flux F_H, and normal momentum
 //!    F_n − p(h*_L) to L and F_n − p(h*_R) to R, p(h) = g_n h²/2, tangential momentum F_t.
@@ -248,6 +266,8 @@ pub(crate) struct Consts {
     inv_2dx: f64,
     inv_2dy: f64,
     inv_dx: f64,
+    /// tanθ ΔX̂: how much ζ falls over one cell along a level free surface.
+    tan_dxh: f64,
     /// ½ g sinθ: the tangential gravity an X face gives each neighbour, per unit H.
     half_g_sin: f64,
 }
@@ -268,15 +288,25 @@ impl Consts {
             inv_2dx: 0.5 / dx,
             inv_2dy: 0.5 / dy,
             inv_dx: 1.0 / dx,
+            tan_dxh: p.tan * dxh,
             half_g_sin: 0.5 * s.ph.g * p.sin,
         }
     }
 }
 
 impl Kernel<'_> {
-    /// Whether a face between two cells at rest is held by friction (see module docs).
+    /// Whether a face between two cells at rest is held (see module docs): its driving
+    /// slope (s_n, s_t) within the friction cone μ C_f, up to the round-off of the slope's
+    /// own computation (`ROUND_OFF` × `scale`, the sum of the magnitudes it is computed
+    /// from); or one side dry with its bed not below the other side's free surface,
+    /// continued along the plane (s_n ≤ 0 with the low side dry, s_n ≥ 0 with the high side
+    /// dry), so that nothing can flow across whatever the friction: the shoreline of a lake.
+    #[allow(clippy::too_many_arguments)]
     #[inline]
-    fn held(&self, hl: f64, hr: f64, s_n: f64, s_t: f64, j: f64, j_b: f64) -> bool {
+    fn held(&self, hl: f64, hr: f64, s_n: f64, s_t: f64, j: f64, j_b: f64, scale: f64) -> bool {
+        if (hl <= H_DRY && s_n <= 0.0) || (hr <= H_DRY && s_n >= 0.0) {
+            return true;
+        }
         let slope = norm(s_n, s_t);
         let mu = self
             .stage
@@ -290,9 +320,15 @@ impl Kernel<'_> {
             speed: 0.0,
             speed_max: self.stage.speed_max,
         });
-        slope <= mu * c
+        slope <= mu * c + ROUND_OFF * scale
     }
 }
+
+/// The relative round-off allowed in a face's driving slope: a difference of two values of
+/// ζ divided by the spacing is known to a few ulps of the values, so a lake whose surface is
+/// level to round-off has a discrete slope of that size, which a frictionless lake (μ = 0)
+/// must still hold.
+pub(crate) const ROUND_OFF: f64 = 16.0 * f64::EPSILON;
 
 /// The wave-speed bound and speed of one cell, as `wave_bound` takes them.
 #[inline(always)]

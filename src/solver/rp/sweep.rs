@@ -331,6 +331,18 @@ impl Faces {
     }
 }
 
+/// ζ of a neighbour as the free surface of a cell of relative surface `zc` sees it: a dry
+/// neighbour (H ≤ H_DRY) whose bed is at or above the cell's surface continued to it
+/// (`zc + drop`, `drop` the change of ζ along a level surface over one cell: ∓tanθ ΔX̂ to
+/// the high and low X neighbours, 0 across) bounds the layer without being part of its
+/// surface, so the surface is continued there. The tangential slope of a lake at its
+/// shoreline is then its own (zero), not that of the shore; elsewhere nothing changes.
+#[inline(always)]
+pub(crate) fn surface_seen(z: f64, h: f64, zc: f64, drop: f64) -> f64 {
+    let level = zc + drop;
+    if h <= H_DRY && z >= level { level } else { z }
+}
+
 /// The update's buffers of a row: per cell, the wave-speed bound and the speed after the
 /// update.
 pub(crate) type Work = [Vec<f64>; 2];
@@ -364,6 +376,10 @@ impl Rows for Kernel<'_> {
     type Faces = Faces;
     type Work = Work;
     type Consts = Consts;
+    type View<'a>
+        = &'a [Padded; RING]
+    where
+        Self: 'a;
 
     #[inline(always)]
     fn stage(&self) -> &Stage<'_> {
@@ -378,6 +394,11 @@ impl Rows for Kernel<'_> {
     #[inline(always)]
     fn gather<const TWO_D: bool>(&self, r: isize, row: &mut Padded) {
         row.gather(&self.row_in::<TWO_D>(r));
+    }
+
+    #[inline(always)]
+    fn view<'a>(&'a self, rows: &'a [Padded; RING]) -> &'a [Padded; RING] {
+        rows
     }
 
     #[inline(always)]
@@ -404,7 +425,7 @@ impl Rows for Kernel<'_> {
         k: &Consts,
         fj: usize,
         cols: Span,
-        rows: &[Padded; RING],
+        rows: &&[Padded; RING],
         out: &mut Faces,
     ) -> f64 {
         let (nx, ny) = (self.stage.grid.nx, self.stage.grid.ny);
@@ -431,16 +452,25 @@ impl Rows for Kernel<'_> {
                 continue;
             }
             let held = wall || {
-                // Centred X differences of ζ and B̃ on both rows.
-                let dz = 0.5 * ((rl.z[p + 1] - rl.z[p - 1]) + (rr.z[p + 1] - rr.z[p - 1]));
+                // Centred X differences of ζ (the free surface as the cell sees it,
+                // `surface_seen`) and of B̃ on both rows.
+                let dzx = |r: &Padded| {
+                    surface_seen(r.z[p + 1], r.h[p + 1], r.z[p], -k.tan_dxh)
+                        - surface_seen(r.z[p - 1], r.h[p - 1], r.z[p], k.tan_dxh)
+                };
+                let dz = 0.5 * (dzx(rl) + dzx(rr));
                 let db = 0.5 * ((rl.b[p + 1] - rl.b[p - 1]) + (rr.b[p + 1] - rr.b[p - 1]));
+                let (s_n, s_t) = ((rr.z[p] - rl.z[p]) * k.inv_dy, k.tan + dz * k.inv_2dxh);
+                let size = |r: &Padded| r.z[p].abs() + r.z[p - 1].abs() + r.z[p + 1].abs();
+                let scale = (size(rl) + size(rr)) * (k.inv_dy + k.inv_2dxh) + k.tan.abs();
                 self.held(
                     rl.h[p],
                     rr.h[p],
-                    (rr.z[p] - rl.z[p]) * k.inv_dy,
-                    k.tan + dz * k.inv_2dxh,
+                    s_n,
+                    s_t,
                     1.0 - k.sin * dz * k.inv_2dx,
                     1.0 - k.sin * db * k.inv_2dx,
+                    scale,
                 )
             };
             if held {
@@ -469,7 +499,7 @@ impl Rows for Kernel<'_> {
         k: &Consts,
         j: usize,
         cells: Span,
-        rows: &[Padded; RING],
+        rows: &&[Padded; RING],
         out: &mut Faces,
     ) -> f64 {
         let nx = self.stage.grid.nx;
@@ -501,10 +531,14 @@ impl Rows for Kernel<'_> {
             k.half_g_sin,
             out.out(nx + 1, f0),
         );
-        // ∂Yζ at padded column p of this row, centred.
+        // ∂Yζ at padded column p of this row, centred, of the free surface as the cell sees
+        // it (`surface_seen`).
         let dyz = |p: usize| {
             if TWO_D {
-                (rows[slot(ji + 1)].z[p] - rows[slot(ji - 1)].z[p]) * k.inv_2dy
+                let (a, b) = (&rows[slot(ji + 1)], &rows[slot(ji - 1)]);
+                let zc = row.z[p];
+                (surface_seen(a.z[p], a.h[p], zc, 0.0) - surface_seen(b.z[p], b.h[p], zc, 0.0))
+                    * k.inv_2dy
             } else {
                 0.0
             }
@@ -514,15 +548,24 @@ impl Rows for Kernel<'_> {
             if !(row.rest[pl] && row.rest[pr]) || (row.h[pl] <= 0.0 && row.h[pr] <= 0.0) {
                 continue;
             }
-            let wall = (f == 0 && self.stage.bc.x_min == Boundary::Wall)
-                || (f == nx && self.stage.bc.x_max == Boundary::Wall);
-            let held = wall || {
+            let low_wall = f == 0 && self.stage.bc.x_min == Boundary::Wall;
+            let high_wall = f == nx && self.stage.bc.x_max == Boundary::Wall;
+            let held = low_wall || high_wall || {
                 let dz = row.z[pr] - row.z[pl];
                 let s_t = if TWO_D {
                     0.5 * (dyz(pl) + dyz(pr))
                 } else {
                     0.0
                 };
+                let size = |p: usize| {
+                    let y = if TWO_D {
+                        (rows[slot(ji + 1)].z[p].abs() + rows[slot(ji - 1)].z[p].abs()) * k.inv_2dy
+                    } else {
+                        0.0
+                    };
+                    row.z[p].abs() * k.inv_dxh + y
+                };
+                let scale = size(pl) + size(pr) + k.tan.abs();
                 self.held(
                     row.h[pl],
                     row.h[pr],
@@ -530,10 +573,19 @@ impl Rows for Kernel<'_> {
                     s_t,
                     1.0 - k.sin * dz * k.inv_dx,
                     1.0 - k.sin * (row.b[pr] - row.b[pl]) * k.inv_dx,
+                    scale,
                 )
             };
             if held {
                 out.clear(f);
+                // A wall holds what presses against it but cannot pull: the cell beside it
+                // keeps the half of its tangential gravity that this face carries when that
+                // weight points away from the wall.
+                if high_wall && k.half_g_sin > 0.0 {
+                    out.to_low[f] = -k.half_g_sin * row.h[pl];
+                } else if low_wall && k.half_g_sin < 0.0 {
+                    out.to_high[f] = -k.half_g_sin * row.h[pr];
+                }
             }
         }
         let ylen = if TWO_D { k.dy } else { 1.0 };
@@ -557,7 +609,7 @@ impl Rows for Kernel<'_> {
         k: &Consts,
         j: usize,
         cells: Span,
-        rows: &[Padded; RING],
+        rows: &&[Padded; RING],
         xf: &Faces,
         yf: &[Faces; 2],
         out: RowOut,
