@@ -506,7 +506,8 @@ impl LoadedScene {
         })
     }
 
-    /// The physics of the scene.
+    /// The physics of the scene: the one place a solver's [`Physics`] is made from a scene
+    /// (by [`Self::build`], and by the visualiser when its panels change the scene).
     pub fn physics(&self) -> Physics {
         let s = &self.scene;
         let (theta, z0, curvature) = match s.model {
@@ -519,6 +520,20 @@ impl LoadedScene {
             friction: s.friction.law(),
             correction: s.correction,
             curvature,
+        }
+    }
+
+    /// The numerical parameters of the scene: the one place a solver's [`Numerics`] are made
+    /// from a scene, as [`Self::physics`].
+    pub fn numerics(&self) -> Numerics {
+        let s = &self.scene;
+        Numerics {
+            cfl: s.cfl,
+            order: if s.order == 2 {
+                Order::Second
+            } else {
+                Order::First
+            },
         }
     }
 
@@ -878,14 +893,7 @@ impl LoadedScene {
                 }
             }
         }
-        let numerics = Numerics {
-            cfl: s.cfl,
-            order: if s.order == 2 {
-                Order::Second
-            } else {
-                Order::First
-            },
-        };
+        let numerics = self.numerics();
         let built = match topo {
             None => Solver::new(grid, s.boundaries, physics, numerics, bed, state),
             Some(t) => Solver::on_topography(grid, s.boundaries, physics, numerics, t, state),
