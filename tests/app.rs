@@ -1,6 +1,7 @@
 //! App-level tests of the visualiser's simulation plugin with Bevy's headless set-up
 //! (`MinimalPlugins`, `app.update()` with a manual clock): stepping, pause, live changes of
-//! correction and friction, reset, compare mode. Built with the `gui` feature only.
+//! correction and friction (owned by the scene), reset, compare mode. Built with the `gui`
+//! feature only.
 #![cfg(feature = "gui")]
 
 mod common;
@@ -91,6 +92,34 @@ fn switching_the_correction_live_changes_the_next_step() {
         FrictionLaw::Pouliquen(_)
     ));
     updates(&mut app, 1);
+}
+
+/// The scene owns what the panels change: a live change edits the run's scene, and the
+/// solver takes it from there; a change for the reset waits for the reset.
+#[test]
+fn live_changes_go_to_the_scene_and_the_solver_takes_them_from_it() {
+    let mut app = app(Some(&["correction=NC".to_string()]));
+    let mut s = sim(&mut app);
+    s.set_cfl(0.3);
+    s.set_correction(1, Correction::MixedStar);
+    s.set_friction(0, Friction::glass_beads());
+    assert_eq!(s.runs[0].loaded.scene.friction, Friction::glass_beads());
+    assert_eq!(s.runs[1].loaded.scene.correction, Correction::MixedStar);
+    for r in &s.runs {
+        assert_eq!(r.loaded.scene.cfl, 0.3);
+        assert_eq!(r.solver.physics, r.loaded.physics(), "{}", r.label);
+        assert_eq!(r.solver.numerics, r.loaded.numerics(), "{}", r.label);
+    }
+    let g = s.runs[0].solver.physics.g;
+    s.set_on_reset("gravity=5").unwrap();
+    s.set_correction(0, Correction::J);
+    assert_eq!(
+        s.runs[0].solver.physics.g, g,
+        "gravity applies on reset only"
+    );
+    s.reset();
+    assert_eq!(s.runs[0].solver.physics, s.runs[0].loaded.physics());
+    assert_eq!(s.runs[0].solver.physics.g, 5.0);
 }
 
 #[test]

@@ -14,7 +14,11 @@
 //! the cores idle. What the machine cannot keep up with shows as a real-time factor below
 //! the requested speed. Changing the correction, the friction or the CFL number stops the
 //! thread, takes its runs back, applies the change and lets the next tick start it again;
-//! the resolution applies on reset. Without `background` (tests, captures) the steps run
+//! the resolution applies on reset.
+//!
+//! Each run's scene ([`Run::loaded`]) owns the parameters that the panels change: a change
+//! edits the scene, and the solver takes the live ones from it through the scene's
+//! `physics()` and `numerics()`, the functions that built it. Without `background` (tests, captures) the steps run
 //! inline within a 12 ms budget per tick.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -24,7 +28,7 @@ use std::time::{Duration, Instant};
 use bevy::prelude::*;
 
 use crate::physics::correction::Correction;
-use crate::scene::{Friction, LoadedScene, SceneError, overrides};
+use crate::scene::{Friction, LoadedScene, Model, Scene, SceneError, overrides};
 use crate::solver::Solver;
 use crate::solver::diagnostics::Diagnostics;
 
@@ -39,6 +43,7 @@ pub struct Run {
 }
 
 impl Run {
+    /// The solver is built from the scene; the scene stays the owner of its parameters.
     fn new(loaded: LoadedScene, label: String) -> Result<Run, SceneError> {
         let solver = loaded.build()?;
         let d = Diagnostics::of(&solver, loaded.scene.wet_threshold);
@@ -48,6 +53,18 @@ impl Run {
             solver,
             history: vec![d],
         })
+    }
+
+    /// Takes the parameters that change live (correction, friction, 𝓗, CFL) from the scene,
+    /// through the scene's own `physics()` and `numerics()`; the others (the model, gravity,
+    /// the order, the cells) wait for a reset, which rebuilds the solver from the scene.
+    fn take_live_parameters(&mut self) {
+        let (physics, numerics) = (self.loaded.physics(), self.loaded.numerics());
+        let p = &mut self.solver.physics;
+        p.correction = physics.correction;
+        p.friction = physics.friction;
+        p.curvature = physics.curvature;
+        self.solver.numerics.cfl = numerics.cfl;
     }
 }
 
@@ -463,43 +480,41 @@ impl Simulation {
         self.generation += 1;
     }
 
+    /// Edits the scene of run `k` (of every run with `None`), the owner of the parameters
+    /// that change live, and hands them to the solver: effective on the next step.
+    fn edit_live(&mut self, k: Option<usize>, mut edit: impl FnMut(&mut Scene)) {
+        self.settle();
+        for (n, r) in self.runs.iter_mut().enumerate() {
+            if k.is_none_or(|k| k == n) {
+                edit(&mut r.loaded.scene);
+                r.take_live_parameters();
+            }
+        }
+    }
+
     /// Sets the correction of run `k`, effective on its next step.
     pub fn set_correction(&mut self, k: usize, c: Correction) {
-        self.settle();
-        if let Some(r) = self.runs.get_mut(k) {
-            r.solver.physics.correction = c;
-            r.loaded.scene.correction = c;
-        }
+        self.edit_live(Some(k), |s| s.correction = c);
     }
 
     /// Sets the friction law of run `k`, effective on its next step.
     pub fn set_friction(&mut self, k: usize, f: Friction) {
-        self.settle();
-        if let Some(r) = self.runs.get_mut(k) {
-            r.solver.physics.friction = f.law();
-            r.loaded.scene.friction = f;
-        }
+        self.edit_live(Some(k), |s| s.friction = f.clone());
     }
 
     /// Switches 𝓗 in the friction's bed pressure of run `k` (general model), effective on its
     /// next step.
     pub fn set_curvature(&mut self, k: usize, on: bool) {
-        self.settle();
-        if let Some(r) = self.runs.get_mut(k) {
-            r.solver.physics.curvature = on;
-            if let crate::scene::Model::Topography { curvature } = &mut r.loaded.scene.model {
+        self.edit_live(Some(k), |s| {
+            if let Model::Topography { curvature } = &mut s.model {
                 *curvature = on;
             }
-        }
+        });
     }
 
     /// Sets the CFL number of every run, effective on the next step.
     pub fn set_cfl(&mut self, cfl: f64) {
-        self.settle();
-        for r in &mut self.runs {
-            r.solver.numerics.cfl = cfl;
-            r.loaded.scene.cfl = cfl;
-        }
+        self.edit_live(None, |s| s.cfl = cfl);
     }
 
     /// Applies a `--set` override to every run's scene, effective on reset.

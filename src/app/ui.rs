@@ -195,14 +195,15 @@ pub fn playback_ui(ui: &mut egui::Ui, sim: &mut Simulation, frame_ms: f64) {
     });
 }
 
-/// Model, correction, friction and numerics of run `k`; changes apply to the next step.
+/// Model, correction, friction and numerics of run `k`, read from its scene; changes go
+/// through the simulation's setters and apply to the next step.
 pub fn physics_ui(ui: &mut egui::Ui, sim: &mut Simulation, k: usize, controls: &mut Controls) {
     let Some(run) = sim.runs.get(k) else { return };
     let plane = run.solver.physics.plane;
     let (general, two_d, on) = (
         run.solver.is_general(),
         run.solver.grid.is_2d(),
-        run.solver.physics.curvature,
+        run.loaded.physics().curvature,
     );
     if general {
         ui.label(if two_d {
@@ -234,7 +235,7 @@ pub fn physics_ui(ui: &mut egui::Ui, sim: &mut Simulation, k: usize, controls: &
         );
     }
     ui.label("correction (Table 1)");
-    let mut c = sim.runs[k].solver.physics.correction;
+    let mut c = sim.runs[k].loaded.scene.correction;
     if correction_ui(ui, &mut c) {
         sim.set_correction(k, c);
     }
@@ -244,7 +245,7 @@ pub fn physics_ui(ui: &mut egui::Ui, sim: &mut Simulation, k: usize, controls: &
         sim.set_friction(k, f);
     }
     if k == 0 {
-        let mut cfl = sim.runs[0].solver.numerics.cfl;
+        let mut cfl = sim.runs[0].loaded.scene.cfl;
         if ui
             .add(egui::Slider::new(&mut cfl, 0.05..=1.0).text("CFL"))
             .changed()
