@@ -119,14 +119,14 @@ fn gui(a: GuiArgs) -> Result<(), CliError> {
             scene.display()
         )));
     }
-    let opts = repose::app::GuiOptions {
+    let opts = repose::app::window::GuiOptions {
         compare: (!a.compare.is_empty()).then_some(a.compare),
         set: a.set,
         play: a.play,
         stats: a.stats,
         quit_after: a.quit_after,
     };
-    repose::app::run_gui(&scene, opts);
+    repose::app::window::run_gui(&scene, opts);
     Ok(())
 }
 

@@ -7,10 +7,12 @@
 //! - [`camera`]: orbit, pan, zoom and fit.
 //! - [`ui`]: the egui panels as plain `fn …_ui(ui, &mut state)` functions.
 //! - [`capture`]: headless rendering to an image and PNG screenshots.
+//! - [`stats`]: the `--stats` lines and `--quit-after` ([`stats::StatsPlugin`]).
+//! - [`window`]: `repose gui`, the app in a window.
 //!
 //! Plugins: [`ScenePlugin`] (camera, lights, meshes), [`InteractionPlugin`] (mouse and keys),
 //! [`UiPlugin`] (the panels, needs bevy_egui's `EguiPlugin`), and [`ReposePlugin`], all of them
-//! with the stepping; [`run_gui`] adds the window and the renderer.
+//! with the stepping; [`window::run_gui`] adds the window and the renderer.
 
 pub mod camera;
 pub mod capture;
@@ -18,10 +20,11 @@ pub mod colormap;
 pub mod meshes;
 pub mod render;
 pub mod sim;
+pub mod stats;
 pub mod ui;
+pub mod window;
 
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use bevy::camera::visibility::RenderLayers;
 use bevy::camera::{CameraOutputMode, Viewport};
@@ -30,11 +33,10 @@ use bevy::render::render_resource::BlendState;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
 use bevy_egui::input::EguiWantsInput;
 use bevy_egui::{
-    EguiContexts, EguiGlobalSettings, EguiPlugin, EguiPrimaryContextPass, PrimaryEguiContext, egui,
+    EguiContexts, EguiGlobalSettings, EguiPrimaryContextPass, PrimaryEguiContext, egui,
 };
 
 use crate::output::{self, write_atomic};
-use crate::scene::LoadedScene;
 use camera::{MainCamera, Orbit};
 use render::Drawn;
 use sim::{Simulation, SimulationPlugin};
@@ -337,7 +339,7 @@ fn handle_requests(
         } else {
             path
         };
-        open_scene(&mut sim, Path::new(&target), &controls);
+        sim.open(Path::new(&target), controls.compare_overrides().as_deref());
     }
     if r.fit_view {
         render::fit(&sim, &mut orbit);
@@ -366,148 +368,4 @@ fn handle_requests(
             sim.error = Some(format!("{}: cannot save the state: {e}", dir.display()));
         }
     }
-}
-
-/// Loads a scene into the simulation; on error the current runs stay and the error shows.
-pub fn open_scene(sim: &mut Simulation, path: &Path, controls: &Controls) {
-    let compare: Option<Vec<String>> = controls.compare.then(|| {
-        controls
-            .compare_with
-            .split_whitespace()
-            .map(|s| s.trim_start_matches("--set").to_string())
-            .filter(|s| !s.is_empty())
-            .collect()
-    });
-    match LoadedScene::load(path) {
-        Ok(loaded) => {
-            if let Err(e) = sim.load(loaded, compare.as_deref()) {
-                sim.error = Some(e.to_string());
-            }
-        }
-        Err(e) => sim.error = Some(e.to_string()),
-    }
-}
-
-/// How `repose gui` starts.
-#[derive(Clone, Debug, Default)]
-pub struct GuiOptions {
-    /// Overrides of a second run (compare mode).
-    pub compare: Option<Vec<String>>,
-    /// `--set` overrides of the scene (both runs in compare mode).
-    pub set: Vec<String>,
-    /// Start playing at once.
-    pub play: bool,
-    /// Print the rates once a second on standard output (CSV).
-    pub stats: bool,
-    /// Close the window after this many seconds of wall time.
-    pub quit_after: Option<f64>,
-}
-
-/// Once a second, the rates of the running app on standard output, as CSV: what the panel
-/// shows, for measurements without reading the screen; and the close after `quit_after`.
-pub struct StatsPlugin {
-    pub print: bool,
-    pub quit_after: Option<f64>,
-}
-
-#[derive(Resource)]
-struct StatsLog {
-    print: bool,
-    quit_after: Option<f64>,
-    start: std::time::Instant,
-    window: (std::time::Instant, u64),
-}
-
-/// Header of the `--stats` lines.
-pub const STATS_HEADER: &str = "wall_s,time_s,real_time_factor,steps_per_s,frame_ms";
-
-impl Plugin for StatsPlugin {
-    fn build(&self, app: &mut App) {
-        let now = std::time::Instant::now();
-        app.insert_resource(StatsLog {
-            print: self.print,
-            quit_after: self.quit_after,
-            start: now,
-            window: (now, 0),
-        })
-        .add_systems(Last, log_stats);
-        if self.print {
-            println!("{STATS_HEADER}");
-        }
-    }
-}
-
-fn log_stats(mut log: ResMut<StatsLog>, sim: Res<Simulation>, mut exit: MessageWriter<AppExit>) {
-    log.window.1 += 1;
-    let elapsed = log.window.0.elapsed().as_secs_f64();
-    if elapsed >= 1.0 {
-        if log.print {
-            println!(
-                "{:.2},{:.4},{:.3},{:.0},{:.1}",
-                log.start.elapsed().as_secs_f64(),
-                sim.time(),
-                sim.real_time_factor,
-                sim.steps_per_s,
-                elapsed * 1e3 / log.window.1 as f64
-            );
-        }
-        log.window = (std::time::Instant::now(), 0);
-    }
-    if log
-        .quit_after
-        .is_some_and(|q| log.start.elapsed().as_secs_f64() >= q)
-    {
-        exit.write(AppExit::Success);
-    }
-}
-
-/// Opens the window on `scene` and runs until closed.
-pub fn run_gui(scene: &Path, opts: GuiOptions) -> ExitCode {
-    let compare = opts.compare;
-    let mut sim = Simulation::default();
-    sim.background = true;
-    let controls = Controls {
-        compare: compare.is_some(),
-        compare_with: compare
-            .clone()
-            .unwrap_or_else(|| vec!["correction=NC".into()])
-            .join(" "),
-        scene_path: scene.display().to_string(),
-        ..Default::default()
-    };
-    open_scene(&mut sim, scene, &controls);
-    if !opts.set.is_empty() && sim.error.is_none() {
-        match opts.set.iter().try_for_each(|a| sim.set_on_reset(a)) {
-            Ok(()) => sim.reset(),
-            Err(e) => sim.error = Some(e),
-        }
-    }
-    // Shown in the panel too; the window opens so that another scene can be chosen.
-    if let Some(e) = &sim.error {
-        eprintln!("error: {e}");
-    }
-    sim.playing = opts.play && sim.error.is_none();
-    let mut app = App::new();
-    app.add_plugins(DefaultPlugins.set(WindowPlugin {
-        primary_window: Some(Window {
-            title: "Repose".into(),
-            resolution: (1400, 900).into(),
-            ..default()
-        }),
-        ..default()
-    }))
-    .add_plugins(EguiPlugin::default())
-    .insert_resource(ClearColor(Color::srgb(0.93, 0.94, 0.96)))
-    .insert_resource(sim)
-    .insert_resource(controls)
-    .add_plugins(ReposePlugin);
-
-    if opts.stats || opts.quit_after.is_some() {
-        app.add_plugins(StatsPlugin {
-            print: opts.stats,
-            quit_after: opts.quit_after,
-        });
-    }
-    app.run();
-    ExitCode::SUCCESS
 }

@@ -21,6 +21,7 @@
 //! `physics()` and `numerics()`, the functions that built it. Without `background` (tests, captures) the steps run
 //! inline within a 12 ms budget per tick.
 
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
@@ -294,6 +295,19 @@ impl Simulation {
         self.generation += 1;
         self.error = None;
         Ok(())
+    }
+
+    /// Loads the scene file `path` (and a compare run with the `compare` overrides); on error
+    /// the current runs stay and the error shows.
+    pub fn open(&mut self, path: &Path, compare: Option<&[String]>) {
+        match LoadedScene::load(path) {
+            Ok(loaded) => {
+                if let Err(e) = self.load(loaded, compare) {
+                    self.error = Some(e.to_string());
+                }
+            }
+            Err(e) => self.error = Some(e.to_string()),
+        }
     }
 
     /// Simulated time (of the first run).

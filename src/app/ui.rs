@@ -50,6 +50,19 @@ impl Default for Controls {
     }
 }
 
+impl Controls {
+    /// The overrides of the compared run, in compare mode (`--set` prefixes dropped).
+    pub fn compare_overrides(&self) -> Option<Vec<String>> {
+        self.compare.then(|| {
+            self.compare_with
+                .split_whitespace()
+                .map(|s| s.trim_start_matches("--set").to_string())
+                .filter(|s| !s.is_empty())
+                .collect()
+        })
+    }
+}
+
 /// Requests that need the Bevy world.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Requests {

@@ -1,0 +1,80 @@
+//! `repose gui`: the app in a window ([`run_gui`], [`GuiOptions`]) — Bevy's default plugins
+//! with a window, bevy_egui, [`ReposePlugin`] and, when asked for, the [`StatsPlugin`]; the
+//! scene and the options of the command line loaded before the window opens.
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use bevy::prelude::*;
+use bevy_egui::EguiPlugin;
+
+use super::ReposePlugin;
+use super::sim::Simulation;
+use super::stats::StatsPlugin;
+use super::ui::Controls;
+
+/// How `repose gui` starts.
+#[derive(Clone, Debug, Default)]
+pub struct GuiOptions {
+    /// Overrides of a second run (compare mode).
+    pub compare: Option<Vec<String>>,
+    /// `--set` overrides of the scene (both runs in compare mode).
+    pub set: Vec<String>,
+    /// Start playing at once.
+    pub play: bool,
+    /// Print the rates once a second on standard output (CSV).
+    pub stats: bool,
+    /// Close the window after this many seconds of wall time.
+    pub quit_after: Option<f64>,
+}
+
+/// Opens the window on `scene` and runs until closed.
+pub fn run_gui(scene: &Path, opts: GuiOptions) -> ExitCode {
+    let compare = opts.compare;
+    let mut sim = Simulation::default();
+    sim.background = true;
+    let controls = Controls {
+        compare: compare.is_some(),
+        compare_with: compare
+            .clone()
+            .unwrap_or_else(|| vec!["correction=NC".into()])
+            .join(" "),
+        scene_path: scene.display().to_string(),
+        ..Default::default()
+    };
+    sim.open(scene, controls.compare_overrides().as_deref());
+    if !opts.set.is_empty() && sim.error.is_none() {
+        match opts.set.iter().try_for_each(|a| sim.set_on_reset(a)) {
+            Ok(()) => sim.reset(),
+            Err(e) => sim.error = Some(e),
+        }
+    }
+    // Shown in the panel too; the window opens so that another scene can be chosen.
+    if let Some(e) = &sim.error {
+        eprintln!("error: {e}");
+    }
+    sim.playing = opts.play && sim.error.is_none();
+    let mut app = App::new();
+    app.add_plugins(DefaultPlugins.set(WindowPlugin {
+        primary_window: Some(Window {
+            title: "Repose".into(),
+            resolution: (1400, 900).into(),
+            ..default()
+        }),
+        ..default()
+    }))
+    .add_plugins(EguiPlugin::default())
+    .insert_resource(ClearColor(Color::srgb(0.93, 0.94, 0.96)))
+    .insert_resource(sim)
+    .insert_resource(controls)
+    .add_plugins(ReposePlugin);
+
+    if opts.stats || opts.quit_after.is_some() {
+        app.add_plugins(StatsPlugin {
+            print: opts.stats,
+            quit_after: opts.quit_after,
+        });
+    }
+    app.run();
+    ExitCode::SUCCESS
+}
