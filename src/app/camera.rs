@@ -1,10 +1,8 @@
-//! Orbit camera: left drag orbits, right (or middle) drag pans, the wheel zooms; `F` or the
-//! "Fit view" button frames the whole domain. Mouse input over the egui panels is left to
-//! egui.
+//! The orbit of the main camera ([`Orbit`]: focus, distance and direction), the named views
+//! of the captures ([`View`]) and the marker of the main camera. Plain data: the mouse
+//! ([`super::interaction`]) moves the orbit, the view ([`super::view`]) places the camera.
 
-use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
 use bevy::prelude::*;
-use bevy_egui::input::EguiWantsInput;
 
 /// The orbit parameters of the main camera.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
@@ -91,36 +89,3 @@ impl View {
 /// Marks the camera the orbit drives.
 #[derive(Component)]
 pub struct MainCamera;
-
-pub(crate) fn orbit_input(
-    buttons: Res<ButtonInput<MouseButton>>,
-    motion: Res<AccumulatedMouseMotion>,
-    scroll: Res<AccumulatedMouseScroll>,
-    egui: Option<Res<EguiWantsInput>>,
-    mut orbit: ResMut<Orbit>,
-) {
-    if egui.is_some_and(|e| e.wants_any_pointer_input()) {
-        return;
-    }
-    let d = motion.delta;
-    if buttons.pressed(MouseButton::Left) {
-        orbit.yaw -= d.x * 0.005;
-        orbit.pitch = (orbit.pitch + d.y * 0.005).clamp(-1.5, 1.5);
-    } else if buttons.pressed(MouseButton::Right) || buttons.pressed(MouseButton::Middle) {
-        let t = orbit.transform();
-        let scale = orbit.radius * 0.0015;
-        let pan = (-t.right() * d.x + t.up() * d.y) * scale;
-        orbit.focus += pan;
-    }
-    if scroll.delta.y != 0.0 {
-        orbit.radius = (orbit.radius * (1.0 - 0.1 * scroll.delta.y.clamp(-5.0, 5.0))).max(1e-3);
-    }
-}
-
-pub(crate) fn apply_orbit(orbit: Res<Orbit>, mut cams: Query<&mut Transform, With<MainCamera>>) {
-    if orbit.is_changed() {
-        for mut t in &mut cams {
-            *t = orbit.transform();
-        }
-    }
-}

@@ -1,7 +1,7 @@
-//! Headless rendering: the scene (and with `ui`, the whole app with its panels) rendered by
-//! Bevy into an image, with no window, and written as a PNG. Works on a CPU-only machine
-//! through Mesa's lavapipe Vulkan driver; without any Vulkan driver it fails with a message
-//! saying what to install.
+//! Headless capture (`repose screenshot`): an app of its own — the stepping, the 3D view and,
+//! with `ui`, the panels — rendered by Bevy into a [`CaptureTarget`] image, with no window,
+//! and written as a PNG. Works on a CPU-only machine through Mesa's lavapipe Vulkan driver;
+//! without any Vulkan driver it fails with a message saying what to install.
 //!
 //! Pipelines compile synchronously, and the capture is taken on frame [`CAPTURE_FRAME`]:
 //! the first frame may be incomplete (see `shared/notes/bevy-0.19-headless.md`).
@@ -20,20 +20,15 @@ use bevy::winit::WinitPlugin;
 use bevy_egui::EguiPlugin;
 
 use super::camera::{Orbit, View};
-use super::meshes::Field;
+use super::controls::Controls;
+use super::meshes::{self, Field};
 use super::sim::{Simulation, SimulationPlugin};
-use super::ui::Controls;
-use super::{ScenePlugin, UiPlugin, render};
+use super::ui::{FrameTime, UiPlugin};
+use super::view::{self, CaptureTarget, ViewPlugin, ViewSync};
 use crate::output::write_atomic;
 
 /// The frame on which the image is captured.
 pub const CAPTURE_FRAME: u32 = 4;
-
-/// The image the main camera renders into.
-#[derive(Resource, Clone)]
-pub struct CaptureTarget {
-    pub image: Handle<Image>,
-}
 
 /// What to capture.
 #[derive(Clone, Debug)]
@@ -140,14 +135,14 @@ pub fn capture(sim: Simulation, opts: &CaptureOptions) -> Result<(), String> {
             // golden images were approved); with them, the panel's automatic range.
             auto_range: opts.ui,
             mesh_side: if opts.reduced_mesh {
-                super::meshes::REDUCED_VERTS_PER_SIDE
+                meshes::REDUCED_VERTS_PER_SIDE
             } else {
-                super::meshes::MAX_VERTS_PER_SIDE
+                meshes::MAX_VERTS_PER_SIDE
             },
             ..Default::default()
         })
         .insert_resource(sim)
-        .insert_resource(super::FrameTime {
+        .insert_resource(FrameTime {
             ms: 0.0,
             frozen: true,
         })
@@ -159,8 +154,8 @@ pub fn capture(sim: Simulation, opts: &CaptureOptions) -> Result<(), String> {
             result: None,
             outcome: outcome.clone(),
         })
-        .add_plugins((SimulationPlugin, ScenePlugin))
-        .add_systems(Update, capture_frame.after(super::SceneSync));
+        .add_plugins((SimulationPlugin, ViewPlugin))
+        .add_systems(Update, capture_frame.after(ViewSync));
     if opts.ui {
         app.add_plugins(EguiPlugin::default()).add_plugins(UiPlugin);
     }
@@ -183,9 +178,9 @@ fn capture_frame(
     state.frame += 1;
     if state.frame == 1 {
         if state.view == View::Closeup {
-            render::fit_mass(&sim, &mut orbit);
+            view::fit_mass(&sim, &mut orbit);
         } else {
-            render::fit(&sim, &mut orbit);
+            view::fit(&sim, &mut orbit);
         }
         state.view.apply(&mut orbit);
     }

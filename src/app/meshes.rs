@@ -8,7 +8,7 @@
 //! `MAX_VERTS_PER_SIDE`² vertices. A 1D scene is drawn as a thin strip across Y.
 //!
 //! The functions here are plain Rust (no Bevy types) so that they are tested on their own;
-//! `app::render` turns [`MeshData`] into Bevy meshes.
+//! `app::view` turns [`MeshData`] into Bevy meshes.
 
 use super::colormap::{self, Map};
 use crate::solver::Solver;

@@ -1,75 +1,199 @@
-//! The egui panels, written as plain functions of `(ui, &mut state)` so that they are tested
-//! with egui_kittest without Bevy: scene, playback, model, correction (all of Table 1),
-//! friction law with its parameters in degrees, numerics, view (field and colour bar), plots.
+//! The egui panels ([`UiPlugin`]): scene, playback, model, correction (all of Table 1),
+//! friction law with its parameters in degrees, numerics, view (field and colour bar),
+//! plots. The panels have a camera of their own, drawn over the 3D view, and give the 3D
+//! camera the part of the window they leave free. Each panel is a plain function of
+//! `(ui, &mut state)`, tested with egui_kittest without Bevy; [`ui_system`] lays them out.
+//! Values the panels change are read from the runs' scenes and written through
+//! [`Simulation`]'s setters.
 
-use bevy_egui::egui;
+use bevy::camera::visibility::RenderLayers;
+use bevy::camera::{CameraOutputMode, Viewport};
+use bevy::prelude::*;
+use bevy::render::render_resource::BlendState;
+use bevy_egui::{
+    EguiContexts, EguiGlobalSettings, EguiPrimaryContextPass, PrimaryEguiContext, egui,
+};
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
+use super::camera::MainCamera;
 use super::colormap::{self, Map};
-use super::meshes::{Field, Range, auto_range, threshold_counts};
+use super::controls::{Controls, PendingRequests, Requests};
+use super::meshes::{self, Field, Range, auto_range, threshold_counts};
 use super::sim::Simulation;
+use super::view::CaptureTarget;
 use crate::physics::correction::Correction;
 use crate::scene::Friction;
 use crate::solver::diagnostics::{Diagnostics, ThresholdClass};
 
-/// What the user chose in the panels, beyond the simulation itself.
-#[derive(Clone, Debug, PartialEq, bevy::prelude::Resource)]
-pub struct Controls {
-    pub field: Field,
-    pub auto_range: bool,
-    pub range: Range,
-    /// Y of the plotted section.
-    pub section_y: f64,
-    /// The scene file to open.
-    pub scene_path: String,
-    /// Compare mode: a second run with these `--set` overrides.
-    pub compare: bool,
-    pub compare_with: String,
-    /// Cells, applied on reset (`N` or `NxM`).
-    pub cells: String,
-    pub show_plots: bool,
-    /// Most vertices per side of the drawn meshes (`meshes::MAX_VERTS_PER_SIDE`, or
-    /// `meshes::REDUCED_VERTS_PER_SIDE` in a window on a software renderer).
-    pub mesh_side: usize,
-}
+/// The egui panels.
+pub struct UiPlugin;
 
-impl Default for Controls {
-    fn default() -> Self {
-        Controls {
-            field: Field::Thickness,
-            auto_range: true,
-            range: Range { lo: 0.0, hi: 1.0 },
-            section_y: 0.0,
-            scene_path: String::new(),
-            compare: false,
-            compare_with: "correction=NC".into(),
-            cells: String::new(),
-            show_plots: true,
-            mesh_side: crate::app::meshes::MAX_VERTS_PER_SIDE,
+impl Plugin for UiPlugin {
+    fn build(&self, app: &mut App) {
+        // The panels get a camera of their own, so that the 3D camera can draw only where
+        // no panel covers it (`ui_system` sets its viewport).
+        if let Some(mut s) = app.world_mut().get_resource_mut::<EguiGlobalSettings>() {
+            s.auto_create_primary_context = false;
         }
+        app.init_resource::<Controls>()
+            .init_resource::<PendingRequests>()
+            .init_resource::<FrameTime>()
+            .add_systems(Startup, spawn_ui_camera)
+            .add_systems(EguiPrimaryContextPass, ui_system);
     }
 }
 
-impl Controls {
-    /// The overrides of the compared run, in compare mode (`--set` prefixes dropped).
-    pub fn compare_overrides(&self) -> Option<Vec<String>> {
-        self.compare.then(|| {
-            self.compare_with
-                .split_whitespace()
-                .map(|s| s.trim_start_matches("--set").to_string())
-                .filter(|s| !s.is_empty())
-                .collect()
-        })
+/// Smoothed frame time, ms; `frozen` keeps it (and the picture) independent of the wall
+/// clock, for reproducible captures.
+#[derive(Resource, Default)]
+pub struct FrameTime {
+    pub ms: f64,
+    pub frozen: bool,
+}
+
+/// The camera of the egui panels: drawn over the 3D view, into the same window or image.
+fn spawn_ui_camera(mut commands: Commands, target: Option<Res<CaptureTarget>>) {
+    let mut camera = commands.spawn((
+        PrimaryEguiContext,
+        Camera2d,
+        RenderLayers::none(),
+        Msaa::Off,
+        Camera {
+            order: 1,
+            output_mode: CameraOutputMode::Write {
+                blend_state: Some(BlendState::ALPHA_BLENDING),
+                clear_color: ClearColorConfig::None,
+            },
+            clear_color: ClearColorConfig::Custom(Color::NONE),
+            ..default()
+        },
+    ));
+    if let Some(t) = target {
+        camera.insert(bevy::camera::RenderTarget::Image(t.image.clone().into()));
     }
 }
 
-/// Requests that need the Bevy world.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Requests {
-    pub open_scene: bool,
-    pub screenshot: bool,
-    pub save_state: bool,
-    pub fit_view: bool,
+/// The 3D camera draws only the part of its target that `free` (egui points) leaves, at
+/// `ppp` pixels per point: the view is centred where it can be seen, and a software
+/// renderer shades a third fewer pixels (Test 5 in a 1400 × 900 window: 0.52 → 0.33 s a frame).
+fn fit_viewport(camera: &mut Camera, free: egui::Rect, ppp: f32) {
+    let Some(size) = camera.physical_target_size() else {
+        return;
+    };
+    let lo = (UVec2::new(
+        (free.min.x * ppp).round().max(0.0) as u32,
+        (free.min.y * ppp).round().max(0.0) as u32,
+    ))
+    .min(size);
+    let hi = (UVec2::new(
+        (free.max.x * ppp).round().max(0.0) as u32,
+        (free.max.y * ppp).round().max(0.0) as u32,
+    ))
+    .min(size);
+    let viewport = (hi.x > lo.x + 16 && hi.y > lo.y + 16).then(|| Viewport {
+        physical_position: lo,
+        physical_size: hi - lo,
+        ..default()
+    });
+    let same = match (&camera.viewport, &viewport) {
+        (Some(a), Some(b)) => {
+            a.physical_position == b.physical_position && a.physical_size == b.physical_size
+        }
+        (None, None) => true,
+        _ => false,
+    };
+    if !same {
+        camera.viewport = viewport;
+    }
+}
+
+/// Lays out the panels, and gives the 3D camera the part of the window they leave free.
+pub fn ui_system(
+    mut contexts: EguiContexts,
+    mut camera: Query<&mut Camera, With<MainCamera>>,
+    mut sim: ResMut<Simulation>,
+    mut controls: ResMut<Controls>,
+    mut pending: ResMut<PendingRequests>,
+    mut frame: ResMut<FrameTime>,
+    time: Res<Time<Real>>,
+) -> Result {
+    if !frame.frozen {
+        let ms = time.delta_secs_f64() * 1e3;
+        frame.ms = if frame.ms == 0.0 {
+            ms
+        } else {
+            0.9 * frame.ms + 0.1 * ms
+        };
+    }
+    let ctx = contexts.ctx_mut()?;
+    let mut root = egui::Ui::new(
+        ctx.clone(),
+        "repose-root".into(),
+        egui::UiBuilder::new()
+            .layer_id(egui::LayerId::background())
+            .max_rect(ctx.viewport_rect()),
+    );
+    let requests = &mut pending.0;
+    egui::Panel::left("controls")
+        .resizable(true)
+        .default_size(330.0)
+        .show(&mut root, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                ui.heading("Repose");
+                ui.collapsing("Scene", |ui| scene_ui(ui, &mut controls, &sim, requests));
+                ui.separator();
+                playback_ui(ui, &mut sim, frame.ms);
+                ui.separator();
+                egui::CollapsingHeader::new("Model and friction")
+                    .default_open(true)
+                    .show(ui, |ui| {
+                        physics_ui(ui, &mut sim, 0, &mut controls);
+                    });
+                if sim.runs.len() > 1 {
+                    egui::CollapsingHeader::new(format!("Compared run: {}", sim.runs[1].label))
+                        .show(ui, |ui| {
+                            physics_ui(ui, &mut sim, 1, &mut controls);
+                        });
+                }
+                ui.separator();
+                egui::CollapsingHeader::new("View")
+                    .default_open(true)
+                    .show(ui, |ui| {
+                        view_ui(ui, &mut controls, &sim, requests);
+                        ui.checkbox(&mut controls.show_plots, "plots");
+                        let mut reduced = controls.mesh_side < meshes::MAX_VERTS_PER_SIDE;
+                        if ui
+                            .checkbox(&mut reduced, "reduced mesh (faster on a software renderer)")
+                            .on_hover_text(format!(
+                                "draw at most {} vertices per side instead of {}; the \
+                                 simulation keeps every cell",
+                                meshes::REDUCED_VERTS_PER_SIDE,
+                                meshes::MAX_VERTS_PER_SIDE
+                            ))
+                            .changed()
+                        {
+                            controls.mesh_side = if reduced {
+                                meshes::REDUCED_VERTS_PER_SIDE
+                            } else {
+                                meshes::MAX_VERTS_PER_SIDE
+                            };
+                        }
+                    });
+            });
+        });
+    if controls.show_plots {
+        egui::Panel::bottom("plots")
+            .resizable(true)
+            .default_size(260.0)
+            .show(&mut root, |ui| {
+                plots_ui(ui, &sim, &mut controls);
+            });
+    }
+    let free = root.available_rect_before_wrap();
+    if let Ok(mut camera) = camera.single_mut() {
+        fit_viewport(&mut camera, free, ctx.pixels_per_point());
+    }
+    Ok(())
 }
 
 /// The nine corrections of Table 1 as buttons; returns whether the choice changed.

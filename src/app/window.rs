@@ -9,9 +9,9 @@ use bevy::prelude::*;
 use bevy_egui::EguiPlugin;
 
 use super::ReposePlugin;
+use super::controls::Controls;
 use super::sim::Simulation;
 use super::stats::StatsPlugin;
-use super::ui::Controls;
 
 /// How `repose gui` starts.
 #[derive(Clone, Debug, Default)]

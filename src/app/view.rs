@@ -1,14 +1,86 @@
-//! Bevy entities for the meshes: the topography and the granular surface of each run (side by
-//! side in compare mode), rebuilt from [`super::meshes`] when the state or the view changes.
+//! The 3D view ([`ViewPlugin`]): the main camera and where it renders (the window, or the
+//! [`CaptureTarget`] image headless), the lights, and the mesh entities of every run — the
+//! topography and the granular surface, side by side in compare mode — rebuilt from
+//! [`super::meshes`] when the state or the [`Controls`] change; the camera follows the
+//! [`Orbit`]. Everything that draws the state runs in [`ViewSync`].
 
 use bevy::asset::RenderAssetUsages;
 use bevy::mesh::{Indices, PrimitiveTopology};
 use bevy::prelude::*;
 
-use super::camera::Orbit;
+use super::camera::{MainCamera, Orbit};
+use super::controls::Controls;
 use super::meshes::{self, MeshData};
-use super::sim::Simulation;
-use super::ui::Controls;
+use super::sim::{Run, Simulation};
+
+/// Camera, lights and the meshes of every run, kept in sync with the simulation.
+pub struct ViewPlugin;
+
+impl Plugin for ViewPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<Controls>()
+            .init_resource::<Orbit>()
+            .init_resource::<Drawn>()
+            .add_systems(Startup, setup_view)
+            .add_systems(Update, (sync_meshes, apply_orbit).chain().in_set(ViewSync));
+    }
+}
+
+/// The systems that draw the state: user input runs before them.
+#[derive(SystemSet, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct ViewSync;
+
+/// The image the cameras render into instead of a window (headless captures).
+#[derive(Resource, Clone)]
+pub struct CaptureTarget {
+    pub image: Handle<Image>,
+}
+
+fn setup_view(
+    mut commands: Commands,
+    mut ambient: ResMut<GlobalAmbientLight>,
+    mut controls: ResMut<Controls>,
+    target: Option<Res<CaptureTarget>>,
+    adapter: Option<Res<bevy::render::renderer::RenderAdapterInfo>>,
+) {
+    // On a software renderer (Mesa's lavapipe) multisampling costs a third of each frame
+    // (measured on Test 5 in a 1400 × 900 window: 1.0 s → 0.65–0.74 s), time taken from the
+    // solver on the same cores: the window drops it there. Captures keep it, so that golden
+    // images do not depend on the display.
+    let software = adapter.is_some_and(|a| format!("{:?}", a.device_type) == "Cpu");
+    let mut camera = commands.spawn((
+        Camera3d::default(),
+        MainCamera,
+        Orbit::default().transform(),
+    ));
+    if let Some(t) = target {
+        // Headless: render into the capture image instead of a window.
+        camera.insert(bevy::camera::RenderTarget::Image(t.image.clone().into()));
+    } else if software {
+        camera.insert(Msaa::Off);
+        // Vertex work is most of a software frame (Test 5: 0.9 s at 480 × 320 cells, 0.5 s
+        // at 240 × 160), and it takes the cores from the solver: draw every other cell.
+        controls.mesh_side = meshes::REDUCED_VERTS_PER_SIDE;
+    }
+    commands.spawn((
+        DirectionalLight {
+            illuminance: 9000.0,
+            shadow_maps_enabled: false,
+            ..default()
+        },
+        Transform::from_xyz(-3.0, 10.0, 4.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    ambient.brightness = 600.0;
+}
+
+/// Moves the main camera when the orbit changed.
+fn apply_orbit(orbit: Res<Orbit>, mut cams: Query<&mut Transform, With<MainCamera>>) {
+    if orbit.is_changed() {
+        for mut t in &mut cams {
+            *t = orbit.transform();
+        }
+    }
+}
 
 /// A mesh entity of run `run`.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]
@@ -64,11 +136,7 @@ pub fn fit_mass(sim: &Simulation, orbit: &mut Orbit) {
     });
 }
 
-fn fit_with(
-    sim: &Simulation,
-    orbit: &mut Orbit,
-    bounds: impl Fn(&super::sim::Run) -> ([f32; 3], [f32; 3]),
-) {
+fn fit_with(sim: &Simulation, orbit: &mut Orbit, bounds: impl Fn(&Run) -> ([f32; 3], [f32; 3])) {
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
     for (k, r) in sim.runs.iter().enumerate() {
         let (a, b) = bounds(r);
@@ -101,7 +169,7 @@ fn surface(sim: &Simulation, k: usize, c: &Controls) -> MeshData {
 }
 
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn sync_meshes(
+fn sync_meshes(
     mut commands: Commands,
     sim: Res<Simulation>,
     controls: Res<Controls>,
