@@ -6,7 +6,7 @@
 //! ```text
 //! stepper        Solver: time step, Euler or Heun, positivity, outflow
 //!   │
-//! model          Model: the family chosen once (RPθ or general), Family: what a model gives
+//! model          Model: the family chosen once (RPθ or general)
 //!   ├── rp/          RPθ: discrete equations (mod.rs), the sweep's rows, faces, update (sweep.rs)
 //!   └── general/     general topography: equations and bounds (mod.rs), face-by-face
 //!                    reference kernel (reference.rs), the sweep's rows, faces, update (sweep.rs)
@@ -14,6 +14,7 @@
 //! sweep          the sweep driver: bands of rows, ring of padded rows, dispatch by order,
 //!                friction law and AVX2; `Rows`, the interface a model's sweep implements
 //! heun           Heun's average with a model's wave bound (`CellBound`)
+//! family         Family: what the stepper and the diagnostics ask of a model
 //!   │
 //! stage          what one stage reads (Stage), writes (Out) and reports (Stats, Needs)
 //! flux           minmod and hydrostatic reconstruction + HLL
@@ -25,6 +26,7 @@
 //! writes it.
 
 pub mod diagnostics;
+pub(crate) mod family;
 pub mod flux;
 pub mod general;
 pub mod grid;

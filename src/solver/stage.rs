@@ -9,6 +9,12 @@ use super::grid::{Boundaries, Grid};
 use super::params::Physics;
 use super::state::State;
 
+/// The relative round-off allowed in a face's driving slope: a difference of two values of
+/// ζ divided by the spacing is known to a few ulps of the values, so a lake whose surface is
+/// level to round-off has a discrete slope of that size, which a frictionless lake (μ = 0)
+/// must still hold.
+pub(crate) const ROUND_OFF: f64 = 16.0 * f64::EPSILON;
+
 /// Everything one stage of a model reads besides the model's own bed geometry.
 #[derive(Clone, Copy)]
 pub(crate) struct Stage<'a> {

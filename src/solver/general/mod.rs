@@ -95,9 +95,9 @@ pub(crate) mod sweep;
 
 use crate::physics::topography::Topography;
 use crate::solver::H_DRY;
+use crate::solver::family::Family;
 use crate::solver::grid::Grid;
 use crate::solver::heun::{self, CellBound};
-use crate::solver::model::Family;
 use crate::solver::params::Physics;
 use crate::solver::stage::{Out, Stage, Stats};
 use crate::solver::state::State;
@@ -274,11 +274,11 @@ pub(crate) fn eta_seen(eta: f64, h: f64, eta_c: f64) -> f64 {
     }
 }
 
-/// The held test's allowance for round-off in the driving slope (`rp::ROUND_OFF`): a lake
+/// The held test's allowance for round-off in the driving slope (`stage::ROUND_OFF`): a lake
 /// level to round-off must be held even without friction.
 #[inline(always)]
 pub(crate) fn round_off_allowance(eta_l: f64, eta_r: f64, inv_d: f64, inv_dt: f64) -> f64 {
-    crate::solver::rp::ROUND_OFF * (eta_l.abs() + eta_r.abs()) * (inv_d + inv_dt)
+    crate::solver::stage::ROUND_OFF * (eta_l.abs() + eta_r.abs()) * (inv_d + inv_dt)
 }
 
 /// |q|_topo = √(c²|q|² + (s·q)²): H times the material speed.

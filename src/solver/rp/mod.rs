@@ -124,11 +124,11 @@ mod sweep;
 
 use crate::physics::correction::Local;
 use crate::solver::H_DRY;
+use crate::solver::family::Family;
 use crate::solver::grid::Grid;
 use crate::solver::heun::{self, CellBound};
-use crate::solver::model::Family;
 use crate::solver::params::Physics;
-use crate::solver::stage::{Out, Stage, Stats};
+use crate::solver::stage::{Out, ROUND_OFF, Stage, Stats};
 use crate::solver::state::State;
 use crate::solver::sweep::{self as driver, Band, Cache};
 
@@ -323,12 +323,6 @@ impl Kernel<'_> {
         slope <= mu * c + ROUND_OFF * scale
     }
 }
-
-/// The relative round-off allowed in a face's driving slope: a difference of two values of
-/// ζ divided by the spacing is known to a few ulps of the values, so a lake whose surface is
-/// level to round-off has a discrete slope of that size, which a frictionless lake (μ = 0)
-/// must still hold.
-pub(crate) const ROUND_OFF: f64 = 16.0 * f64::EPSILON;
 
 /// The wave-speed bound and speed of one cell, as `wave_bound` takes them.
 #[inline(always)]
