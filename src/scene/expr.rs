@@ -125,7 +125,16 @@ struct Parser<'a> {
     toks: Vec<(Tok, usize)>,
     pos: usize,
     vars: &'a [&'a str],
+    /// Nesting of `-`, `^` and parentheses so far (bounded by [`MAX_DEPTH`]).
+    depth: usize,
 }
+
+/// The deepest nesting of parentheses, signs and powers a formula may have (deeper ones
+/// would overflow the stack of the recursive parser).
+pub const MAX_DEPTH: usize = 200;
+
+/// The most tokens a formula may have (its tree is evaluated recursively).
+pub const MAX_TOKENS: usize = 10_000;
 
 fn tokenize(src: &str) -> Result<Vec<(Tok, usize)>, ExprError> {
     let chars: Vec<char> = src.chars().collect();
@@ -287,6 +296,20 @@ impl Parser<'_> {
         }
     }
     fn unary(&mut self) -> Result<Node, ExprError> {
+        if self.depth >= MAX_DEPTH {
+            return Err(ExprError {
+                column: self.col(),
+                message: format!(
+                    "the formula nests parentheses, signs or powers deeper than {MAX_DEPTH} levels"
+                ),
+            });
+        }
+        self.depth += 1;
+        let node = self.unary_inner();
+        self.depth -= 1;
+        node
+    }
+    fn unary_inner(&mut self) -> Result<Node, ExprError> {
         if self.eat("-") {
             return Ok(Node::Neg(Box::new(self.unary()?)));
         }
@@ -363,7 +386,18 @@ impl Expr {
     /// Compiles `source` with the variables `vars` (in the order `eval` takes them).
     pub fn parse(source: &str, vars: &[&str]) -> Result<Expr, ExprError> {
         let toks = tokenize(source)?;
-        let mut p = Parser { toks, pos: 0, vars };
+        if toks.len() > MAX_TOKENS {
+            return Err(ExprError {
+                column: toks[MAX_TOKENS].1,
+                message: format!("expected a formula of at most {MAX_TOKENS} tokens"),
+            });
+        }
+        let mut p = Parser {
+            toks,
+            pos: 0,
+            vars,
+            depth: 0,
+        };
         let root = p.expr()?;
         if *p.peek() != Tok::End {
             return Err(p.error("an operator or the end of the formula"));

@@ -139,7 +139,8 @@ impl Raster {
         let (y, yc) = y.ok_or_else(|| missing("yllcorner or yllcenter"))?;
         let half = 0.5 * cellsize;
         let (x0, y0) = (if xc { x - half } else { x }, if yc { y - half } else { y });
-        let mut rows: Vec<Vec<Option<f64>>> = Vec::with_capacity(nrows);
+        // The header's counts are checked against the data, not trusted for allocation.
+        let mut rows: Vec<Vec<Option<f64>>> = Vec::with_capacity(nrows.min(1 << 16));
         let mut last_line = 0;
         for (n, line) in first_data.into_iter().chain(lines) {
             last_line = n;
@@ -149,7 +150,7 @@ impl Raster {
             if rows.len() == nrows {
                 return Err(err(n, format!("expected {nrows} rows of data, found more")));
             }
-            let mut row = Vec::with_capacity(ncols);
+            let mut row = Vec::with_capacity(ncols.min(1 << 16));
             for (c, tok) in line.split_whitespace().enumerate() {
                 let v: f64 = tok.parse().map_err(|_| {
                     err(
