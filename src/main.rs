@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use repose::cli::{self, CliError, run::RunOptions};
+use repose::scene::{Format, Stop};
 
 #[derive(Parser)]
 #[command(
@@ -39,6 +40,18 @@ enum Command {
         /// No progress bar and no summary.
         #[arg(long)]
         quiet: bool,
+        /// Output formats instead of the scene's, comma-separated: csv (snapshots), vti
+        /// (ParaView), asc (ESRI grids of the peak fields and the deposit).
+        #[arg(long, value_name = "LIST")]
+        format: Option<String>,
+        /// Stop criteria instead of the scene's, comma-separated: end (the end time only),
+        /// rest (every cell at rest), ke=FRACTION (kinetic energy below FRACTION of its peak).
+        #[arg(long, value_name = "LIST")]
+        stop: Option<String>,
+        /// Floor of the time step, s (default 1e-12 × the end time): a run whose time step
+        /// falls below it stops with an error.
+        #[arg(long, value_name = "S", allow_negative_numbers = true)]
+        dt_min: Option<f64>,
     },
     /// Run a scene to a time and render it to a PNG without a window (CPU rendering works
     /// through Mesa's lavapipe).
@@ -247,14 +260,31 @@ fn main() -> ExitCode {
             until,
             out,
             quiet,
-        }) => cli::run::run(&RunOptions {
-            scene,
-            set,
-            until,
-            out,
-            quiet,
-        })
-        .map(|_| ()),
+            format,
+            stop,
+            dt_min,
+        }) => (|| {
+            let formats = format
+                .map(|f| Format::parse_list(&f))
+                .transpose()
+                .map_err(CliError::input)?;
+            let stop = stop
+                .map(|s| Stop::parse_list(&s))
+                .transpose()
+                .map_err(CliError::input)?;
+            cli::run::run(&RunOptions {
+                scene,
+                set,
+                until,
+                out,
+                quiet,
+                formats,
+                stop,
+                dt_min,
+                on_step: None,
+            })
+            .map(|_| ())
+        })(),
         Some(Command::Bench {
             quick,
             csv,

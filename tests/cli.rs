@@ -272,3 +272,155 @@ fn gui_without_a_display_says_what_to_do() {
         stderr(&o)
     );
 }
+
+/// Runs `repose run SCENE ARGS… --quiet --out DIR/out` on scene text written to DIR.
+fn run_text(dir: &Path, text: &str, args: &[&str]) -> Output {
+    let scene = dir.join("scene.ron");
+    std::fs::write(&scene, text).unwrap();
+    let out = dir.join("out");
+    let mut a = vec!["run", scene.to_str().unwrap(), "--quiet", "--out"];
+    a.push(out.to_str().unwrap());
+    a.extend_from_slice(args);
+    repose(&a)
+}
+
+#[test]
+fn physics_that_cannot_run_is_refused_before_the_run() {
+    let base = std::fs::read_to_string(scene_path("test1-parabola-45.ron")).unwrap();
+    let cases: Vec<(String, Vec<&str>, Vec<&str>)> = vec![
+        // 800 GB of grid: refused with the number, no allocation, no backtrace.
+        (
+            base.clone(),
+            vec!["--set", "cells=100000000000"],
+            vec!["100000000000 cells needs about", "GB", "bytes a cell"],
+        ),
+        // A thickness of 1e300: its time step would need ~1e152 steps.
+        (
+            base.replace("amplitude: 5.0", "amplitude: 1e300"),
+            vec![],
+            vec![
+                "scene.ron:11:",
+                "cannot be simulated",
+                "steps to t = 1 s",
+                "H = 9.99",
+            ],
+        ),
+        // The mass entirely outside the domain.
+        (
+            base.replace("center: (60.0, 0.0)", "center: (600.0, 0.0)"),
+            vec![],
+            vec![
+                "scene.ron:11:",
+                "entirely outside the domain",
+                "X in [0, 70]",
+            ],
+        ),
+        // An output time after the end.
+        (
+            base.replace("outputs: [0.1, 0.25, 0.5]", "outputs: [0.1, 2.0]"),
+            vec![],
+            vec![
+                "scene.ron:16:",
+                "output times in [0, t_end] = [0, 1], found 2",
+            ],
+        ),
+    ];
+    for (text, args, expect) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let start = std::time::Instant::now();
+        let o = run_text(dir.path(), &text, &args);
+        assert!(start.elapsed().as_secs_f64() < 10.0, "refused at once");
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            !e.contains("panicked") && !e.contains("memory allocation"),
+            "{e}"
+        );
+        for x in expect {
+            assert!(e.contains(x), "expected '{x}' in: {e}");
+        }
+        assert!(!dir.path().join("out").exists(), "nothing written: {e}");
+    }
+}
+
+#[test]
+fn a_time_step_below_the_floor_stops_with_the_time_and_the_cell() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(scene_path("test1-parabola-45.ron")).unwrap();
+    let o = run_text(dir.path(), &text, &["--dt-min", "0.01"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("fell below the floor of 1e-2 s at t = 0 s")
+            && e.contains("cell (11999, 0), X = 59.9975"),
+        "{e}"
+    );
+    let (_, rows) = read_csv(&dir.path().join("out/last-good.csv"));
+    assert_eq!(rows.len(), 14000);
+    let (_, diag) = read_csv(&dir.path().join("out/diagnostics.csv"));
+    assert_eq!(diag.len(), 1);
+}
+
+/// Puts NaN into the thickest cell once t > 0.15 s.
+fn poison(s: &mut repose::solver::Solver) {
+    if s.time() > 0.15 {
+        let k = (0..s.state.h.len())
+            .max_by(|&a, &b| s.state.h[a].total_cmp(&s.state.h[b]))
+            .unwrap();
+        s.state.h[k] = f64::NAN;
+    }
+}
+
+#[test]
+fn a_nan_stops_the_run_and_keeps_what_was_written() {
+    use repose::cli::run::{RunOptions, run_loaded};
+    let name = "teaching-rear-threshold.ron";
+    let l = LoadedScene::load(&scene_path(name)).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let (good, bad) = (dir.path().join("good"), dir.path().join("bad"));
+    let opts = |out: &Path| RunOptions {
+        scene: scene_path(name),
+        out: Some(out.to_path_buf()),
+        quiet: true,
+        until: Some(0.2),
+        ..Default::default()
+    };
+    run_loaded(&l, &opts(&good)).unwrap();
+    let e = run_loaded(
+        &l,
+        &RunOptions {
+            on_step: Some(poison),
+            ..opts(&bad)
+        },
+    )
+    .unwrap_err();
+    assert_eq!(e.code, 1);
+    let m = e.message;
+    assert!(
+        m.contains("the state is not finite at t = 0.15") && m.contains("H = NaN"),
+        "{m}"
+    );
+    assert!(
+        m.contains("in cell (") && m.contains("wrote the last good state (t = 0.1"),
+        "{m}"
+    );
+    // The snapshot written before the failure is whole and the same as without it.
+    let snap = "snapshot-0.100000.csv";
+    assert_eq!(
+        std::fs::read(good.join(snap)).unwrap(),
+        std::fs::read(bad.join(snap)).unwrap()
+    );
+    let (_, rows) = read_csv(&bad.join("last-good.csv"));
+    assert_eq!(rows.len(), 2800);
+    assert!(rows.iter().flatten().all(|v| v.is_finite()));
+    let (_, diag) = read_csv(&bad.join("diagnostics.csv"));
+    assert_eq!(
+        diag.iter().map(|r| r[0]).collect::<Vec<_>>(),
+        vec![0.0, 0.1]
+    );
+    assert!(!bad.join("final.csv").exists());
+    for f in std::fs::read_dir(&bad).unwrap() {
+        let n = f.unwrap().file_name();
+        assert!(!n.to_string_lossy().ends_with(".partial"), "{n:?}");
+    }
+}

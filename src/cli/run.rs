@@ -1,14 +1,20 @@
-//! `repose run SCENE [--set KEY=VALUE]... [--until T] [--out DIR]`: runs a scene headless and
-//! writes `DIR/final.csv`, `DIR/diagnostics.csv` and a snapshot per output time.
+//! `repose run SCENE [--set KEY=VALUE]... [--until T] [--out DIR] [--format LIST]
+//! [--stop LIST] [--dt-min S]`: runs a scene headless and writes `DIR/final.csv`,
+//! `DIR/diagnostics.csv` and a snapshot per output time in each chosen format.
+//!
+//! A run that fails (a value no longer finite, a time step below the floor, positivity)
+//! stops with the time, the cell and the fields, and writes the last good state it saw as
+//! `last-good.csv` (and `.vti` when chosen) beside what it had written, which stays whole.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::CliError;
-use crate::output::{self, write_atomic};
-use crate::scene::{LoadedScene, overrides};
+use crate::output::{self, asc, vtk, write_atomic};
+use crate::scene::{Format, LoadedScene, Stop, overrides};
 use crate::solver::diagnostics::Diagnostics;
+use crate::solver::{Solver, State};
 
 /// What `repose run` was asked to do.
 #[derive(Clone, Debug, Default)]
@@ -19,7 +25,52 @@ pub struct RunOptions {
     pub out: Option<PathBuf>,
     /// No progress bar and no summary.
     pub quiet: bool,
+    /// The formats to write instead of the scene's.
+    pub formats: Option<Vec<Format>>,
+    /// The stop criteria instead of the scene's (empty: the end time only).
+    pub stop: Option<Vec<Stop>>,
+    /// The floor of the time step, s, instead of [`DT_FLOOR`] × the end time.
+    pub dt_min: Option<f64>,
+    /// Called after every step (tests inject faults with it).
+    pub on_step: Option<fn(&mut Solver)>,
 }
+
+/// Why a run ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StopReason {
+    EndTime,
+    AtRest,
+    KineticEnergy(f64),
+}
+
+impl StopReason {
+    /// As recorded in the `stop` column of `diagnostics.csv`.
+    pub fn label(self) -> &'static str {
+        match self {
+            StopReason::EndTime => "end_time",
+            StopReason::AtRest => "at_rest",
+            StopReason::KineticEnergy(_) => "kinetic_energy",
+        }
+    }
+
+    fn describe(self) -> String {
+        match self {
+            StopReason::EndTime => "the end time".into(),
+            StopReason::AtRest => "every cell at rest".into(),
+            StopReason::KineticEnergy(f) => {
+                format!("kinetic energy below {f:e} of its peak")
+            }
+        }
+    }
+}
+
+/// The default floor of the time step as a fraction of the end time: a run whose CFL time
+/// step falls below it would need more than 10¹² steps.
+pub const DT_FLOOR: f64 = 1e-12;
+
+/// Steps between two copies of the last good state (taken right after a check found the
+/// state finite).
+pub const LAST_GOOD_EVERY: u64 = 64;
 
 /// What a run did.
 #[derive(Clone, Debug)]
@@ -36,6 +87,9 @@ pub struct RunSummary {
     pub stop_time: Option<f64>,
     /// The peak kinetic energy and its time.
     pub peak: (f64, f64),
+    /// Why the run ended, and when.
+    pub reason: StopReason,
+    pub t_final: f64,
 }
 
 /// The fraction of its peak kinetic energy below which a run counts as stopped.
@@ -95,8 +149,119 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary, CliError> {
     run_loaded(&loaded, opts)
 }
 
+/// The state, J, C and flags of a solver at a time when they were finite.
+#[derive(Clone, Debug)]
+struct LastGood {
+    state: State,
+    jacobian: Vec<f64>,
+    correction: Vec<f64>,
+    moving: Vec<u8>,
+}
+
+impl LastGood {
+    fn of(s: &Solver) -> Self {
+        LastGood {
+            state: s.state.clone(),
+            jacobian: s.jacobian.clone(),
+            correction: s.correction.clone(),
+            moving: s.moving.clone(),
+        }
+    }
+    fn take(&mut self, s: &Solver) {
+        self.state.clone_from(&s.state);
+        self.jacobian.clone_from(&s.jacobian);
+        self.correction.clone_from(&s.correction);
+        self.moving.clone_from(&s.moving);
+    }
+    fn restore(self, s: &mut Solver) {
+        s.state = self.state;
+        s.jacobian = self.jacobian;
+        s.correction = self.correction;
+        s.moving = self.moving;
+    }
+}
+
+/// Maxima over the run, per cell, of the thickness, the speed and the pressure per unit
+/// density |u|² (updated after every step).
+#[derive(Clone, Debug)]
+struct Peaks {
+    h: Vec<f64>,
+    speed: Vec<f64>,
+    pressure: Vec<f64>,
+}
+
+impl Peaks {
+    fn new(n: usize) -> Self {
+        Peaks {
+            h: vec![0.0; n],
+            speed: vec![0.0; n],
+            pressure: vec![0.0; n],
+        }
+    }
+    fn record(&mut self, s: &Solver) {
+        for k in 0..s.grid.cells() {
+            let v = s.speed(k);
+            self.h[k] = self.h[k].max(s.state.h[k]);
+            self.speed[k] = self.speed[k].max(v);
+            self.pressure[k] = self.pressure[k].max(v * v);
+        }
+    }
+}
+
+/// Writes the outputs of one snapshot named `stem` (`snapshot-T`, `final`, `last-good`) in
+/// the chosen formats; returns the ParaView files written.
+fn write_snapshot(
+    s: &Solver,
+    out: &Path,
+    stem: &str,
+    csv: bool,
+    vti: bool,
+) -> Result<Vec<String>, CliError> {
+    let mut written = Vec::new();
+    if csv {
+        let path = out.join(format!("{stem}.csv"));
+        write_atomic(&path, |w| output::write_cells(s, w)).map_err(|e| io_err(&path, e))?;
+    }
+    if vti {
+        let name = format!("{stem}.vti");
+        let path = out.join(&name);
+        write_atomic(&path, |w| vtk::write_vti(s, w)).map_err(|e| io_err(&path, e))?;
+        written.push(name);
+        if s.is_general() {
+            let name = format!("{stem}.vts");
+            let path = out.join(&name);
+            write_atomic(&path, |w| vtk::write_vts(s, w)).map_err(|e| io_err(&path, e))?;
+            written.push(name);
+        }
+    }
+    Ok(written)
+}
+
+fn io_err(what: &Path, e: std::io::Error) -> CliError {
+    CliError::failure(format!("{}: cannot write: {e}", what.display()))
+}
+
+/// The stop criterion that holds now, if any.
+fn stop_now(rules: &[Stop], s: &Solver, ke: f64, peak: f64) -> Option<StopReason> {
+    rules.iter().find_map(|r| match *r {
+        Stop::AtRest if s.steps > 0 && s.moving.iter().all(|&m| m == 0) => Some(StopReason::AtRest),
+        Stop::KineticEnergy(f) if peak > 0.0 && ke < f * peak => Some(StopReason::KineticEnergy(f)),
+        _ => None,
+    })
+}
+
 /// Runs an already loaded scene.
 pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary, CliError> {
+    let solver = loaded.build().map_err(|e| CliError::input(e.to_string()))?;
+    run_solver(loaded, solver, opts)
+}
+
+/// Runs `solver`, built from `loaded`, as `repose run` does.
+pub fn run_solver(
+    loaded: &LoadedScene,
+    mut solver: Solver,
+    opts: &RunOptions,
+) -> Result<RunSummary, CliError> {
     let scene = &loaded.scene;
     let t_end = match opts.until {
         Some(t) if !(t >= 0.0 && t.is_finite()) => {
@@ -107,6 +272,29 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
         Some(t) => t,
         None => scene.t_end,
     };
+    let formats = opts
+        .formats
+        .clone()
+        .unwrap_or_else(|| scene.formats.clone());
+    let (csv, vti, grids) = (
+        formats.contains(&Format::Csv),
+        formats.contains(&Format::Vti),
+        formats.contains(&Format::Asc),
+    );
+    let rules = opts.stop.clone().unwrap_or_else(|| scene.stop.clone());
+    let dt_floor = match opts.dt_min {
+        Some(d) if !(d >= 0.0 && d.is_finite()) => {
+            return Err(CliError::input(format!(
+                "--dt-min: expected a time step ≥ 0, found {d}"
+            )));
+        }
+        Some(d) => d,
+        None => DT_FLOOR * t_end,
+    };
+    loaded
+        .check_runnable(&solver, t_end)
+        .map_err(|e| CliError::input(e.to_string()))?;
+    solver.dt_floor = dt_floor;
     let out = opts.out.clone().unwrap_or_else(|| {
         let stem = opts
             .scene
@@ -115,16 +303,12 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
             .unwrap_or("scene");
         PathBuf::from("out").join(stem)
     });
-    let mut solver = loaded.build().map_err(|e| CliError::input(e.to_string()))?;
     std::fs::create_dir_all(&out).map_err(|e| {
         CliError::input(format!(
             "{}: cannot create the output folder: {e}",
             out.display()
         ))
     })?;
-    let io_err = |what: &Path, e: std::io::Error| {
-        CliError::failure(format!("{}: cannot write: {e}", what.display()))
-    };
 
     let bar = (!opts.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(1000);
@@ -148,16 +332,83 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
     let start = Instant::now();
     let cells = solver.grid.cells();
     let mut watch = StopWatch::default();
-    for (n, &stop) in stops.iter().enumerate() {
+    let mut last_good = LastGood::of(&solver);
+    let mut peaks = grids.then(|| Peaks::new(cells));
+    if let Some(p) = &mut peaks {
+        p.record(&solver);
+    }
+    let mut pvd: Vec<(f64, Vec<String>)> = Vec::new();
+    if vti {
+        pvd.push((
+            0.0,
+            write_snapshot(&solver, &out, "snapshot-0.000000", false, true)?,
+        ));
+    }
+    let mut reason = StopReason::EndTime;
+    // On a failure: the last good state to `last-good.*`, the diagnostics so far, the error.
+    let fail = |solver: &mut Solver,
+                last_good: LastGood,
+                current_is_good: bool,
+                diagnostics: &[Diagnostics],
+                message: String|
+     -> CliError {
+        if !current_is_good {
+            last_good.restore(solver);
+        }
+        let t = solver.time();
+        let mut message = message;
+        match write_snapshot(solver, &out, "last-good", true, vti) {
+            Ok(_) => message.push_str(&format!(
+                "; wrote the last good state (t = {t} s) to {}",
+                out.join("last-good.csv").display()
+            )),
+            Err(e) => message.push_str(&format!("; {e}")),
+        }
+        let path = out.join("diagnostics.csv");
+        let _ = write_atomic(&path, |w| {
+            writeln!(w, "{}", Diagnostics::CSV_HEADER)?;
+            for d in diagnostics {
+                writeln!(w, "{}", d.csv_row())?;
+            }
+            Ok(())
+        });
+        CliError::failure(message)
+    };
+    'run: for (n, &stop) in stops.iter().enumerate() {
         while solver.time() < stop {
-            solver
-                .step(stop - solver.time())
-                .map_err(|e| CliError::failure(e.to_string()))?;
+            if let Err(e) = solver.step(stop - solver.time()) {
+                let good = matches!(e, crate::solver::SolverError::TimeStepCollapse { .. });
+                return Err(fail(
+                    &mut solver,
+                    last_good,
+                    good,
+                    &diagnostics,
+                    e.to_string(),
+                ));
+            }
+            if let Some(f) = opts.on_step {
+                f(&mut solver);
+            }
             if stop - solver.time() <= 1e-12 * stop.max(1.0) {
                 solver.state.t = stop;
             }
-            if solver.steps % STOP_CHECK_EVERY == 0 || solver.time() >= stop {
-                watch.record(solver.time(), kinetic_energy(&solver));
+            if let Some(p) = &mut peaks {
+                p.record(&solver);
+            }
+            if solver.steps.is_multiple_of(STOP_CHECK_EVERY) || solver.time() >= stop {
+                let ke = kinetic_energy(&solver);
+                if !ke.is_finite() {
+                    let message = not_finite(&solver);
+                    return Err(fail(&mut solver, last_good, false, &diagnostics, message));
+                }
+                watch.record(solver.time(), ke);
+                if solver.steps.is_multiple_of(LAST_GOOD_EVERY) {
+                    last_good.take(&solver);
+                }
+                if let Some(r) = stop_now(&rules, &solver, ke, watch.peak.0) {
+                    reason = r;
+                    break 'run;
+                }
             }
             if let Some(b) = &bar {
                 b.set_position((1000.0 * solver.time() / t_end.max(f64::MIN_POSITIVE)) as u64);
@@ -170,13 +421,18 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
         }
         let is_last = n + 1 == stops.len();
         if !is_last || scene.outputs.contains(&stop) {
-            let path = out.join(format!("snapshot-{stop:.6}.csv"));
-            write_atomic(&path, |w| output::write_cells(&solver, w))
-                .map_err(|e| io_err(&path, e))?;
+            let stem = format!("snapshot-{stop:.6}");
+            let files = write_snapshot(&solver, &out, &stem, csv, vti)?;
+            if vti {
+                pvd.push((stop, files));
+            }
         }
         if solver.time() > 0.0 {
             diagnostics.push(Diagnostics::of(&solver, scene.wet_threshold));
         }
+    }
+    if reason != StopReason::EndTime {
+        diagnostics.push(Diagnostics::of(&solver, scene.wet_threshold));
     }
     let wall_s = start.elapsed().as_secs_f64();
     if let Some(b) = bar {
@@ -184,11 +440,58 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
     }
     let path = out.join("final.csv");
     write_atomic(&path, |w| output::write_cells(&solver, w)).map_err(|e| io_err(&path, e))?;
+    if vti {
+        let files = write_snapshot(&solver, &out, "final", false, true)?;
+        if pvd.last().is_none_or(|(t, _)| *t < solver.time()) {
+            pvd.push((solver.time(), files));
+        }
+        let mut collections = vec![("run.pvd", 0usize)];
+        if solver.is_general() {
+            collections.push(("surface.pvd", 1));
+        }
+        for (name, which) in collections {
+            let entries: Vec<(f64, String)> = pvd
+                .iter()
+                .filter_map(|(t, f)| Some((*t, f.get(which)?.clone())))
+                .collect();
+            let path = out.join(name);
+            write_atomic(&path, |w| vtk::write_pvd(&entries, w)).map_err(|e| io_err(&path, e))?;
+        }
+    }
+    if let Some(p) = &peaks {
+        let g = &solver.grid;
+        let (x0, y0) = (g.x_min, if g.is_2d() { g.y_min } else { -0.5 * g.dx });
+        let deposit = solver.state.h.clone();
+        for (name, values) in [
+            ("peak-thickness.asc", &p.h),
+            ("peak-speed.asc", &p.speed),
+            ("peak-pressure.asc", &p.pressure),
+            ("deposit.asc", &deposit),
+        ] {
+            let path = out.join(name);
+            write_atomic(&path, |w| asc::write_asc(g, x0, y0, values, w))
+                .map_err(|e| io_err(&path, e))?;
+        }
+    }
     let path = out.join("diagnostics.csv");
+    let with_reason = !rules.is_empty();
     write_atomic(&path, |w| {
-        writeln!(w, "{}", Diagnostics::CSV_HEADER)?;
-        for d in &diagnostics {
-            writeln!(w, "{}", d.csv_row())?;
+        if with_reason {
+            writeln!(w, "{},stop", Diagnostics::CSV_HEADER)?;
+        } else {
+            writeln!(w, "{}", Diagnostics::CSV_HEADER)?;
+        }
+        for (n, d) in diagnostics.iter().enumerate() {
+            if with_reason {
+                let label = if n + 1 == diagnostics.len() {
+                    reason.label()
+                } else {
+                    ""
+                };
+                writeln!(w, "{},{label}", d.csv_row())?;
+            } else {
+                writeln!(w, "{}", d.csv_row())?;
+            }
         }
         Ok(())
     })
@@ -232,11 +535,16 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
             ),
             None => {}
         }
+        if !rules.is_empty() {
+            println!("stopped at t = {} s: {}", solver.time(), reason.describe());
+        }
         println!("wrote {}", out.display());
     }
     Ok(RunSummary {
         stop_time: watch.below_since,
         peak: watch.peak,
+        reason,
+        t_final: solver.time(),
         out,
         steps: solver.steps,
         cells,
@@ -244,4 +552,24 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
         cell_updates_per_s: cups,
         diagnostics,
     })
+}
+
+/// Where and how the state stopped being finite.
+fn not_finite(s: &Solver) -> String {
+    let t = s.time();
+    match s.first_non_finite() {
+        Some((i, j)) => {
+            let k = s.grid.idx(i, j);
+            let qy = s.state.qy.get(k).copied().unwrap_or(0.0);
+            format!(
+                "the state is not finite at t = {t} s in cell ({i}, {j}), X = {}, Y = {}: \
+                 H = {}, HU = {}, HV = {qy}",
+                s.grid.x(i),
+                s.grid.y(j),
+                s.state.h[k],
+                s.state.qx[k]
+            )
+        }
+        None => format!("the kinetic energy is not finite at t = {t} s"),
+    }
 }

@@ -1,6 +1,10 @@
-//! Output files: per-cell CSV (`final.csv`, snapshots) and the diagnostics table, written
+//! Output files: per-cell CSV (`final.csv`, snapshots), ParaView files ([`vtk`]), ESRI ASCII
+//! grids ([`asc`]) and the diagnostics table, written
 //! atomically (to a temporary file renamed into place), so that an interrupted run never
 //! leaves a half-written file under the final name.
+
+pub mod asc;
+pub mod vtk;
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};

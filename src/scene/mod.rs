@@ -68,6 +68,101 @@ pub struct Scene {
     /// Thickness above which a cell counts as wet in the diagnostics, m.
     #[serde(default = "default_wet")]
     pub wet_threshold: f64,
+    /// The files written (default `[Csv]`): per-cell CSV snapshots, ParaView files, ESRI
+    /// ASCII grids of the peak fields and the deposit. `final.csv` and `diagnostics.csv`
+    /// are always written.
+    #[serde(default = "default_formats")]
+    pub formats: Vec<Format>,
+    /// Ends the run before `t_end` when one of these holds (default none: the end time).
+    #[serde(default)]
+    pub stop: Vec<Stop>,
+}
+
+/// An output format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Format {
+    /// `snapshot-T.csv` per output time (one row per cell).
+    Csv,
+    /// ParaView: `snapshot-T.vti` per output time, the initial and final states, and
+    /// `run.pvd`; for the general model also `.vts` surfaces and `surface.pvd`.
+    Vti,
+    /// ESRI ASCII grids: `peak-thickness.asc`, `peak-speed.asc`, `peak-pressure.asc`,
+    /// `deposit.asc`.
+    Asc,
+}
+
+impl Format {
+    /// Every format, as named on the command line.
+    pub const ALL: [(Format, &'static str); 3] = [
+        (Format::Csv, "csv"),
+        (Format::Vti, "vti"),
+        (Format::Asc, "asc"),
+    ];
+
+    /// Parses a comma-separated list such as `csv,vti,asc`.
+    pub fn parse_list(text: &str) -> Result<Vec<Format>, String> {
+        let mut out = Vec::new();
+        for word in text.split(',').map(str::trim) {
+            let f = Format::ALL
+                .iter()
+                .find(|(_, n)| n.eq_ignore_ascii_case(word))
+                .map(|&(f, _)| f)
+                .ok_or_else(|| {
+                    format!("--format: expected a list of csv, vti, asc, found '{word}'")
+                })?;
+            if !out.contains(&f) {
+                out.push(f);
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// A criterion that ends a run before its end time.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Stop {
+    /// Every cell at rest (zero velocity) after a step.
+    AtRest,
+    /// The kinetic energy below this fraction of its peak, once it has had one.
+    KineticEnergy(f64),
+}
+
+impl Stop {
+    /// Parses `rest`, `ke=FRACTION` or a comma-separated list of them; `end` alone is no
+    /// criterion (the end time only).
+    pub fn parse_list(text: &str) -> Result<Vec<Stop>, String> {
+        let mut out = Vec::new();
+        for word in text.split(',').map(str::trim) {
+            let stop = match word.split_once('=') {
+                None if word.eq_ignore_ascii_case("end") => continue,
+                None if word.eq_ignore_ascii_case("rest") => Stop::AtRest,
+                Some((k, v)) if k.trim().eq_ignore_ascii_case("ke") => {
+                    let f = v
+                        .trim()
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|f| *f > 0.0 && *f < 1.0);
+                    Stop::KineticEnergy(f.ok_or_else(|| {
+                        format!(
+                            "--stop ke: expected a fraction in (0, 1), found '{}'",
+                            v.trim()
+                        )
+                    })?)
+                }
+                _ => {
+                    return Err(format!(
+                        "--stop: expected end, rest or ke=FRACTION (comma-separated), found '{word}'"
+                    ));
+                }
+            };
+            out.push(stop);
+        }
+        Ok(out)
+    }
+}
+
+fn default_formats() -> Vec<Format> {
+    vec![Format::Csv]
 }
 
 fn default_order() -> u8 {
@@ -293,7 +388,80 @@ impl LoadedScene {
             text: text.to_string(),
         };
         loaded.validate()?;
+        // As written in the file, output times lie in [0, t_end] (`--set t_end` and
+        // `--until` may end a run earlier: the outputs after the end are then not written).
+        let s = &loaded.scene;
+        if let Some(&t) = s.outputs.iter().find(|&&t| t > s.t_end) {
+            return Err(loaded.error_at(
+                "outputs",
+                format!(
+                    "expected output times in [0, t_end] = [0, {}], found {t}",
+                    s.t_end
+                ),
+            ));
+        }
         Ok(loaded)
+    }
+
+    /// Bytes the solver needs per cell, about (state, two stages, J, C, flags, bed and its
+    /// geometry, the scene's temporaries, the run's copy of the last good state and peak
+    /// fields).
+    pub fn bytes_per_cell(&self) -> u64 {
+        match self.scene.model {
+            Model::ReferencePlane { .. } => 200,
+            Model::Topography { .. } => 320,
+        }
+    }
+
+    /// Refuses a grid whose memory would exceed what the machine has available.
+    fn check_memory(&self) -> Result<(), SceneError> {
+        let (nx, ny) = match self.scene.domain {
+            Domain::Line { cells, .. } => (cells, 1),
+            Domain::Plane { cells, .. } => cells,
+        };
+        let per = self.bytes_per_cell();
+        let bytes = (nx as u128) * (ny as u128) * per as u128;
+        let available = available_memory().unwrap_or(u64::MAX / 2) as u128;
+        // Beyond 2^31 cells in one direction the indices themselves overflow a row.
+        if bytes > available || nx > u32::MAX as usize || ny > u32::MAX as usize {
+            let gb = |b: u128| b as f64 / 1e9;
+            return Err(self.error_at(
+                "cells",
+                format!(
+                    "a grid of {nx} × {ny} = {} cells needs about {:.3} GB ({per} bytes a cell), \
+                     more than the {:.3} GB of memory available: use fewer cells",
+                    (nx as u128) * (ny as u128),
+                    gb(bytes),
+                    gb(available)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Refuses a built run that cannot reach `t_end`: its first time step would need more
+    /// than [`MAX_STEPS`] steps (thickness or speed magnitudes that cannot be simulated).
+    pub fn check_runnable(&self, solver: &Solver, t_end: f64) -> Result<(), SceneError> {
+        let dt = solver.stable_dt();
+        let steps = t_end / dt;
+        if dt.is_finite() && steps <= MAX_STEPS && dt > 0.0 {
+            return Ok(());
+        }
+        if dt.is_infinite() {
+            return Ok(());
+        }
+        let (i, j, h, speed) = solver.fastest_cell();
+        Err(self.error_at(
+            "mass",
+            format!(
+                "the initial state cannot be simulated: its time step is {dt:e} s (CFL {}), \
+                 {steps:e} steps to t = {t_end} s (at most {MAX_STEPS:e}); the fastest wave \
+                 is at cell ({i}, {j}), X = {}, Y = {}: H = {h:e} m, speed {speed:e} m/s",
+                solver.numerics.cfl,
+                solver.grid.x(i),
+                solver.grid.y(j),
+            ),
+        ))
     }
 
     /// An error at the first place `needle` appears in the file (outside comments).
@@ -365,6 +533,7 @@ impl LoadedScene {
                 }
             }
         }
+        self.check_memory()?;
         if !(s.cfl > 0.0 && s.cfl <= 1.0) {
             return Err(self.error_at(
                 "cfl",
@@ -436,6 +605,16 @@ impl LoadedScene {
                         return Err(self.error_at(name, format!("expected {name} > 0, found {v}")));
                     }
                 }
+            }
+        }
+        for stop in &s.stop {
+            if let Stop::KineticEnergy(f) = *stop
+                && !(f > 0.0 && f < 1.0)
+            {
+                return Err(self.error_at(
+                    "KineticEnergy",
+                    format!("expected a fraction of the peak kinetic energy in (0, 1), found {f}"),
+                ));
             }
         }
         let (u, v) = s.initial_velocity;
@@ -868,6 +1047,16 @@ impl LoadedScene {
             return Err(self.error_at("bed", format!("the bed is not finite at cell {k}")));
         }
         let h = self.thickness(&grid, plane, &bed, topo.as_ref())?;
+        if h.iter().all(|&v| v == 0.0) {
+            return Err(self.error_at(
+                "mass",
+                format!(
+                    "the initial mass is entirely outside the domain (X in [{}, {}], Y in \
+                     [{}, {}]): no cell has a thickness > 0",
+                    grid.x_min, grid.x_max, grid.y_min, grid.y_max
+                ),
+            ));
+        }
         let mut state = State::at_rest(h, grid.is_2d());
         let (u0, v0) = s.initial_velocity;
         for k in 0..grid.cells() {
@@ -897,6 +1086,18 @@ impl LoadedScene {
             message: e.to_string(),
         })
     }
+}
+
+/// The most steps a run may need at its initial time step (see
+/// [`LoadedScene::check_runnable`]).
+pub const MAX_STEPS: f64 = 1e9;
+
+/// Memory available to a new process, bytes (Linux: `MemAvailable` of `/proc/meminfo`).
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
 }
 
 /// 1-based (line, column) of the first occurrence of `needle` outside `//` comments.

@@ -27,6 +27,21 @@ pub enum SolverError {
     Positivity { t: f64, dt: f64 },
     #[error("the state is no longer finite at t = {t} s")]
     NotFinite { t: f64 },
+    #[error(
+        "the time step {dt:e} s fell below the floor of {floor:e} s at t = {t} s; the fastest \
+         wave is at cell ({i}, {j}), X = {x}, Y = {y}: H = {h:e} m, speed {speed:e} m/s"
+    )]
+    TimeStepCollapse {
+        t: f64,
+        dt: f64,
+        floor: f64,
+        i: usize,
+        j: usize,
+        x: f64,
+        y: f64,
+        h: f64,
+        speed: f64,
+    },
 }
 
 /// A running simulation.
@@ -51,6 +66,9 @@ pub struct Solver {
     pub steps: u64,
     /// The last time step.
     pub last_dt: f64,
+    /// A step whose CFL time step falls below this many seconds is refused with
+    /// [`SolverError::TimeStepCollapse`] (default 0: no floor).
+    pub dt_floor: f64,
     stage1: State,
     stage2: State,
     amax: f64,
@@ -150,6 +168,7 @@ impl Solver {
             outflow: 0.0,
             steps: 0,
             last_dt: 0.0,
+            dt_floor: 0.0,
             amax,
             speed_max,
         };
@@ -275,9 +294,56 @@ impl Solver {
         output.t = input.t + dt;
         st
     }
+    /// The cell with the fastest wave |U| + √(g H) (an estimate of the model's bound, to
+    /// name the cell in errors) as (i, j, H, speed).
+    pub fn fastest_cell(&self) -> (usize, usize, f64, f64) {
+        let g = self.physics.g;
+        let mut best = (0, f64::NEG_INFINITY);
+        for k in 0..self.grid.cells() {
+            let h = self.state.h[k];
+            let a = self.speed(k) + (g * h.max(0.0)).sqrt();
+            if a > best.1 || (a.is_nan() && !best.1.is_nan()) {
+                best = (k, a);
+            }
+        }
+        let k = best.0;
+        (
+            k % self.grid.nx,
+            k / self.grid.nx,
+            self.state.h[k],
+            self.speed(k),
+        )
+    }
+
+    /// The first cell whose H, HU or HV is not finite, as (i, j).
+    pub fn first_non_finite(&self) -> Option<(usize, usize)> {
+        let s = &self.state;
+        let bad = |v: &[f64]| v.iter().position(|x| !x.is_finite());
+        [bad(&s.h), bad(&s.qx), bad(&s.qy)]
+            .into_iter()
+            .flatten()
+            .min()
+            .map(|k| (k % self.grid.nx, k / self.grid.nx))
+    }
+
     /// Advances by one time step of at most `dt_cap`; returns the step taken.
     pub fn step(&mut self, dt_cap: f64) -> Result<f64, SolverError> {
-        let mut dt = self.stable_dt().min(dt_cap);
+        let stable = self.stable_dt();
+        if stable < self.dt_floor || stable.is_nan() {
+            let (i, j, h, speed) = self.fastest_cell();
+            return Err(SolverError::TimeStepCollapse {
+                t: self.state.t,
+                dt: stable,
+                floor: self.dt_floor,
+                i,
+                j,
+                x: self.grid.x(i),
+                y: self.grid.y(j),
+                h,
+                speed,
+            });
+        }
+        let mut dt = stable.min(dt_cap);
         if !dt.is_finite() {
             // Nothing is wet: time passes and nothing happens.
             dt = dt_cap;

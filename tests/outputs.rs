@@ -1,0 +1,261 @@
+//! What `repose run` writes beyond the CSV: ParaView files read back, ESRI grids of the
+//! peak fields and the deposit, and the stop criteria with their reason.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::scene_path;
+use repose::output::vtk;
+use repose::scene::raster::Raster;
+
+fn repose(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_repose"))
+        .args(args)
+        .output()
+        .expect("cannot start repose")
+}
+
+fn run_ok(scene: &str, out: &Path, extra: &[&str]) -> String {
+    let mut a = vec!["run", scene, "--out", out.to_str().unwrap()];
+    a.extend_from_slice(extra);
+    let o = repose(&a);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn read_csv(p: &Path) -> (String, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().to_string();
+    let rows = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    (header, rows)
+}
+
+/// Column `c` of a per-cell CSV as numbers.
+fn column(rows: &[Vec<String>], c: usize) -> Vec<f64> {
+    rows.iter().map(|r| r[c].parse().unwrap()).collect()
+}
+
+fn arrays(p: &Path) -> Vec<(String, Vec<f64>)> {
+    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    vtk::read_arrays(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn array<'a>(a: &'a [(String, Vec<f64>)], name: &str) -> &'a [f64] {
+    &a.iter()
+        .find(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("no {name}"))
+        .1
+}
+
+#[test]
+fn vti_pvd_and_asc_read_back_the_csv_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t");
+    let scene = scene_path("teaching-rear-threshold.ron");
+    run_ok(
+        scene.to_str().unwrap(),
+        &out,
+        &["--until", "0.2", "--quiet", "--format", "csv,vti,asc"],
+    );
+    for (vti, csv) in [
+        ("snapshot-0.100000.vti", "snapshot-0.100000.csv"),
+        ("final.vti", "final.csv"),
+    ] {
+        let a = arrays(&out.join(vti));
+        let (_, rows) = read_csv(&out.join(csv));
+        assert_eq!(rows.len(), 2800);
+        // x,y,b,h,u,v,eta,J,C,moving: the CSV's shortest round-trip numbers are exact.
+        for (name, c) in [
+            ("b", 2),
+            ("H", 3),
+            ("U", 4),
+            ("V", 5),
+            ("eta", 6),
+            ("J", 7),
+            ("C", 8),
+            ("moving", 9),
+        ] {
+            assert_eq!(
+                array(&a, name),
+                column(&rows, c).as_slice(),
+                "{vti}: {name}"
+            );
+        }
+        let (u, speed) = (column(&rows, 4), array(&a, "speed"));
+        assert!(
+            u.iter()
+                .zip(speed)
+                .all(|(u, s)| (u.abs() - s).abs() <= 1e-12 * s)
+        );
+        assert!(u.iter().any(|&u| u != 0.0));
+    }
+    let text = std::fs::read_to_string(out.join("snapshot-0.100000.vti")).unwrap();
+    assert!(
+        text.contains("WholeExtent=\"0 2799 0 0 0 0\""),
+        "{}",
+        &text[..300]
+    );
+    assert!(text.contains("Origin=\"50.0025 0.0 0\" Spacing=\"0.005 1.0 1\""));
+    let pvd = std::fs::read_to_string(out.join("run.pvd")).unwrap();
+    let mut files = Vec::new();
+    for (t, f) in [
+        (0.0, "snapshot-0.000000.vti"),
+        (0.1, "snapshot-0.100000.vti"),
+        (0.2, "final.vti"),
+    ] {
+        let entry = format!("timestep=\"{t:?}\" group=\"\" part=\"0\" file=\"{f}\"");
+        assert!(pvd.contains(&entry), "{entry} in {pvd}");
+        assert!(out.join(f).exists());
+        files.push(f);
+    }
+    assert_eq!(pvd.matches("<DataSet").count(), 3);
+
+    // ESRI grids: the deposit is the final thickness; the peaks bound every snapshot.
+    let (_, fin) = read_csv(&out.join("final.csv"));
+    let (_, snap) = read_csv(&out.join("snapshot-0.100000.csv"));
+    let grid = |n: &str| Raster::load(&out.join(n)).unwrap_or_else(|e| panic!("{e}"));
+    let deposit = grid("deposit.asc");
+    assert_eq!((deposit.ncols, deposit.nrows), (2800, 1));
+    assert_eq!((deposit.x0, deposit.cellsize), (50.0, 0.005));
+    let values = |r: &Raster| r.values.iter().map(|v| v.unwrap()).collect::<Vec<_>>();
+    assert_eq!(values(&deposit), column(&fin, 3));
+    let (ph, ps, pp) = (
+        values(&grid("peak-thickness.asc")),
+        values(&grid("peak-speed.asc")),
+        values(&grid("peak-pressure.asc")),
+    );
+    for rows in [&fin, &snap] {
+        let (h, u) = (column(rows, 3), column(rows, 4));
+        for k in 0..2800 {
+            assert!(
+                ph[k] >= h[k] && ps[k] >= u[k].abs() && pp[k] >= u[k] * u[k],
+                "cell {k}"
+            );
+        }
+    }
+    assert!(ps.iter().any(|&s| s > 0.0));
+}
+
+#[test]
+fn general_model_writes_the_bed_surface_as_a_structured_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("g");
+    let scene = scene_path("test8-gray99-general.ron");
+    run_ok(
+        scene.to_str().unwrap(),
+        &out,
+        &["--until", "0.02", "--quiet", "--format", "vti"],
+    );
+    assert!(!out.join("snapshot-0.510000.csv").exists());
+    let (_, rows) = read_csv(&out.join("final.csv"));
+    let a = arrays(&out.join("final.vts"));
+    let p = array(&a, "Points");
+    assert_eq!(p.len(), 3 * rows.len());
+    let (x, y, b, h) = (
+        column(&rows, 0),
+        column(&rows, 1),
+        column(&rows, 2),
+        column(&rows, 3),
+    );
+    for k in 0..rows.len() {
+        assert_eq!(
+            (p[3 * k], p[3 * k + 1], p[3 * k + 2]),
+            (x[k], y[k], b[k]),
+            "cell {k}"
+        );
+    }
+    assert_eq!(array(&a, "H"), h.as_slice());
+    let pvd = std::fs::read_to_string(out.join("surface.pvd")).unwrap();
+    assert!(pvd.contains("file=\"snapshot-0.000000.vts\"") && pvd.contains("file=\"final.vts\""));
+}
+
+#[test]
+fn stop_criteria_end_the_run_with_their_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    // Well below its threshold (δ0 = 85° on 45°) nothing moves: at rest at the first check.
+    let out = dir.path().join("rest");
+    let scene = scene_path("teaching-rear-threshold.ron");
+    let stdout = run_ok(
+        scene.to_str().unwrap(),
+        &out,
+        &["--set", "delta0=85", "--stop", "rest"],
+    );
+    assert!(
+        stdout.contains("stopped at t = ") && stdout.contains("every cell at rest"),
+        "{stdout}"
+    );
+    let (h, diag) = read_csv(&out.join("diagnostics.csv"));
+    assert_eq!(
+        h,
+        "t,mass,max_speed,kinetic_energy,x_min_wet,x_max_wet,moving_cells,stop"
+    );
+    assert_eq!(diag.len(), 2);
+    assert_eq!(diag[1][7], "at_rest");
+    let t: f64 = diag[1][0].parse().unwrap();
+    assert!(t > 0.0 && t < 0.01, "{t}");
+    assert!(!out.join("snapshot-0.100000.csv").exists());
+    let (_, fin) = read_csv(&out.join("final.csv"));
+    assert!(column(&fin, 4).iter().all(|&u| u == 0.0));
+    // With δ0 = 60° the front slumps and stops after the output at 0.1 s.
+    let out = dir.path().join("slump");
+    run_ok(
+        scene.to_str().unwrap(),
+        &out,
+        &["--set", "delta0=60", "--stop", "rest", "--quiet"],
+    );
+    let (_, diag) = read_csv(&out.join("diagnostics.csv"));
+    let times: Vec<f64> = diag.iter().map(|r| r[0].parse().unwrap()).collect();
+    assert_eq!(times.len(), 3);
+    assert!(
+        times[1] == 0.1 && times[2] > 0.1 && times[2] < 0.25,
+        "{times:?}"
+    );
+    assert_eq!((diag[1][7].as_str(), diag[2][7].as_str()), ("", "at_rest"));
+    assert!(out.join("snapshot-0.100000.csv").exists());
+    assert!(!out.join("snapshot-0.250000.csv").exists());
+
+    // The chute: kinetic energy below 0.1 % of its peak between 1.5 s and 3 s.
+    let out = dir.path().join("ke");
+    let scene = scene_path("test8-gray99-rp40-analytic.ron");
+    let stdout = run_ok(
+        scene.to_str().unwrap(),
+        &out,
+        &["--until", "3", "--stop", "ke=1e-3,rest"],
+    );
+    assert!(
+        stdout.contains("kinetic energy below 1e-3 of its peak"),
+        "{stdout}"
+    );
+    let (_, diag) = read_csv(&out.join("diagnostics.csv"));
+    let last = diag.last().unwrap();
+    assert_eq!(last[7], "kinetic_energy");
+    assert!(diag[..diag.len() - 1].iter().all(|r| r[7].is_empty()));
+    let t: f64 = last[0].parse().unwrap();
+    assert!(t > 1.5 && t < 3.0, "{t}");
+    let ke: f64 = last[3].parse().unwrap();
+    let peak = diag
+        .iter()
+        .map(|r| r[3].parse::<f64>().unwrap())
+        .fold(0.0, f64::max);
+    assert!(ke < 1e-3 * peak, "{ke} {peak}");
+
+    // Bad lists are refused.
+    for (flag, bad, expect) in [
+        ("--stop", "ke=2", "fraction in (0, 1)"),
+        ("--stop", "soon", "expected end, rest or ke=FRACTION"),
+        (
+            "--format",
+            "csv,png",
+            "expected a list of csv, vti, asc, found 'png'",
+        ),
+    ] {
+        let o = repose(&["run", scene.to_str().unwrap(), flag, bad]);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&o.stderr).contains(expect));
+    }
+}
