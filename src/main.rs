@@ -27,7 +27,12 @@ enum Command {
     /// Run a scene headless and write CSV outputs.
     Run {
         /// The scene file (RON).
-        scene: PathBuf,
+        #[arg(required_unless_present = "resume")]
+        scene: Option<PathBuf>,
+        /// Continue the run whose output folder is DIR from its checkpoint (written at each
+        /// output time), with the scene and options it was started with.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "set", "until", "out", "format", "stop", "dt_min"])]
+        resume: Option<PathBuf>,
         /// Override a scene value, e.g. --set correction=NC --set delta0=37 (see README).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
@@ -263,7 +268,12 @@ fn main() -> ExitCode {
             format,
             stop,
             dt_min,
+            resume,
         }) => (|| {
+            if let Some(dir) = resume {
+                return cli::run::resume(&dir, quiet).map(|_| ());
+            }
+            let scene = scene.unwrap_or_default();
             let formats = format
                 .map(|f| Format::parse_list(&f))
                 .transpose()

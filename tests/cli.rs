@@ -362,13 +362,14 @@ fn a_time_step_below_the_floor_stops_with_the_time_and_the_cell() {
 }
 
 /// Puts NaN into the thickest cell once t > 0.15 s.
-fn poison(s: &mut repose::solver::Solver) {
+fn poison(s: &mut repose::solver::Solver) -> bool {
     if s.time() > 0.15 {
         let k = (0..s.state.h.len())
             .max_by(|&a, &b| s.state.h[a].total_cmp(&s.state.h[b]))
             .unwrap();
         s.state.h[k] = f64::NAN;
     }
+    true
 }
 
 #[test]

@@ -259,3 +259,70 @@ fn stop_criteria_end_the_run_with_their_reason() {
         assert!(String::from_utf8_lossy(&o.stderr).contains(expect));
     }
 }
+
+/// Interrupts a run at t > 0.3 s (after its checkpoint at 0.25 s), as a kill would.
+fn interrupt(s: &mut repose::solver::Solver) -> bool {
+    s.time() <= 0.3
+}
+
+#[test]
+fn resume_from_a_checkpoint_gives_the_same_files_byte_for_byte() {
+    use repose::cli::run::{RunOptions, resume, run_loaded};
+    use repose::scene::{Format, LoadedScene};
+    let dir = tempfile::tempdir().unwrap();
+    for (name, formats) in [
+        (
+            "teaching-rear-threshold.ron",
+            vec![Format::Csv, Format::Vti, Format::Asc],
+        ),
+        ("test5-parabola-45-2d.ron", vec![Format::Csv]),
+    ] {
+        let scene = scene_path(name);
+        let l = LoadedScene::load(&scene).unwrap();
+        let (whole, cut) = (
+            dir.path().join(format!("whole-{name}")),
+            dir.path().join(format!("cut-{name}")),
+        );
+        let opts = |out: &Path| RunOptions {
+            scene: scene.clone(),
+            out: Some(out.to_path_buf()),
+            quiet: true,
+            formats: Some(formats.clone()),
+            set: vec!["order=2".into()],
+            ..Default::default()
+        };
+        let mut l2 = l.clone();
+        repose::scene::overrides::apply(&mut l2.scene, "order=2").unwrap();
+        run_loaded(&l2, &opts(&whole)).unwrap();
+        let e = run_loaded(
+            &l2,
+            &RunOptions {
+                on_step: Some(interrupt),
+                ..opts(&cut)
+            },
+        )
+        .unwrap_err();
+        assert!(e.message.contains("interrupted"), "{}", e.message);
+        assert!(!cut.join("final.csv").exists());
+        resume(&cut, true).unwrap();
+        let mut names: Vec<String> = std::fs::read_dir(&whole)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert!(names.contains(&"final.csv".to_string()), "{names:?}");
+        for n in &names {
+            assert_eq!(
+                std::fs::read(whole.join(n)).unwrap(),
+                std::fs::read(cut.join(n)).unwrap(),
+                "{name}: {n} differs after the resume"
+            );
+        }
+    }
+    // Through the command, and a missing checkpoint is a clear error.
+    let o = repose(&["run", "--resume", dir.path().to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("checkpoint.bin: cannot read the checkpoint")
+    );
+}

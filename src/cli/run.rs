@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::CliError;
+use crate::output::checkpoint::{self, Checkpoint};
 use crate::output::{self, asc, vtk, write_atomic};
 use crate::scene::{Format, LoadedScene, Stop, overrides};
 use crate::solver::diagnostics::Diagnostics;
@@ -31,8 +32,9 @@ pub struct RunOptions {
     pub stop: Option<Vec<Stop>>,
     /// The floor of the time step, s, instead of [`DT_FLOOR`] × the end time.
     pub dt_min: Option<f64>,
-    /// Called after every step (tests inject faults with it).
-    pub on_step: Option<fn(&mut Solver)>,
+    /// Called after every step (tests inject faults with it); `false` interrupts the run
+    /// there, as a kill would.
+    pub on_step: Option<fn(&mut Solver) -> bool>,
 }
 
 /// Why a run ended.
@@ -259,8 +261,246 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
 /// Runs `solver`, built from `loaded`, as `repose run` does.
 pub fn run_solver(
     loaded: &LoadedScene,
+    solver: Solver,
+    opts: &RunOptions,
+) -> Result<RunSummary, CliError> {
+    run_from(loaded, solver, opts, None)
+}
+
+/// The checkpoint file of an output folder.
+pub const CHECKPOINT: &str = "checkpoint.bin";
+
+/// `repose run --resume DIR`: continues the run whose checkpoint is in `dir` (written at its
+/// last output time) with the scene and options it was started with.
+pub fn resume(dir: &Path, quiet: bool) -> Result<RunSummary, CliError> {
+    let path = dir.join(CHECKPOINT);
+    let c = Checkpoint::load(&path).map_err(CliError::input)?;
+    let bad = |what: &str| {
+        CliError::input(format!(
+            "{}: the checkpoint has no valid `{what}`",
+            path.display()
+        ))
+    };
+    let num = |key: &str| {
+        c.get(key)
+            .and_then(|v| v.parse::<f64>().ok())
+            .ok_or_else(|| bad(key))
+    };
+    let scene = PathBuf::from(c.get("scene").ok_or_else(|| bad("scene"))?);
+    let set: Vec<String> = c.all("set").into_iter().map(str::to_string).collect();
+    let formats = Format::parse_list(c.get("formats").ok_or_else(|| bad("formats"))?)
+        .map_err(|_| bad("formats"))?;
+    let stop =
+        Stop::parse_list(c.get("stop").ok_or_else(|| bad("stop"))?).map_err(|_| bad("stop"))?;
+    let opts = RunOptions {
+        scene: scene.clone(),
+        set: set.clone(),
+        until: Some(num("until")?),
+        out: Some(dir.to_path_buf()),
+        quiet,
+        formats: Some(formats),
+        stop: Some(stop),
+        dt_min: Some(num("dt_min")?),
+        on_step: None,
+    };
+    let loaded = load_with_overrides(&scene, &set)?;
+    if c.get("scene_fingerprint") != Some(&checkpoint::fingerprint(&loaded.text).to_string()) {
+        return Err(CliError::input(format!(
+            "{}: the scene file changed since the checkpoint in {} was written",
+            scene.display(),
+            dir.display()
+        )));
+    }
+    let solver = loaded.build().map_err(|e| CliError::input(e.to_string()))?;
+    run_from(&loaded, solver, &opts, Some(&c))
+}
+
+/// The checkpoint of a run at an output time.
+#[allow(clippy::too_many_arguments)]
+fn checkpoint_of(
+    loaded: &LoadedScene,
+    opts: &RunOptions,
+    t_end: f64,
+    formats: &[Format],
+    rules: &[Stop],
+    dt_floor: f64,
+    s: &Solver,
+    watch: &StopWatch,
+    diagnostics: &[Diagnostics],
+    peaks: Option<&Peaks>,
+    pvd: &[(f64, Vec<String>)],
+) -> Checkpoint {
+    let scene = std::fs::canonicalize(&opts.scene).unwrap_or_else(|_| opts.scene.clone());
+    let mut meta = vec![("scene".to_string(), scene.display().to_string())];
+    meta.extend(opts.set.iter().map(|a| ("set".to_string(), a.clone())));
+    let names: Vec<&str> = formats
+        .iter()
+        .filter_map(|f| Format::ALL.iter().find(|(g, _)| g == f).map(|(_, n)| *n))
+        .collect();
+    let stops: Vec<String> = rules
+        .iter()
+        .map(|r| match r {
+            Stop::AtRest => "rest".to_string(),
+            Stop::KineticEnergy(f) => format!("ke={f:?}"),
+        })
+        .collect();
+    meta.extend([
+        (
+            "scene_fingerprint".into(),
+            checkpoint::fingerprint(&loaded.text).to_string(),
+        ),
+        ("until".into(), format!("{t_end:?}")),
+        ("formats".into(), names.join(",")),
+        (
+            "stop".into(),
+            if stops.is_empty() {
+                "end".into()
+            } else {
+                stops.join(",")
+            },
+        ),
+        ("dt_min".into(), format!("{dt_floor:?}")),
+    ]);
+    for (t, files) in pvd {
+        meta.push(("pvd".into(), format!("{t:?} {}", files.join(" "))));
+    }
+    let (amax, smax) = s.bounds();
+    let mut arrays = vec![
+        (
+            "scalars".to_string(),
+            vec![s.time(), s.steps as f64, s.outflow, s.last_dt, amax, smax],
+        ),
+        (
+            "watch".into(),
+            vec![
+                watch.peak.0,
+                watch.peak.1,
+                watch.below_since.unwrap_or(f64::NAN),
+            ],
+        ),
+        (
+            "diagnostics".into(),
+            diagnostics
+                .iter()
+                .flat_map(|d| {
+                    [
+                        d.t,
+                        d.mass,
+                        d.max_speed,
+                        d.kinetic_energy,
+                        d.x_min_wet,
+                        d.x_max_wet,
+                        d.moving_cells as f64,
+                    ]
+                })
+                .collect(),
+        ),
+        ("h".into(), s.state.h.clone()),
+        ("qx".into(), s.state.qx.clone()),
+        ("qy".into(), s.state.qy.clone()),
+        ("J".into(), s.jacobian.clone()),
+        ("C".into(), s.correction.clone()),
+        (
+            "moving".into(),
+            s.moving.iter().map(|&m| m as f64).collect(),
+        ),
+    ];
+    if let Some(p) = peaks {
+        arrays.push(("peak_h".into(), p.h.clone()));
+        arrays.push(("peak_speed".into(), p.speed.clone()));
+        arrays.push(("peak_pressure".into(), p.pressure.clone()));
+    }
+    Checkpoint { meta, arrays }
+}
+
+/// What a run continued from a checkpoint starts with.
+struct Resumed {
+    watch: StopWatch,
+    diagnostics: Vec<Diagnostics>,
+    peaks: Option<Peaks>,
+    pvd: Vec<(f64, Vec<String>)>,
+}
+
+fn restore(c: &Checkpoint, s: &mut Solver, grids: bool) -> Result<Resumed, String> {
+    let sc = c.array("scalars")?;
+    let w = c.array("watch")?;
+    if sc.len() != 6 || w.len() != 3 {
+        return Err("the checkpoint's scalars are incomplete".into());
+    }
+    let state = State {
+        t: sc[0],
+        h: c.array("h")?.to_vec(),
+        qx: c.array("qx")?.to_vec(),
+        qy: c.array("qy")?.to_vec(),
+    };
+    let moving = c.array("moving")?.iter().map(|&m| m as u8).collect();
+    s.restore(
+        state,
+        c.array("J")?.to_vec(),
+        c.array("C")?.to_vec(),
+        moving,
+        (sc[4], sc[5]),
+        sc[2],
+        sc[1] as u64,
+        sc[3],
+    )
+    .map_err(|e| format!("the checkpoint does not fit the scene: {e}"))?;
+    let d = c.array("diagnostics")?;
+    if !d.len().is_multiple_of(7) {
+        return Err("the checkpoint's diagnostics are incomplete".into());
+    }
+    let diagnostics = d
+        .chunks_exact(7)
+        .map(|r| Diagnostics {
+            t: r[0],
+            mass: r[1],
+            max_speed: r[2],
+            kinetic_energy: r[3],
+            x_min_wet: r[4],
+            x_max_wet: r[5],
+            moving_cells: r[6] as usize,
+        })
+        .collect();
+    let n = s.grid.cells();
+    let peaks = if grids {
+        for name in ["peak_h", "peak_speed", "peak_pressure"] {
+            if c.array(name)?.len() != n {
+                return Err(format!("the checkpoint's `{name}` does not have {n} cells"));
+            }
+        }
+        Some(Peaks {
+            h: c.array("peak_h")?.to_vec(),
+            speed: c.array("peak_speed")?.to_vec(),
+            pressure: c.array("peak_pressure")?.to_vec(),
+        })
+    } else {
+        None
+    };
+    let pvd = c
+        .all("pvd")
+        .into_iter()
+        .map(|l| {
+            let mut parts = l.split(' ');
+            let t = parts.next().and_then(|t| t.parse().ok()).unwrap_or(0.0);
+            (t, parts.map(str::to_string).collect())
+        })
+        .collect();
+    Ok(Resumed {
+        watch: StopWatch {
+            peak: (w[0], w[1]),
+            below_since: (!w[2].is_nan()).then_some(w[2]),
+        },
+        diagnostics,
+        peaks,
+        pvd,
+    })
+}
+
+fn run_from(
+    loaded: &LoadedScene,
     mut solver: Solver,
     opts: &RunOptions,
+    from: Option<&Checkpoint>,
 ) -> Result<RunSummary, CliError> {
     let scene = &loaded.scene;
     let t_end = match opts.until {
@@ -322,6 +562,23 @@ pub fn run_solver(
     });
 
     let mut diagnostics = vec![Diagnostics::of(&solver, scene.wet_threshold)];
+    let mut watch = StopWatch::default();
+    let mut peaks = grids.then(|| Peaks::new(solver.grid.cells()));
+    if let Some(p) = &mut peaks {
+        p.record(&solver);
+    }
+    let mut pvd: Vec<(f64, Vec<String>)> = Vec::new();
+    if let Some(c) = from {
+        let r = restore(c, &mut solver, grids)
+            .map_err(|e| CliError::input(format!("{}: {e}", out.join(CHECKPOINT).display())))?;
+        (watch, diagnostics, peaks, pvd) = (r.watch, r.diagnostics, r.peaks, r.pvd);
+    } else if vti {
+        pvd.push((
+            0.0,
+            write_snapshot(&solver, &out, "snapshot-0.000000", false, true)?,
+        ));
+    }
+    let t0 = solver.time();
     let mut stops: Vec<f64> = scene
         .outputs
         .iter()
@@ -329,21 +586,19 @@ pub fn run_solver(
         .filter(|&t| t < t_end)
         .collect();
     stops.push(t_end);
+    let n_skip = if from.is_some() {
+        stops
+            .iter()
+            .take_while(|&&t| t <= t0)
+            .count()
+            .min(stops.len() - 1)
+    } else {
+        0
+    };
     let start = Instant::now();
+    let steps0 = solver.steps;
     let cells = solver.grid.cells();
-    let mut watch = StopWatch::default();
     let mut last_good = LastGood::of(&solver);
-    let mut peaks = grids.then(|| Peaks::new(cells));
-    if let Some(p) = &mut peaks {
-        p.record(&solver);
-    }
-    let mut pvd: Vec<(f64, Vec<String>)> = Vec::new();
-    if vti {
-        pvd.push((
-            0.0,
-            write_snapshot(&solver, &out, "snapshot-0.000000", false, true)?,
-        ));
-    }
     let mut reason = StopReason::EndTime;
     // On a failure: the last good state to `last-good.*`, the diagnostics so far, the error.
     let fail = |solver: &mut Solver,
@@ -374,7 +629,7 @@ pub fn run_solver(
         });
         CliError::failure(message)
     };
-    'run: for (n, &stop) in stops.iter().enumerate() {
+    'run: for (n, &stop) in stops.iter().enumerate().skip(n_skip) {
         while solver.time() < stop {
             if let Err(e) = solver.step(stop - solver.time()) {
                 let good = matches!(e, crate::solver::SolverError::TimeStepCollapse { .. });
@@ -386,8 +641,13 @@ pub fn run_solver(
                     e.to_string(),
                 ));
             }
-            if let Some(f) = opts.on_step {
-                f(&mut solver);
+            if let Some(f) = opts.on_step
+                && !f(&mut solver)
+            {
+                return Err(CliError::failure(format!(
+                    "interrupted at t = {} s",
+                    solver.time()
+                )));
             }
             if stop - solver.time() <= 1e-12 * stop.max(1.0) {
                 solver.state.t = stop;
@@ -429,6 +689,23 @@ pub fn run_solver(
         }
         if solver.time() > 0.0 {
             diagnostics.push(Diagnostics::of(&solver, scene.wet_threshold));
+        }
+        if !is_last {
+            let c = checkpoint_of(
+                loaded,
+                opts,
+                t_end,
+                &formats,
+                &rules,
+                dt_floor,
+                &solver,
+                &watch,
+                &diagnostics,
+                peaks.as_ref(),
+                &pvd,
+            );
+            let path = out.join(CHECKPOINT);
+            write_atomic(&path, |w| c.write(w)).map_err(|e| io_err(&path, e))?;
         }
     }
     if reason != StopReason::EndTime {
@@ -497,7 +774,7 @@ pub fn run_solver(
     })
     .map_err(|e| io_err(&path, e))?;
     let cups = if wall_s > 0.0 {
-        cells as f64 * solver.steps as f64 / wall_s
+        cells as f64 * (solver.steps - steps0) as f64 / wall_s
     } else {
         0.0
     };
@@ -506,7 +783,7 @@ pub fn run_solver(
         println!("{}: {} to t = {} s", loaded.file, scene.name, solver.time());
         println!(
             "{} steps on {} cells in {:.2} s: {:.3e} cell updates per second (threads: {})",
-            solver.steps,
+            solver.steps - steps0,
             cells,
             wall_s,
             cups,

@@ -4,6 +4,7 @@
 //! leaves a half-written file under the final name.
 
 pub mod asc;
+pub mod checkpoint;
 pub mod vtk;
 
 use std::fs::File;

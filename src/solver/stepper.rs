@@ -177,6 +177,51 @@ impl Solver {
         Ok(solver)
     }
 
+    /// The wave bound and the maximum speed the next step starts from (with the state,
+    /// what a checkpoint must keep to continue bit for bit).
+    pub fn bounds(&self) -> (f64, f64) {
+        (self.amax, self.speed_max)
+    }
+
+    /// Continues from a checkpoint: the state, J, C, the flags, the bounds of
+    /// [`Solver::bounds`], the outflow, the step count and the last step, as they were.
+    #[allow(clippy::too_many_arguments)]
+    pub fn restore(
+        &mut self,
+        state: State,
+        jacobian: Vec<f64>,
+        correction: Vec<f64>,
+        moving: Vec<u8>,
+        bounds: (f64, f64),
+        outflow: f64,
+        steps: u64,
+        last_dt: f64,
+    ) -> Result<(), SolverError> {
+        let n = self.grid.cells();
+        let qy = if self.grid.is_2d() { n } else { 0 };
+        for (len, expected) in [
+            (state.h.len(), n),
+            (state.qx.len(), n),
+            (state.qy.len(), qy),
+            (jacobian.len(), n),
+            (correction.len(), n),
+            (moving.len(), n),
+        ] {
+            if len != expected {
+                return Err(SolverError::Size { expected, got: len });
+            }
+        }
+        self.state = state;
+        self.jacobian = jacobian;
+        self.correction = correction;
+        self.moving = moving;
+        (self.amax, self.speed_max) = bounds;
+        self.outflow = outflow;
+        self.steps = steps;
+        self.last_dt = last_dt;
+        Ok(())
+    }
+
     /// Simulated time.
     pub fn time(&self) -> f64 {
         self.state.t
