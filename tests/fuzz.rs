@@ -377,3 +377,51 @@ fn random_runs_keep_h_non_negative_and_conserve_mass() {
         )
         .unwrap();
 }
+
+fn geotiffs(cases: u32) {
+    let values: Vec<f64> = (0..20).map(|k| k as f64 * 0.5 - 3.0).collect();
+    let base =
+        repose::scene::geotiff::encode(5, 4, 100.0, 200.0, 2.0, 2.0, &values, -9999.0).unwrap();
+    let mut runner = TestRunner::new(Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let edit = (any::<usize>(), any::<u8>(), 0..3u8);
+    runner
+        .run(&prop::collection::vec(edit, 1..6), |edits| {
+            let mut b = base.clone();
+            for &(at, byte, kind) in &edits {
+                let at = at % b.len();
+                match kind {
+                    0 => b[at] = byte,
+                    1 => b.truncate(at.max(8)),
+                    _ => b[at] ^= 1 << (byte % 8),
+                }
+            }
+            let r = catch_unwind(|| repose::scene::geotiff::parse(&b, "fuzz.tif"));
+            match r {
+                Err(_) => Err(TestCaseError::fail(format!("panicked on {edits:?}"))),
+                Ok(Err(e)) => {
+                    prop_assert!(e.to_string().starts_with("fuzz.tif: "), "{e}");
+                    Ok(())
+                }
+                Ok(Ok(r)) => {
+                    prop_assert_eq!(r.values.len(), r.ncols * r.nrows);
+                    Ok(())
+                }
+            }
+        })
+        .unwrap();
+}
+
+#[test]
+fn mutated_geotiffs_give_clear_errors() {
+    geotiffs(2000);
+}
+
+#[test]
+#[ignore]
+fn mutated_geotiffs_give_clear_errors_long() {
+    geotiffs(200_000);
+}

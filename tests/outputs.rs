@@ -251,7 +251,7 @@ fn stop_criteria_end_the_run_with_their_reason() {
         (
             "--format",
             "csv,png",
-            "expected a list of csv, vti, asc, found 'png'",
+            "expected a list of csv, vti, asc, tif, found 'png'",
         ),
     ] {
         let o = repose(&["run", scene.to_str().unwrap(), flag, bad]);
@@ -324,5 +324,131 @@ fn resume_from_a_checkpoint_gives_the_same_files_byte_for_byte() {
     assert_eq!(o.status.code(), Some(2));
     assert!(
         String::from_utf8_lossy(&o.stderr).contains("checkpoint.bin: cannot read the checkpoint")
+    );
+}
+
+#[test]
+fn geotiff_round_trip_and_errors() {
+    use repose::scene::geotiff;
+    // Values, NODATA and georeferencing come back exactly.
+    let (nx, ny) = (5, 3);
+    let values: Vec<f64> = (0..nx * ny)
+        .map(|k| (k as f64 * 0.37).sin() * 1e3)
+        .collect();
+    let mut with_nodata = values.clone();
+    with_nodata[7] = -9999.0;
+    let bytes = geotiff::encode(
+        nx,
+        ny,
+        612_345.5,
+        5_101_010.25,
+        2.5,
+        2.5,
+        &with_nodata,
+        -9999.0,
+    )
+    .unwrap();
+    let r = geotiff::parse(&bytes, "t.tif").unwrap();
+    assert_eq!(
+        (r.ncols, r.nrows, r.x0, r.y0, r.cellsize),
+        (nx, ny, 612_345.5, 5_101_010.25, 2.5)
+    );
+    assert_eq!(r.nodata, Some(-9999.0));
+    for (k, v) in r.values.iter().enumerate() {
+        assert_eq!(*v, if k == 7 { None } else { Some(values[k]) }, "value {k}");
+    }
+    // Errors name the file and what is missing or unsupported.
+    let dir = tempfile::tempdir().unwrap();
+    let plain = {
+        let mut buf = std::io::Cursor::new(Vec::new());
+        tiff::encoder::TiffEncoder::new(&mut buf)
+            .unwrap()
+            .write_image::<tiff::encoder::colortype::Gray32Float>(2, 2, &[1.0, 2.0, 3.0, 4.0])
+            .unwrap();
+        buf.into_inner()
+    };
+    let rgb = {
+        let mut buf = std::io::Cursor::new(Vec::new());
+        tiff::encoder::TiffEncoder::new(&mut buf)
+            .unwrap()
+            .write_image::<tiff::encoder::colortype::RGB8>(1, 1, &[1, 2, 3])
+            .unwrap();
+        buf.into_inner()
+    };
+    for (name, bytes, expect) in [
+        (
+            "plain.tif",
+            plain,
+            "expected the GeoTIFF tags ModelPixelScale and ModelTiepoint",
+        ),
+        ("rgb.tif", rgb, "expected a single band"),
+        ("junk.tif", b"II*\0garbage".to_vec(), "not a readable TIFF"),
+        ("cut.tif", bytes[..bytes.len() / 2].to_vec(), "t.tif"),
+    ] {
+        let p = dir.path().join(name);
+        std::fs::write(&p, &bytes).unwrap();
+        let e = Raster::load(&p).unwrap_err().to_string();
+        let expect = expect.replace("t.tif", name);
+        assert!(
+            e.starts_with(&p.display().to_string()) && e.contains(&expect),
+            "{e}"
+        );
+    }
+}
+
+#[test]
+fn geotiff_grids_out_and_beds_in() {
+    let dir = tempfile::tempdir().unwrap();
+    // The peak grids as GeoTIFF hold the ESRI grids' values.
+    let out = dir.path().join("grids");
+    let scene = scene_path("teaching-rear-threshold.ron");
+    run_ok(
+        scene.to_str().unwrap(),
+        &out,
+        &["--until", "0.2", "--quiet", "--format", "asc,tif"],
+    );
+    for n in ["peak-thickness", "peak-speed", "peak-pressure", "deposit"] {
+        let a = Raster::load(&out.join(format!("{n}.asc"))).unwrap();
+        let t = Raster::load(&out.join(format!("{n}.tif"))).unwrap();
+        assert_eq!(
+            (a.values, a.x0, a.y0, a.cellsize),
+            (t.values, t.x0, t.y0, t.cellsize),
+            "{n}"
+        );
+    }
+    // The Test 8 bed and mass as GeoTIFF give the same run as the ESRI rasters.
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/gray99");
+    for n in ["gray99_topography", "gray99_mass"] {
+        let r = Raster::load(&assets.join(format!("{n}.asc"))).unwrap();
+        let nodata = r.nodata.unwrap_or(-9999.0);
+        let v: Vec<f64> = r.values.iter().map(|v| v.unwrap_or(nodata)).collect();
+        let bytes = repose::scene::geotiff::encode(
+            r.ncols, r.nrows, r.x0, r.y0, r.cellsize, r.cellsize, &v, nodata,
+        )
+        .unwrap();
+        std::fs::write(dir.path().join(format!("{n}.tif")), bytes).unwrap();
+        let back = Raster::load(&dir.path().join(format!("{n}.tif"))).unwrap();
+        assert_eq!(back.values, r.values, "{n}");
+    }
+    let text = std::fs::read_to_string(scene_path("test8-gray99-general.ron"))
+        .unwrap()
+        .replace("../assets/gray99/", "")
+        .replace(".asc", ".tif");
+    let tif_scene = dir.path().join("gray99-tif.ron");
+    std::fs::write(&tif_scene, text).unwrap();
+    let (a, b) = (dir.path().join("asc"), dir.path().join("tif"));
+    run_ok(
+        scene_path("test8-gray99-general.ron").to_str().unwrap(),
+        &a,
+        &["--until", "0.05", "--quiet"],
+    );
+    run_ok(
+        tif_scene.to_str().unwrap(),
+        &b,
+        &["--until", "0.05", "--quiet"],
+    );
+    assert_eq!(
+        std::fs::read(a.join("final.csv")).unwrap(),
+        std::fs::read(b.join("final.csv")).unwrap()
     );
 }

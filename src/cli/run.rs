@@ -13,7 +13,7 @@ use std::time::Instant;
 use super::CliError;
 use crate::output::checkpoint::{self, Checkpoint};
 use crate::output::{self, asc, vtk, write_atomic};
-use crate::scene::{Format, LoadedScene, Stop, overrides};
+use crate::scene::{Format, LoadedScene, Stop, geotiff, overrides};
 use crate::solver::diagnostics::Diagnostics;
 use crate::solver::{Solver, State};
 
@@ -516,11 +516,13 @@ fn run_from(
         .formats
         .clone()
         .unwrap_or_else(|| scene.formats.clone());
-    let (csv, vti, grids) = (
+    let (csv, vti, asc_grids, tif_grids) = (
         formats.contains(&Format::Csv),
         formats.contains(&Format::Vti),
         formats.contains(&Format::Asc),
+        formats.contains(&Format::Tif),
     );
+    let grids = asc_grids || tif_grids;
     let rules = opts.stop.clone().unwrap_or_else(|| scene.stop.clone());
     let dt_floor = match opts.dt_min {
         Some(d) if !(d >= 0.0 && d.is_finite()) => {
@@ -739,15 +741,24 @@ fn run_from(
         let g = &solver.grid;
         let (x0, y0) = (g.x_min, if g.is_2d() { g.y_min } else { -0.5 * g.dx });
         let deposit = solver.state.h.clone();
+        let dy = if g.is_2d() { g.dy } else { g.dx };
         for (name, values) in [
-            ("peak-thickness.asc", &p.h),
-            ("peak-speed.asc", &p.speed),
-            ("peak-pressure.asc", &p.pressure),
-            ("deposit.asc", &deposit),
+            ("peak-thickness", &p.h),
+            ("peak-speed", &p.speed),
+            ("peak-pressure", &p.pressure),
+            ("deposit", &deposit),
         ] {
-            let path = out.join(name);
-            write_atomic(&path, |w| asc::write_asc(g, x0, y0, values, w))
-                .map_err(|e| io_err(&path, e))?;
+            if asc_grids {
+                let path = out.join(format!("{name}.asc"));
+                write_atomic(&path, |w| asc::write_asc(g, x0, y0, values, w))
+                    .map_err(|e| io_err(&path, e))?;
+            }
+            if tif_grids {
+                let path = out.join(format!("{name}.tif"));
+                let bytes = geotiff::encode(g.nx, g.ny, x0, y0, g.dx, dy, values, asc::NODATA)
+                    .map_err(|e| CliError::failure(format!("{}: {e}", path.display())))?;
+                write_atomic(&path, |w| w.write_all(&bytes)).map_err(|e| io_err(&path, e))?;
+            }
         }
     }
     let path = out.join("diagnostics.csv");

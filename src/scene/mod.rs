@@ -13,6 +13,7 @@
 //! [`crate::physics::topography`]).
 
 pub mod expr;
+pub mod geotiff;
 pub mod overrides;
 pub mod raster;
 pub mod shapes;
@@ -89,14 +90,17 @@ pub enum Format {
     /// ESRI ASCII grids: `peak-thickness.asc`, `peak-speed.asc`, `peak-pressure.asc`,
     /// `deposit.asc`.
     Asc,
+    /// The same grids as Float64 GeoTIFF (`.tif`).
+    Tif,
 }
 
 impl Format {
     /// Every format, as named on the command line.
-    pub const ALL: [(Format, &'static str); 3] = [
+    pub const ALL: [(Format, &'static str); 4] = [
         (Format::Csv, "csv"),
         (Format::Vti, "vti"),
         (Format::Asc, "asc"),
+        (Format::Tif, "tif"),
     ];
 
     /// Parses a comma-separated list such as `csv,vti,asc`.
@@ -108,7 +112,7 @@ impl Format {
                 .find(|(_, n)| n.eq_ignore_ascii_case(word))
                 .map(|&(f, _)| f)
                 .ok_or_else(|| {
-                    format!("--format: expected a list of csv, vti, asc, found '{word}'")
+                    format!("--format: expected a list of csv, vti, asc, tif, found '{word}'")
                 })?;
             if !out.contains(&f) {
                 out.push(f);

@@ -47,8 +47,15 @@ impl fmt::Display for RasterError {
 impl std::error::Error for RasterError {}
 
 impl Raster {
-    /// Reads a raster file.
+    /// Reads a raster file: ESRI ASCII, or GeoTIFF for `.tif`/`.tiff` ([`super::geotiff`]).
     pub fn load(path: &Path) -> Result<Raster, RasterError> {
+        if path
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"))
+        {
+            return super::geotiff::load(path);
+        }
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| RasterError {
             file: file.clone(),
