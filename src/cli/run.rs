@@ -1,14 +1,21 @@
-//! `repose run SCENE [--set KEY=VALUE]... [--until T] [--out DIR]`: runs a scene headless and
-//! writes `DIR/final.csv`, `DIR/diagnostics.csv` and a snapshot per output time.
+//! `repose run SCENE [--set KEY=VALUE]... [--until T] [--out DIR] [--format LIST]
+//! [--stop LIST] [--dt-min S]`: runs a scene headless and writes `DIR/final.csv`,
+//! `DIR/diagnostics.csv` and a snapshot per output time in each chosen format.
+//!
+//! A run that fails (a value no longer finite, a time step below the floor, positivity)
+//! stops with the time, the cell and the fields, and writes the last good state it saw as
+//! `last-good.csv` (and `.vti` when chosen) beside what it had written, which stays whole.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::CliError;
-use crate::output::{self, write_atomic};
-use crate::scene::{LoadedScene, overrides};
+use crate::output::checkpoint::{self, Checkpoint};
+use crate::output::{self, asc, vtk, write_atomic};
+use crate::scene::{Format, LoadedScene, Stop, geotiff, overrides};
 use crate::solver::diagnostics::Diagnostics;
+use crate::solver::{Solver, State};
 
 /// What `repose run` was asked to do.
 #[derive(Clone, Debug, Default)]
@@ -19,7 +26,53 @@ pub struct RunOptions {
     pub out: Option<PathBuf>,
     /// No progress bar and no summary.
     pub quiet: bool,
+    /// The formats to write instead of the scene's.
+    pub formats: Option<Vec<Format>>,
+    /// The stop criteria instead of the scene's (empty: the end time only).
+    pub stop: Option<Vec<Stop>>,
+    /// The floor of the time step, s, instead of [`DT_FLOOR`] × the end time.
+    pub dt_min: Option<f64>,
+    /// Called after every step (tests inject faults with it); `false` interrupts the run
+    /// there, as a kill would.
+    pub on_step: Option<fn(&mut Solver) -> bool>,
 }
+
+/// Why a run ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StopReason {
+    EndTime,
+    AtRest,
+    KineticEnergy(f64),
+}
+
+impl StopReason {
+    /// As recorded in the `stop` column of `diagnostics.csv`.
+    pub fn label(self) -> &'static str {
+        match self {
+            StopReason::EndTime => "end_time",
+            StopReason::AtRest => "at_rest",
+            StopReason::KineticEnergy(_) => "kinetic_energy",
+        }
+    }
+
+    fn describe(self) -> String {
+        match self {
+            StopReason::EndTime => "the end time".into(),
+            StopReason::AtRest => "every cell at rest".into(),
+            StopReason::KineticEnergy(f) => {
+                format!("kinetic energy below {f:e} of its peak")
+            }
+        }
+    }
+}
+
+/// The default floor of the time step as a fraction of the end time: a run whose CFL time
+/// step falls below it would need more than 10¹² steps.
+pub const DT_FLOOR: f64 = 1e-12;
+
+/// Steps between two copies of the last good state (taken right after a check found the
+/// state finite).
+pub const LAST_GOOD_EVERY: u64 = 64;
 
 /// What a run did.
 #[derive(Clone, Debug)]
@@ -36,6 +89,9 @@ pub struct RunSummary {
     pub stop_time: Option<f64>,
     /// The peak kinetic energy and its time.
     pub peak: (f64, f64),
+    /// Why the run ended, and when.
+    pub reason: StopReason,
+    pub t_final: f64,
 }
 
 /// The fraction of its peak kinetic energy below which a run counts as stopped.
@@ -95,8 +151,357 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary, CliError> {
     run_loaded(&loaded, opts)
 }
 
+/// The state, J, C and flags of a solver at a time when they were finite.
+#[derive(Clone, Debug)]
+struct LastGood {
+    state: State,
+    jacobian: Vec<f64>,
+    correction: Vec<f64>,
+    moving: Vec<u8>,
+}
+
+impl LastGood {
+    fn of(s: &Solver) -> Self {
+        LastGood {
+            state: s.state.clone(),
+            jacobian: s.jacobian.clone(),
+            correction: s.correction.clone(),
+            moving: s.moving.clone(),
+        }
+    }
+    fn take(&mut self, s: &Solver) {
+        self.state.clone_from(&s.state);
+        self.jacobian.clone_from(&s.jacobian);
+        self.correction.clone_from(&s.correction);
+        self.moving.clone_from(&s.moving);
+    }
+    fn restore(self, s: &mut Solver) {
+        s.state = self.state;
+        s.jacobian = self.jacobian;
+        s.correction = self.correction;
+        s.moving = self.moving;
+    }
+}
+
+/// Maxima over the run, per cell, of the thickness, the speed and the pressure per unit
+/// density |u|² (updated after every step).
+#[derive(Clone, Debug)]
+struct Peaks {
+    h: Vec<f64>,
+    speed: Vec<f64>,
+    pressure: Vec<f64>,
+}
+
+impl Peaks {
+    fn new(n: usize) -> Self {
+        Peaks {
+            h: vec![0.0; n],
+            speed: vec![0.0; n],
+            pressure: vec![0.0; n],
+        }
+    }
+    fn record(&mut self, s: &Solver) {
+        for k in 0..s.grid.cells() {
+            let v = s.speed(k);
+            self.h[k] = self.h[k].max(s.state.h[k]);
+            self.speed[k] = self.speed[k].max(v);
+            self.pressure[k] = self.pressure[k].max(v * v);
+        }
+    }
+}
+
+/// Writes the outputs of one snapshot named `stem` (`snapshot-T`, `final`, `last-good`) in
+/// the chosen formats; returns the ParaView files written.
+fn write_snapshot(
+    s: &Solver,
+    out: &Path,
+    stem: &str,
+    csv: bool,
+    vti: bool,
+) -> Result<Vec<String>, CliError> {
+    let mut written = Vec::new();
+    if csv {
+        let path = out.join(format!("{stem}.csv"));
+        write_atomic(&path, |w| output::write_cells(s, w)).map_err(|e| io_err(&path, e))?;
+    }
+    if vti {
+        let name = format!("{stem}.vti");
+        let path = out.join(&name);
+        write_atomic(&path, |w| vtk::write_vti(s, w)).map_err(|e| io_err(&path, e))?;
+        written.push(name);
+        if s.is_general() {
+            let name = format!("{stem}.vts");
+            let path = out.join(&name);
+            write_atomic(&path, |w| vtk::write_vts(s, w)).map_err(|e| io_err(&path, e))?;
+            written.push(name);
+        }
+    }
+    Ok(written)
+}
+
+fn io_err(what: &Path, e: std::io::Error) -> CliError {
+    CliError::failure(format!("{}: cannot write: {e}", what.display()))
+}
+
+/// The stop criterion that holds now, if any.
+fn stop_now(rules: &[Stop], s: &Solver, ke: f64, peak: f64) -> Option<StopReason> {
+    rules.iter().find_map(|r| match *r {
+        Stop::AtRest if s.steps > 0 && s.moving.iter().all(|&m| m == 0) => Some(StopReason::AtRest),
+        Stop::KineticEnergy(f) if peak > 0.0 && ke < f * peak => Some(StopReason::KineticEnergy(f)),
+        _ => None,
+    })
+}
+
 /// Runs an already loaded scene.
 pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary, CliError> {
+    let solver = loaded.build().map_err(|e| CliError::input(e.to_string()))?;
+    run_solver(loaded, solver, opts)
+}
+
+/// Runs `solver`, built from `loaded`, as `repose run` does.
+pub fn run_solver(
+    loaded: &LoadedScene,
+    solver: Solver,
+    opts: &RunOptions,
+) -> Result<RunSummary, CliError> {
+    run_from(loaded, solver, opts, None)
+}
+
+/// The checkpoint file of an output folder.
+pub const CHECKPOINT: &str = "checkpoint.bin";
+
+/// `repose run --resume DIR`: continues the run whose checkpoint is in `dir` (written at its
+/// last output time) with the scene and options it was started with.
+pub fn resume(dir: &Path, quiet: bool) -> Result<RunSummary, CliError> {
+    let path = dir.join(CHECKPOINT);
+    let c = Checkpoint::load(&path).map_err(CliError::input)?;
+    let bad = |what: &str| {
+        CliError::input(format!(
+            "{}: the checkpoint has no valid `{what}`",
+            path.display()
+        ))
+    };
+    let num = |key: &str| {
+        c.get(key)
+            .and_then(|v| v.parse::<f64>().ok())
+            .ok_or_else(|| bad(key))
+    };
+    let scene = PathBuf::from(c.get("scene").ok_or_else(|| bad("scene"))?);
+    let set: Vec<String> = c.all("set").into_iter().map(str::to_string).collect();
+    let formats = Format::parse_list(c.get("formats").ok_or_else(|| bad("formats"))?)
+        .map_err(|_| bad("formats"))?;
+    let stop =
+        Stop::parse_list(c.get("stop").ok_or_else(|| bad("stop"))?).map_err(|_| bad("stop"))?;
+    let opts = RunOptions {
+        scene: scene.clone(),
+        set: set.clone(),
+        until: Some(num("until")?),
+        out: Some(dir.to_path_buf()),
+        quiet,
+        formats: Some(formats),
+        stop: Some(stop),
+        dt_min: Some(num("dt_min")?),
+        on_step: None,
+    };
+    let loaded = load_with_overrides(&scene, &set)?;
+    if c.get("scene_fingerprint") != Some(&checkpoint::fingerprint(&loaded.text).to_string()) {
+        return Err(CliError::input(format!(
+            "{}: the scene file changed since the checkpoint in {} was written",
+            scene.display(),
+            dir.display()
+        )));
+    }
+    let solver = loaded.build().map_err(|e| CliError::input(e.to_string()))?;
+    run_from(&loaded, solver, &opts, Some(&c))
+}
+
+/// The checkpoint of a run at an output time.
+#[allow(clippy::too_many_arguments)]
+fn checkpoint_of(
+    loaded: &LoadedScene,
+    opts: &RunOptions,
+    t_end: f64,
+    formats: &[Format],
+    rules: &[Stop],
+    dt_floor: f64,
+    s: &Solver,
+    watch: &StopWatch,
+    diagnostics: &[Diagnostics],
+    peaks: Option<&Peaks>,
+    pvd: &[(f64, Vec<String>)],
+) -> Checkpoint {
+    let scene = std::fs::canonicalize(&opts.scene).unwrap_or_else(|_| opts.scene.clone());
+    let mut meta = vec![("scene".to_string(), scene.display().to_string())];
+    meta.extend(opts.set.iter().map(|a| ("set".to_string(), a.clone())));
+    let names: Vec<&str> = formats
+        .iter()
+        .filter_map(|f| Format::ALL.iter().find(|(g, _)| g == f).map(|(_, n)| *n))
+        .collect();
+    let stops: Vec<String> = rules
+        .iter()
+        .map(|r| match r {
+            Stop::AtRest => "rest".to_string(),
+            Stop::KineticEnergy(f) => format!("ke={f:?}"),
+        })
+        .collect();
+    meta.extend([
+        (
+            "scene_fingerprint".into(),
+            checkpoint::fingerprint(&loaded.text).to_string(),
+        ),
+        ("until".into(), format!("{t_end:?}")),
+        ("formats".into(), names.join(",")),
+        (
+            "stop".into(),
+            if stops.is_empty() {
+                "end".into()
+            } else {
+                stops.join(",")
+            },
+        ),
+        ("dt_min".into(), format!("{dt_floor:?}")),
+    ]);
+    for (t, files) in pvd {
+        meta.push(("pvd".into(), format!("{t:?} {}", files.join(" "))));
+    }
+    let (amax, smax) = s.bounds();
+    let mut arrays = vec![
+        (
+            "scalars".to_string(),
+            vec![s.time(), s.steps as f64, s.outflow, s.last_dt, amax, smax],
+        ),
+        (
+            "watch".into(),
+            vec![
+                watch.peak.0,
+                watch.peak.1,
+                watch.below_since.unwrap_or(f64::NAN),
+            ],
+        ),
+        (
+            "diagnostics".into(),
+            diagnostics
+                .iter()
+                .flat_map(|d| {
+                    [
+                        d.t,
+                        d.mass,
+                        d.max_speed,
+                        d.kinetic_energy,
+                        d.x_min_wet,
+                        d.x_max_wet,
+                        d.moving_cells as f64,
+                    ]
+                })
+                .collect(),
+        ),
+        ("h".into(), s.state.h.clone()),
+        ("qx".into(), s.state.qx.clone()),
+        ("qy".into(), s.state.qy.clone()),
+        ("J".into(), s.jacobian.clone()),
+        ("C".into(), s.correction.clone()),
+        (
+            "moving".into(),
+            s.moving.iter().map(|&m| m as f64).collect(),
+        ),
+    ];
+    if let Some(p) = peaks {
+        arrays.push(("peak_h".into(), p.h.clone()));
+        arrays.push(("peak_speed".into(), p.speed.clone()));
+        arrays.push(("peak_pressure".into(), p.pressure.clone()));
+    }
+    Checkpoint { meta, arrays }
+}
+
+/// What a run continued from a checkpoint starts with.
+struct Resumed {
+    watch: StopWatch,
+    diagnostics: Vec<Diagnostics>,
+    peaks: Option<Peaks>,
+    pvd: Vec<(f64, Vec<String>)>,
+}
+
+fn restore(c: &Checkpoint, s: &mut Solver, grids: bool) -> Result<Resumed, String> {
+    let sc = c.array("scalars")?;
+    let w = c.array("watch")?;
+    if sc.len() != 6 || w.len() != 3 {
+        return Err("the checkpoint's scalars are incomplete".into());
+    }
+    let state = State {
+        t: sc[0],
+        h: c.array("h")?.to_vec(),
+        qx: c.array("qx")?.to_vec(),
+        qy: c.array("qy")?.to_vec(),
+    };
+    let moving = c.array("moving")?.iter().map(|&m| m as u8).collect();
+    s.restore(
+        state,
+        c.array("J")?.to_vec(),
+        c.array("C")?.to_vec(),
+        moving,
+        (sc[4], sc[5]),
+        sc[2],
+        sc[1] as u64,
+        sc[3],
+    )
+    .map_err(|e| format!("the checkpoint does not fit the scene: {e}"))?;
+    let d = c.array("diagnostics")?;
+    if !d.len().is_multiple_of(7) {
+        return Err("the checkpoint's diagnostics are incomplete".into());
+    }
+    let diagnostics = d
+        .chunks_exact(7)
+        .map(|r| Diagnostics {
+            t: r[0],
+            mass: r[1],
+            max_speed: r[2],
+            kinetic_energy: r[3],
+            x_min_wet: r[4],
+            x_max_wet: r[5],
+            moving_cells: r[6] as usize,
+        })
+        .collect();
+    let n = s.grid.cells();
+    let peaks = if grids {
+        for name in ["peak_h", "peak_speed", "peak_pressure"] {
+            if c.array(name)?.len() != n {
+                return Err(format!("the checkpoint's `{name}` does not have {n} cells"));
+            }
+        }
+        Some(Peaks {
+            h: c.array("peak_h")?.to_vec(),
+            speed: c.array("peak_speed")?.to_vec(),
+            pressure: c.array("peak_pressure")?.to_vec(),
+        })
+    } else {
+        None
+    };
+    let pvd = c
+        .all("pvd")
+        .into_iter()
+        .map(|l| {
+            let mut parts = l.split(' ');
+            let t = parts.next().and_then(|t| t.parse().ok()).unwrap_or(0.0);
+            (t, parts.map(str::to_string).collect())
+        })
+        .collect();
+    Ok(Resumed {
+        watch: StopWatch {
+            peak: (w[0], w[1]),
+            below_since: (!w[2].is_nan()).then_some(w[2]),
+        },
+        diagnostics,
+        peaks,
+        pvd,
+    })
+}
+
+fn run_from(
+    loaded: &LoadedScene,
+    mut solver: Solver,
+    opts: &RunOptions,
+    from: Option<&Checkpoint>,
+) -> Result<RunSummary, CliError> {
     let scene = &loaded.scene;
     let t_end = match opts.until {
         Some(t) if !(t >= 0.0 && t.is_finite()) => {
@@ -107,6 +512,31 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
         Some(t) => t,
         None => scene.t_end,
     };
+    let formats = opts
+        .formats
+        .clone()
+        .unwrap_or_else(|| scene.formats.clone());
+    let (csv, vti, asc_grids, tif_grids) = (
+        formats.contains(&Format::Csv),
+        formats.contains(&Format::Vti),
+        formats.contains(&Format::Asc),
+        formats.contains(&Format::Tif),
+    );
+    let grids = asc_grids || tif_grids;
+    let rules = opts.stop.clone().unwrap_or_else(|| scene.stop.clone());
+    let dt_floor = match opts.dt_min {
+        Some(d) if !(d >= 0.0 && d.is_finite()) => {
+            return Err(CliError::input(format!(
+                "--dt-min: expected a time step ≥ 0, found {d}"
+            )));
+        }
+        Some(d) => d,
+        None => DT_FLOOR * t_end,
+    };
+    loaded
+        .check_runnable(&solver, t_end)
+        .map_err(|e| CliError::input(e.to_string()))?;
+    solver.dt_floor = dt_floor;
     let out = opts.out.clone().unwrap_or_else(|| {
         let stem = opts
             .scene
@@ -115,16 +545,12 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
             .unwrap_or("scene");
         PathBuf::from("out").join(stem)
     });
-    let mut solver = loaded.build().map_err(|e| CliError::input(e.to_string()))?;
     std::fs::create_dir_all(&out).map_err(|e| {
         CliError::input(format!(
             "{}: cannot create the output folder: {e}",
             out.display()
         ))
     })?;
-    let io_err = |what: &Path, e: std::io::Error| {
-        CliError::failure(format!("{}: cannot write: {e}", what.display()))
-    };
 
     let bar = (!opts.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(1000);
@@ -138,6 +564,23 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
     });
 
     let mut diagnostics = vec![Diagnostics::of(&solver, scene.wet_threshold)];
+    let mut watch = StopWatch::default();
+    let mut peaks = grids.then(|| Peaks::new(solver.grid.cells()));
+    if let Some(p) = &mut peaks {
+        p.record(&solver);
+    }
+    let mut pvd: Vec<(f64, Vec<String>)> = Vec::new();
+    if let Some(c) = from {
+        let r = restore(c, &mut solver, grids)
+            .map_err(|e| CliError::input(format!("{}: {e}", out.join(CHECKPOINT).display())))?;
+        (watch, diagnostics, peaks, pvd) = (r.watch, r.diagnostics, r.peaks, r.pvd);
+    } else if vti {
+        pvd.push((
+            0.0,
+            write_snapshot(&solver, &out, "snapshot-0.000000", false, true)?,
+        ));
+    }
+    let t0 = solver.time();
     let mut stops: Vec<f64> = scene
         .outputs
         .iter()
@@ -145,19 +588,89 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
         .filter(|&t| t < t_end)
         .collect();
     stops.push(t_end);
+    let n_skip = if from.is_some() {
+        stops
+            .iter()
+            .take_while(|&&t| t <= t0)
+            .count()
+            .min(stops.len() - 1)
+    } else {
+        0
+    };
     let start = Instant::now();
+    let steps0 = solver.steps;
     let cells = solver.grid.cells();
-    let mut watch = StopWatch::default();
-    for (n, &stop) in stops.iter().enumerate() {
+    let mut last_good = LastGood::of(&solver);
+    let mut reason = StopReason::EndTime;
+    // On a failure: the last good state to `last-good.*`, the diagnostics so far, the error.
+    let fail = |solver: &mut Solver,
+                last_good: LastGood,
+                current_is_good: bool,
+                diagnostics: &[Diagnostics],
+                message: String|
+     -> CliError {
+        if !current_is_good {
+            last_good.restore(solver);
+        }
+        let t = solver.time();
+        let mut message = message;
+        match write_snapshot(solver, &out, "last-good", true, vti) {
+            Ok(_) => message.push_str(&format!(
+                "; wrote the last good state (t = {t} s) to {}",
+                out.join("last-good.csv").display()
+            )),
+            Err(e) => message.push_str(&format!("; {e}")),
+        }
+        let path = out.join("diagnostics.csv");
+        let _ = write_atomic(&path, |w| {
+            writeln!(w, "{}", Diagnostics::CSV_HEADER)?;
+            for d in diagnostics {
+                writeln!(w, "{}", d.csv_row())?;
+            }
+            Ok(())
+        });
+        CliError::failure(message)
+    };
+    'run: for (n, &stop) in stops.iter().enumerate().skip(n_skip) {
         while solver.time() < stop {
-            solver
-                .step(stop - solver.time())
-                .map_err(|e| CliError::failure(e.to_string()))?;
+            if let Err(e) = solver.step(stop - solver.time()) {
+                let good = matches!(e, crate::solver::SolverError::TimeStepCollapse { .. });
+                return Err(fail(
+                    &mut solver,
+                    last_good,
+                    good,
+                    &diagnostics,
+                    e.to_string(),
+                ));
+            }
+            if let Some(f) = opts.on_step
+                && !f(&mut solver)
+            {
+                return Err(CliError::failure(format!(
+                    "interrupted at t = {} s",
+                    solver.time()
+                )));
+            }
             if stop - solver.time() <= 1e-12 * stop.max(1.0) {
                 solver.state.t = stop;
             }
-            if solver.steps % STOP_CHECK_EVERY == 0 || solver.time() >= stop {
-                watch.record(solver.time(), kinetic_energy(&solver));
+            if let Some(p) = &mut peaks {
+                p.record(&solver);
+            }
+            if solver.steps.is_multiple_of(STOP_CHECK_EVERY) || solver.time() >= stop {
+                let ke = kinetic_energy(&solver);
+                if !ke.is_finite() {
+                    let message = not_finite(&solver);
+                    return Err(fail(&mut solver, last_good, false, &diagnostics, message));
+                }
+                watch.record(solver.time(), ke);
+                if solver.steps.is_multiple_of(LAST_GOOD_EVERY) {
+                    last_good.take(&solver);
+                }
+                if let Some(r) = stop_now(&rules, &solver, ke, watch.peak.0) {
+                    reason = r;
+                    break 'run;
+                }
             }
             if let Some(b) = &bar {
                 b.set_position((1000.0 * solver.time() / t_end.max(f64::MIN_POSITIVE)) as u64);
@@ -170,13 +683,35 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
         }
         let is_last = n + 1 == stops.len();
         if !is_last || scene.outputs.contains(&stop) {
-            let path = out.join(format!("snapshot-{stop:.6}.csv"));
-            write_atomic(&path, |w| output::write_cells(&solver, w))
-                .map_err(|e| io_err(&path, e))?;
+            let stem = format!("snapshot-{stop:.6}");
+            let files = write_snapshot(&solver, &out, &stem, csv, vti)?;
+            if vti {
+                pvd.push((stop, files));
+            }
         }
         if solver.time() > 0.0 {
             diagnostics.push(Diagnostics::of(&solver, scene.wet_threshold));
         }
+        if !is_last {
+            let c = checkpoint_of(
+                loaded,
+                opts,
+                t_end,
+                &formats,
+                &rules,
+                dt_floor,
+                &solver,
+                &watch,
+                &diagnostics,
+                peaks.as_ref(),
+                &pvd,
+            );
+            let path = out.join(CHECKPOINT);
+            write_atomic(&path, |w| c.write(w)).map_err(|e| io_err(&path, e))?;
+        }
+    }
+    if reason != StopReason::EndTime {
+        diagnostics.push(Diagnostics::of(&solver, scene.wet_threshold));
     }
     let wall_s = start.elapsed().as_secs_f64();
     if let Some(b) = bar {
@@ -184,17 +719,73 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
     }
     let path = out.join("final.csv");
     write_atomic(&path, |w| output::write_cells(&solver, w)).map_err(|e| io_err(&path, e))?;
+    if vti {
+        let files = write_snapshot(&solver, &out, "final", false, true)?;
+        if pvd.last().is_none_or(|(t, _)| *t < solver.time()) {
+            pvd.push((solver.time(), files));
+        }
+        let mut collections = vec![("run.pvd", 0usize)];
+        if solver.is_general() {
+            collections.push(("surface.pvd", 1));
+        }
+        for (name, which) in collections {
+            let entries: Vec<(f64, String)> = pvd
+                .iter()
+                .filter_map(|(t, f)| Some((*t, f.get(which)?.clone())))
+                .collect();
+            let path = out.join(name);
+            write_atomic(&path, |w| vtk::write_pvd(&entries, w)).map_err(|e| io_err(&path, e))?;
+        }
+    }
+    if let Some(p) = &peaks {
+        let g = &solver.grid;
+        let (x0, y0) = (g.x_min, if g.is_2d() { g.y_min } else { -0.5 * g.dx });
+        let deposit = solver.state.h.clone();
+        let dy = if g.is_2d() { g.dy } else { g.dx };
+        for (name, values) in [
+            ("peak-thickness", &p.h),
+            ("peak-speed", &p.speed),
+            ("peak-pressure", &p.pressure),
+            ("deposit", &deposit),
+        ] {
+            if asc_grids {
+                let path = out.join(format!("{name}.asc"));
+                write_atomic(&path, |w| asc::write_asc(g, x0, y0, values, w))
+                    .map_err(|e| io_err(&path, e))?;
+            }
+            if tif_grids {
+                let path = out.join(format!("{name}.tif"));
+                let bytes = geotiff::encode(g.nx, g.ny, x0, y0, g.dx, dy, values, asc::NODATA)
+                    .map_err(|e| CliError::failure(format!("{}: {e}", path.display())))?;
+                write_atomic(&path, |w| w.write_all(&bytes)).map_err(|e| io_err(&path, e))?;
+            }
+        }
+    }
     let path = out.join("diagnostics.csv");
+    let with_reason = !rules.is_empty();
     write_atomic(&path, |w| {
-        writeln!(w, "{}", Diagnostics::CSV_HEADER)?;
-        for d in &diagnostics {
-            writeln!(w, "{}", d.csv_row())?;
+        if with_reason {
+            writeln!(w, "{},stop", Diagnostics::CSV_HEADER)?;
+        } else {
+            writeln!(w, "{}", Diagnostics::CSV_HEADER)?;
+        }
+        for (n, d) in diagnostics.iter().enumerate() {
+            if with_reason {
+                let label = if n + 1 == diagnostics.len() {
+                    reason.label()
+                } else {
+                    ""
+                };
+                writeln!(w, "{},{label}", d.csv_row())?;
+            } else {
+                writeln!(w, "{}", d.csv_row())?;
+            }
         }
         Ok(())
     })
     .map_err(|e| io_err(&path, e))?;
     let cups = if wall_s > 0.0 {
-        cells as f64 * solver.steps as f64 / wall_s
+        cells as f64 * (solver.steps - steps0) as f64 / wall_s
     } else {
         0.0
     };
@@ -203,7 +794,7 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
         println!("{}: {} to t = {} s", loaded.file, scene.name, solver.time());
         println!(
             "{} steps on {} cells in {:.2} s: {:.3e} cell updates per second (threads: {})",
-            solver.steps,
+            solver.steps - steps0,
             cells,
             wall_s,
             cups,
@@ -232,11 +823,16 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
             ),
             None => {}
         }
+        if !rules.is_empty() {
+            println!("stopped at t = {} s: {}", solver.time(), reason.describe());
+        }
         println!("wrote {}", out.display());
     }
     Ok(RunSummary {
         stop_time: watch.below_since,
         peak: watch.peak,
+        reason,
+        t_final: solver.time(),
         out,
         steps: solver.steps,
         cells,
@@ -244,4 +840,24 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
         cell_updates_per_s: cups,
         diagnostics,
     })
+}
+
+/// Where and how the state stopped being finite.
+fn not_finite(s: &Solver) -> String {
+    let t = s.time();
+    match s.first_non_finite() {
+        Some((i, j)) => {
+            let k = s.grid.idx(i, j);
+            let qy = s.state.qy.get(k).copied().unwrap_or(0.0);
+            format!(
+                "the state is not finite at t = {t} s in cell ({i}, {j}), X = {}, Y = {}: \
+                 H = {}, HU = {}, HV = {qy}",
+                s.grid.x(i),
+                s.grid.y(j),
+                s.state.h[k],
+                s.state.qx[k]
+            )
+        }
+        None => format!("the kinetic energy is not finite at t = {t} s"),
+    }
 }

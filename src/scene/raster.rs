@@ -47,8 +47,15 @@ impl fmt::Display for RasterError {
 impl std::error::Error for RasterError {}
 
 impl Raster {
-    /// Reads a raster file.
+    /// Reads a raster file: ESRI ASCII, or GeoTIFF for `.tif`/`.tiff` ([`super::geotiff`]).
     pub fn load(path: &Path) -> Result<Raster, RasterError> {
+        if path
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"))
+        {
+            return super::geotiff::load(path);
+        }
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| RasterError {
             file: file.clone(),
@@ -139,7 +146,8 @@ impl Raster {
         let (y, yc) = y.ok_or_else(|| missing("yllcorner or yllcenter"))?;
         let half = 0.5 * cellsize;
         let (x0, y0) = (if xc { x - half } else { x }, if yc { y - half } else { y });
-        let mut rows: Vec<Vec<Option<f64>>> = Vec::with_capacity(nrows);
+        // The header's counts are checked against the data, not trusted for allocation.
+        let mut rows: Vec<Vec<Option<f64>>> = Vec::with_capacity(nrows.min(1 << 16));
         let mut last_line = 0;
         for (n, line) in first_data.into_iter().chain(lines) {
             last_line = n;
@@ -149,7 +157,7 @@ impl Raster {
             if rows.len() == nrows {
                 return Err(err(n, format!("expected {nrows} rows of data, found more")));
             }
-            let mut row = Vec::with_capacity(ncols);
+            let mut row = Vec::with_capacity(ncols.min(1 << 16));
             for (c, tok) in line.split_whitespace().enumerate() {
                 let v: f64 = tok.parse().map_err(|_| {
                     err(
