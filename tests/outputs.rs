@@ -237,12 +237,16 @@ fn stop_criteria_end_the_run_with_their_reason() {
     assert!(diag[..diag.len() - 1].iter().all(|r| r[7].is_empty()));
     let t: f64 = last[0].parse().unwrap();
     assert!(t > 1.5 && t < 3.0, "{t}");
+    // The peak is tracked every few steps, not only at the rows of diagnostics.csv: take
+    // it from the summary ("… of its peak 9.857e-2 at t = …", printed to 4 digits).
     let ke: f64 = last[3].parse().unwrap();
-    let peak = diag
-        .iter()
-        .map(|r| r[3].parse::<f64>().unwrap())
-        .fold(0.0, f64::max);
-    assert!(ke < 1e-3 * peak, "{ke} {peak}");
+    let peak: f64 = stdout
+        .split("of its peak ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no peak in {stdout}"));
+    assert!(ke < 1e-3 * peak * (1.0 + 1e-3), "{ke} {peak}");
 
     // Bad lists are refused.
     for (flag, bad, expect) in [

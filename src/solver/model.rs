@@ -23,7 +23,7 @@ pub enum Model {
     /// RPθ (eqs. 21, 37): thickness normal to a reference plane of slope θ over B̃.
     ReferencePlane(ReferencePlaneModel),
     /// General topography (eq. 32; CURV in 1D, SHALTOP-like in 2D).
-    General(GeneralModel),
+    General(Box<GeneralModel>),
 }
 
 /// Passes a call on to the model family of the run.
@@ -68,7 +68,10 @@ impl Model {
         stage2: &State,
         moving: &mut [u8],
     ) -> (f64, f64) {
-        each!(self, m => heun::average(grid, ph, m, state, stage2, moving))
+        match self {
+            Model::ReferencePlane(m) => heun::average(grid, ph, m, state, stage2, moving),
+            Model::General(m) => heun::average(grid, ph, m.as_ref(), state, stage2, moving),
+        }
     }
 
     pub(crate) fn set_reference_kernel(&mut self, on: bool) {

@@ -112,7 +112,7 @@ impl Solver {
                 got: topography.b.len(),
             });
         }
-        let model = Model::General(GeneralModel::new(topography));
+        let model = Model::General(Box::new(GeneralModel::new(topography)));
         Self::build(grid, boundaries, physics, numerics, model, state)
     }
 

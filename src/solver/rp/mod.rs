@@ -298,15 +298,36 @@ impl Kernel<'_> {
     /// Whether a face between two cells at rest is held (see module docs): its driving
     /// slope (s_n, s_t) within the friction cone μ C_f, up to the round-off of the slope's
     /// own computation (`ROUND_OFF` × `scale`, the sum of the magnitudes it is computed
-    /// from); or one side dry with its bed not below the other side's free surface,
-    /// continued along the plane (s_n ≤ 0 with the low side dry, s_n ≥ 0 with the high side
-    /// dry), so that nothing can flow across whatever the friction: the shoreline of a lake.
+    /// from). At a shoreline, one side dry with its bed not below the other side's free
+    /// surface continued along a level surface (s_n ≤ 0 with the low side dry, s_n ≥ 0 with
+    /// the high side dry), nothing can flow across, and the wet cell's own surface decides,
+    /// as in the continuum: `far` = (the normal slope of the wet cell's face on its far side,
+    /// the wet cell's own tangential slope, whether that far face is a shoreline too, which
+    /// holds it whatever the friction). A lake's shoreline is then held; a thin layer on a slope steeper than its
+    /// friction is not, and slides.
     #[allow(clippy::too_many_arguments)]
     #[inline]
-    fn held(&self, hl: f64, hr: f64, s_n: f64, s_t: f64, j: f64, j_b: f64, scale: f64) -> bool {
-        if (hl <= H_DRY && s_n <= 0.0) || (hr <= H_DRY && s_n >= 0.0) {
-            return true;
-        }
+    fn held(
+        &self,
+        hl: f64,
+        hr: f64,
+        s_n: f64,
+        s_t: f64,
+        j: f64,
+        j_b: f64,
+        scale: f64,
+        far: impl Fn() -> (f64, f64, bool),
+    ) -> bool {
+        let shore = (hl <= H_DRY && s_n <= 0.0) || (hr <= H_DRY && s_n >= 0.0);
+        let (s_n, s_t) = if shore {
+            let (s_far, t_wet, both) = far();
+            if both {
+                return true;
+            }
+            (s_far, t_wet)
+        } else {
+            (s_n, s_t)
+        };
         let slope = norm(s_n, s_t);
         let mu = self
             .stage

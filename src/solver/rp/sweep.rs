@@ -463,6 +463,18 @@ impl Rows for Kernel<'_> {
                 let (s_n, s_t) = ((rr.z[p] - rl.z[p]) * k.inv_dy, k.tan + dz * k.inv_2dxh);
                 let size = |r: &Padded| r.z[p].abs() + r.z[p - 1].abs() + r.z[p + 1].abs();
                 let scale = (size(rl) + size(rr)) * (k.inv_dy + k.inv_2dxh) + k.tan.abs();
+                // The face beyond the wet cell, when the other side is a shore.
+                let far = || {
+                    if rr.h[p] <= H_DRY {
+                        let f = &rows[slot(jl - 1)];
+                        let s = (rl.z[p] - f.z[p]) * k.inv_dy;
+                        (s, k.tan + dzx(rl) * k.inv_2dxh, f.h[p] <= H_DRY && s <= 0.0)
+                    } else {
+                        let f = &rows[slot(jr + 1)];
+                        let s = (f.z[p] - rr.z[p]) * k.inv_dy;
+                        (s, k.tan + dzx(rr) * k.inv_2dxh, f.h[p] <= H_DRY && s >= 0.0)
+                    }
+                };
                 self.held(
                     rl.h[p],
                     rr.h[p],
@@ -471,6 +483,7 @@ impl Rows for Kernel<'_> {
                     1.0 - k.sin * dz * k.inv_2dx,
                     1.0 - k.sin * db * k.inv_2dx,
                     scale,
+                    far,
                 )
             };
             if held {
@@ -566,6 +579,16 @@ impl Rows for Kernel<'_> {
                     row.z[p].abs() * k.inv_dxh + y
                 };
                 let scale = size(pl) + size(pr) + k.tan.abs();
+                // The face beyond the wet cell, when the other side is a shore.
+                let far = || {
+                    if row.h[pr] <= H_DRY {
+                        let s = k.tan + (row.z[pl] - row.z[pl - 1]) * k.inv_dxh;
+                        (s, dyz(pl), row.h[pl - 1] <= H_DRY && s <= 0.0)
+                    } else {
+                        let s = k.tan + (row.z[pr + 1] - row.z[pr]) * k.inv_dxh;
+                        (s, dyz(pr), row.h[pr + 1] <= H_DRY && s >= 0.0)
+                    }
+                };
                 self.held(
                     row.h[pl],
                     row.h[pr],
@@ -574,6 +597,7 @@ impl Rows for Kernel<'_> {
                     1.0 - k.sin * dz * k.inv_dx,
                     1.0 - k.sin * (row.b[pr] - row.b[pl]) * k.inv_dx,
                     scale,
+                    far,
                 )
             };
             if held {
