@@ -386,6 +386,36 @@ mod walls {
         }
     }
 
+    /// Without a wall, the same: the layer's rear, where the dry bed upslope rises above
+    /// its 0.5 mm surface, is a shoreline that nothing can cross, but the layer's own
+    /// surface is as steep as the plane (30° > δ0 = 20°), so it slides: at t = 0.5 s its
+    /// rear edge is at 2 − ½at² + 2ct = 1.84, and less than 1e-4 of the mass lies within
+    /// 0.1 m of where the rear was (numerical diffusion of the edge leaves ~1e-5; one cell
+    /// of the layer stuck there would hold 1e-2).
+    #[test]
+    fn a_thin_rear_on_a_steep_slope_slides() {
+        for order in [1, 2] {
+            let mut s = solver_from(&format!(
+                "Scene(name: \"rear\", model: ReferencePlane(theta: 30.0),
+                  domain: Line(x: (-2.0, 3.0), cells: 500),
+                  mass: Thickness(\"if(X > 1, if(X < 2, 0.0005, 0), 0)\"),
+                  friction: Coulomb(delta0: 20.0), correction: J, cfl: 0.5, order: {order},
+                  t_end: 1.0)"
+            ));
+            let m0 = s.mass();
+            run_to(&mut s, 0.5);
+            let g = s.grid.clone();
+            let near: f64 = (0..g.nx)
+                .filter(|&i| g.x(i) > 1.9)
+                .map(|i| s.volume(i))
+                .sum();
+            assert!(
+                near < 1e-4 * m0,
+                "order {order}: {near:e} m³ of {m0:e} left within 0.1 m of the rear"
+            );
+        }
+    }
+
     /// The same on the general model over the bed z = tan30° x (second order, which these
     /// scenes use: at first order a layer thinner than the bed step between two cells feels
     /// only part of its weight, `solver::general`).
