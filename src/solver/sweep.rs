@@ -289,10 +289,11 @@ pub(crate) trait Rows: Sync {
         rows: &Self::View<'_>,
         out: &mut Self::Faces,
     ) -> f64;
-    /// H of column `i` of a padded row.
-    fn thickness(row: &Self::Row, i: usize) -> f64;
-    /// J of a dry cell at rest in column `i` of a row (the bed's own).
-    fn rest_jacobian(k: &Self::Consts, row: &Self::Row, i: usize) -> f64;
+    /// H of a padded row, by column (the closures hold the row's slices, so that the loop
+    /// over the dry cells reads them without reloading them from the row).
+    fn thickness<'a>(row: &'a Self::Row) -> impl Fn(usize) -> f64 + 'a;
+    /// J of a dry cell at rest in a column of a row (the bed's own).
+    fn rest_jacobian<'a>(k: &'a Self::Consts, row: &'a Self::Row) -> impl Fn(usize) -> f64 + 'a;
     /// Row `j`'s residual from its X faces `xf` and the Y faces below and above it `yf`,
     /// the update and the friction projection into `out` (this row's slices), `mu_of`
     /// giving μ_b(H, |U|), for the cells `cells` (not empty); the driver has written the
@@ -467,8 +468,8 @@ fn band<K: Rows, const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> f64 +
             cells,
             [&mut *h, &mut *qx, &mut *qy, &mut *jac, &mut *corr],
             moving,
-            |i| K::thickness(row, i),
-            |i| K::rest_jacobian(&c, row, i),
+            K::thickness(row),
+            K::rest_jacobian(&c, row),
         );
         if !cells.is_empty() {
             let this = RowOut {

@@ -799,14 +799,15 @@ impl Rows for Swept<'_> {
     }
 
     #[inline(always)]
-    fn thickness(row: &GDyn, i: usize) -> f64 {
-        row.h[i + G]
+    fn thickness<'a>(row: &'a GDyn) -> impl Fn(usize) -> f64 + 'a {
+        let h: &[f64] = &row.h;
+        move |i| h[i + G]
     }
 
     /// J = 1 − ∇·(sH) is 1 where nothing is wet around.
     #[inline(always)]
-    fn rest_jacobian(_: &Consts, _: &GDyn, _: usize) -> f64 {
-        1.0
+    fn rest_jacobian<'a>(_: &'a Consts, _: &'a GDyn) -> impl Fn(usize) -> f64 + 'a {
+        |_| 1.0
     }
 
     #[inline(always)]

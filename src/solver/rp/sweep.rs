@@ -407,14 +407,16 @@ impl Rows for Kernel<'_> {
     }
 
     #[inline(always)]
-    fn thickness(row: &Padded, i: usize) -> f64 {
-        row.h[i + G]
+    fn thickness<'a>(row: &'a Padded) -> impl Fn(usize) -> f64 + 'a {
+        let h: &[f64] = &row.h;
+        move |i| h[i + G]
     }
 
     /// Dry cells keep the Jacobian of the bed, 1 − sinθ ∂X B̃.
     #[inline(always)]
-    fn rest_jacobian(k: &Consts, row: &Padded, i: usize) -> f64 {
-        1.0 - k.sin * (row.z[i + G + 1] - row.z[i + G - 1]) * k.inv_2dx
+    fn rest_jacobian<'a>(k: &'a Consts, row: &'a Padded) -> impl Fn(usize) -> f64 + 'a {
+        let (z, sin, inv_2dx): (&[f64], f64, f64) = (&row.z, k.sin, k.inv_2dx);
+        move |i| 1.0 - sin * (z[i + G + 1] - z[i + G - 1]) * inv_2dx
     }
 
     /// The Y faces between rows `fj − 1` and `fj` (`fj` in 0..=ny) in columns `cols`, held
