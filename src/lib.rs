@@ -18,7 +18,8 @@
 //! - [`scene`]: RON scene files, validation, formulas, rasters, analytic beds, `--set`
 //!   overrides.
 //! - [`output`]: CSV files written atomically.
-//! - [`cli`]: the `repose` command's subcommands (`run`, `bench`).
+//! - [`study`]: sweep plans, finished runs read back, per-run figures and maps across runs.
+//! - [`cli`]: the `repose` command's subcommands (`run`, `bench`, `sweep`, `collect`).
 //! - `app` (feature `gui`, on by default): the Bevy visualiser, plugins around the solver.
 //!
 //! Only `app` depends on Bevy: the solver builds and is tested without any GUI
@@ -31,3 +32,4 @@ pub mod output;
 pub mod physics;
 pub mod scene;
 pub mod solver;
+pub mod study;

@@ -1,5 +1,5 @@
 //! The `repose` command: `gui` (the default: the visualiser on a scene), `run` a scene
-//! headless, or `bench` the solver. Built without the `gui` feature, the default is to run
+//! headless, `sweep` and `collect` many runs, or `bench` the solver. Built without the `gui` feature, the default is to run
 //! the default scene headless.
 
 use std::path::PathBuf;
@@ -37,6 +37,42 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// No progress bar and no summary.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Run a scene many times: the Cartesian product of the --vary values, in parallel,
+    /// each into its own folder (or, with --emit, one command line per run).
+    Sweep {
+        /// The scene file (RON).
+        scene: PathBuf,
+        /// A varied key: KEY=V1,V2,… or KEY=A:B:STEP (repeatable; any --set key).
+        #[arg(long, value_name = "KEY=VALUES")]
+        vary: Vec<String>,
+        /// Fix a scene value for every run, as for `run`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Run until this time instead of the scene's end time.
+        #[arg(long, value_name = "T", allow_negative_numbers = true)]
+        until: Option<f64>,
+        /// The sweep folder (default out/sweep-<scene name>).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Runs at once (default: one per core, each with one thread).
+        #[arg(long, value_name = "N")]
+        jobs: Option<usize>,
+        /// Write one `repose run` command line per unfinished run to this file (for GNU
+        /// parallel) and a Slurm array script beside it (.sbatch), instead of running.
+        #[arg(long, value_name = "FILE")]
+        emit: Option<PathBuf>,
+        /// No progress bar and no summary.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Gather the finished runs under a folder into DIR/summary.csv (and maps for 2D runs).
+    Collect {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// Print nothing.
         #[arg(long)]
         quiet: bool,
     },
@@ -255,6 +291,38 @@ fn main() -> ExitCode {
             quiet,
         })
         .map(|_| ()),
+        Some(Command::Sweep {
+            scene,
+            vary,
+            set,
+            until,
+            out,
+            jobs,
+            emit,
+            quiet,
+        }) => cli::sweep::sweep(&cli::sweep::SweepOptions {
+            scene,
+            vary,
+            set,
+            until,
+            out,
+            jobs,
+            emit,
+            quiet,
+        })
+        .and_then(|r| match r.failed.len() {
+            0 => Ok(()),
+            n => Err(CliError::failure(format!(
+                "{n} of {} runs failed: {}",
+                r.cases,
+                r.failed
+                    .iter()
+                    .map(|(c, _)| c.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))),
+        }),
+        Some(Command::Collect { dir, quiet }) => cli::collect::collect(&dir, quiet).map(|_| ()),
         Some(Command::Bench {
             quick,
             csv,

@@ -1,8 +1,11 @@
 //! The `repose` command's subcommands, as library functions so that tests can call them:
-//! [`run`] (headless simulation of a scene) and [`bench`] (cell updates per second).
+//! [`run`] (headless simulation of a scene), [`bench`] (cell updates per second), [`sweep`]
+//! (many runs of a scene, or their command lines) and [`collect`] (a sweep's summary and maps).
 
 pub mod bench;
+pub mod collect;
 pub mod run;
+pub mod sweep;
 
 /// An error that ends a command, with the exit code it should give.
 #[derive(Debug)]

@@ -1,11 +1,16 @@
 //! `repose run SCENE [--set KEY=VALUE]... [--until T] [--out DIR]`: runs a scene headless and
-//! writes `DIR/final.csv`, `DIR/diagnostics.csv` and a snapshot per output time.
+//! writes `DIR/final.csv`, `DIR/diagnostics.csv` and a snapshot per output time, in 2D
+//! `peak_thickness.asc` and `peak_speed.asc`, then its record `run.csv` and, last, the marker
+//! `done` (`output::record`).
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::CliError;
+use crate::output::asc::AscGrid;
+use crate::output::peaks::Peaks;
+use crate::output::record::{self, RunRecord};
 use crate::output::{self, write_atomic};
 use crate::scene::{LoadedScene, overrides};
 use crate::solver::diagnostics::Diagnostics;
@@ -36,6 +41,8 @@ pub struct RunSummary {
     pub stop_time: Option<f64>,
     /// The peak kinetic energy and its time.
     pub peak: (f64, f64),
+    /// Largest speed over the run (checked with the kinetic energy).
+    pub max_speed: f64,
 }
 
 /// The fraction of its peak kinetic energy below which a run counts as stopped.
@@ -122,6 +129,16 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
             out.display()
         ))
     })?;
+    // A folder run again is complete only once this run has finished.
+    match std::fs::remove_file(out.join(record::DONE)) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(CliError::failure(format!(
+                "{}: cannot remove the old marker: {e}",
+                out.join(record::DONE).display()
+            )));
+        }
+        _ => {}
+    }
     let io_err = |what: &Path, e: std::io::Error| {
         CliError::failure(format!("{}: cannot write: {e}", what.display()))
     };
@@ -148,6 +165,8 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
     let start = Instant::now();
     let cells = solver.grid.cells();
     let mut watch = StopWatch::default();
+    let mut peaks = solver.grid.is_2d().then(|| Peaks::new(&solver));
+    let mut max_speed = solver.max_speed();
     for (n, &stop) in stops.iter().enumerate() {
         while solver.time() < stop {
             solver
@@ -158,6 +177,10 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
             }
             if solver.steps % STOP_CHECK_EVERY == 0 || solver.time() >= stop {
                 watch.record(solver.time(), kinetic_energy(&solver));
+                max_speed = max_speed.max(solver.max_speed());
+                if let Some(p) = &mut peaks {
+                    p.record(&solver);
+                }
             }
             if let Some(b) = &bar {
                 b.set_position((1000.0 * solver.time() / t_end.max(f64::MIN_POSITIVE)) as u64);
@@ -193,6 +216,34 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
         Ok(())
     })
     .map_err(|e| io_err(&path, e))?;
+    if let Some(p) = peaks {
+        for (name, values) in [
+            ("peak_thickness.asc", p.thickness),
+            ("peak_speed.asc", p.speed),
+        ] {
+            let path = out.join(name);
+            AscGrid::of(&solver.grid, values)
+                .write(&path)
+                .map_err(|e| io_err(&path, e))?;
+        }
+    }
+    let rec = RunRecord {
+        scene: opts.scene.display().to_string(),
+        set: opts.set.clone(),
+        t_end,
+        stop_time: watch.below_since.unwrap_or(f64::NAN),
+        peak_kinetic_energy: watch.peak.0,
+        peak_time: watch.peak.1,
+        max_speed,
+        outflow: solver.outflow,
+        wet_threshold: scene.wet_threshold,
+        steps: solver.steps,
+        cells,
+        wall_s,
+    };
+    rec.write(&out)
+        .map_err(|e| io_err(&out.join(record::RECORD), e))?;
+    record::mark_done(&out).map_err(|e| io_err(&out.join(record::DONE), e))?;
     let cups = if wall_s > 0.0 {
         cells as f64 * solver.steps as f64 / wall_s
     } else {
@@ -237,6 +288,7 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
     Ok(RunSummary {
         stop_time: watch.below_since,
         peak: watch.peak,
+        max_speed,
         out,
         steps: solver.steps,
         cells,

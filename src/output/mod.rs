@@ -2,6 +2,10 @@
 //! atomically (to a temporary file renamed into place), so that an interrupted run never
 //! leaves a half-written file under the final name.
 
+pub mod asc;
+pub mod peaks;
+pub mod record;
+
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::Path;
