@@ -76,6 +76,22 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run the eight tests of the paper's section 5 and the exact solutions as a sweep,
+    /// print the claims table and write DIR/report.md with the figures (PNG and SVG).
+    Reproduce {
+        /// Coarser grids that give the same verdicts (for CI).
+        #[arg(long)]
+        quick: bool,
+        /// Only this test: 1 to 8, or exact.
+        #[arg(long, value_name = "TEST")]
+        only: Option<String>,
+        /// Output folder (default out/reproduce, out/reproduce-quick with --quick).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Runs at once (default: one per core).
+        #[arg(long, value_name = "N")]
+        jobs: Option<usize>,
+    },
     /// Run a scene to a time and render it to a PNG without a window (CPU rendering works
     /// through Mesa's lavapipe).
     Screenshot(ShotArgs),
@@ -322,6 +338,19 @@ fn main() -> ExitCode {
                     .join(", ")
             ))),
         }),
+        Some(Command::Reproduce {
+            quick,
+            only,
+            out,
+            jobs,
+        }) => cli::reproduce::reproduce(&cli::reproduce::ReproduceOptions {
+            quick,
+            only,
+            out,
+            jobs,
+            quiet: false,
+        })
+        .map(|_| ()),
         Some(Command::Collect { dir, quiet }) => cli::collect::collect(&dir, quiet).map(|_| ()),
         Some(Command::Bench {
             quick,

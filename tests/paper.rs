@@ -5,6 +5,8 @@ mod common;
 
 use common::{load, rear_of_row, run_to};
 use repose::solver::Solver;
+use repose::study::folder::Cells;
+use repose::study::measure;
 
 fn solver(scene: &str, set: &[&str]) -> Solver {
     load(scene, set).build().unwrap()
@@ -194,24 +196,14 @@ fn test6_delta58_j_moves_at_front_nc_at_rear() {
     for c in ["J", "NC"] {
         let mut s = solver("test6-cap-20-2d.ron", &[&format!("correction={c}")]);
         run_to(&mut s, 0.05);
-        let g = s.grid.clone();
-        // The crest of the pile, and front / rear zones 0.3 m downslope / upslope of it.
-        let kmax = (0..g.cells())
-            .max_by(|&a, &b| s.state.h[a].total_cmp(&s.state.h[b]))
-            .unwrap();
-        let xc = g.x(kmax % g.nx);
-        let (mut front, mut rear) = (0, 0);
-        for j in 0..g.ny {
-            for i in 0..g.nx {
-                if s.moving[g.idx(i, j)] == 1 {
-                    if g.x(i) < xc - 0.3 {
-                        front += 1;
-                    } else if g.x(i) > xc + 0.3 {
-                        rear += 1;
-                    }
-                }
-            }
-        }
+        // Moving cells 0.3 m downslope / upslope of the crest of the pile.
+        let (front, rear) = measure::moving_ahead_and_behind(&Cells::of(&s), 0.3);
+        let xc = {
+            let k = (0..s.grid.cells())
+                .max_by(|&a, &b| s.state.h[a].total_cmp(&s.state.h[b]))
+                .unwrap();
+            s.grid.x(k % s.grid.nx)
+        };
         eprintln!(
             "Test 6 RP20-{c} t = 0.05: moving cells front {front}, rear {rear} (crest X = {xc})"
         );
@@ -225,10 +217,11 @@ fn test6_delta58_j_moves_at_front_nc_at_rear() {
 
 /// The downslope end (smallest Cartesian x of a bed point under H > 1 mm) of a 1D deposit.
 fn cartesian_front(s: &Solver) -> f64 {
-    (0..s.grid.nx)
-        .filter(|&i| s.state.h[i] > 1e-3)
-        .map(|i| s.point(i, 0, 0.0).0)
-        .fold(f64::INFINITY, f64::min)
+    let plane = (!s.is_general()).then_some(measure::Plane {
+        theta: 45.0,
+        z0: 0.0,
+    });
+    measure::cartesian_front(&Cells::of(s), plane, 1e-3)
 }
 
 /// Test 2 (Fig. 13), δ0 = 30°, second order, Δx = 5 mm on the slope: the RP45-J deposit is

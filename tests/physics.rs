@@ -93,35 +93,11 @@ mod analytic {
     /// Mangeney, Heinrich & Roche (2000): dam break on an incline with Coulomb friction.
     /// Along-slope coordinate s = −X / cosθ (downhill positive), dam at s = 0.
     fn dam_break_l1(cells: usize, order: u8) -> f64 {
-        let (theta, delta, h0, t): (f64, f64, f64, f64) = (35.0, 20.0, 1.0, 1.0);
-        let (th, de) = (theta.to_radians(), delta.to_radians());
-        let c = th.cos();
-        let text = format!(
-            "Scene(name: \"dam\", model: ReferencePlane(theta: {theta}),
-               domain: Line(x: ({}, {}), cells: {cells}),
-               mass: Thickness(\"if(X > 0, {h0}, 0)\"), friction: Coulomb(delta0: {delta}),
-               correction: NC, cfl: 0.9, order: {order}, t_end: {t})",
-            -9.0 * c,
-            4.0 * c
-        );
-        let mut s = solver_from(&text);
-        s.advance_to(t).unwrap();
-        let g = 9.81;
-        let c0 = (g * h0 * c).sqrt();
-        let m = g * (th.sin() - c * de.tan());
-        let exact = |x: f64| {
-            if x <= m * t * t / 2.0 - c0 * t {
-                h0
-            } else if x <= m * t * t / 2.0 + 2.0 * c0 * t {
-                (2.0 * c0 - x / t + m * t / 2.0).powi(2) / (9.0 * g * c)
-            } else {
-                0.0
-            }
-        };
-        let dxh = s.grid.dx / c;
-        (0..cells)
-            .map(|i| (s.state.h[i] - exact(-s.grid.x(i) / c)).abs() * dxh)
-            .sum()
+        let dam = repose::study::exact::DamBreak::default();
+        let mut s = solver_from(&dam.scene(cells, order));
+        s.advance_to(dam.t).unwrap();
+        let x: Vec<f64> = (0..cells).map(|i| s.grid.x(i)).collect();
+        dam.l1(&x, &s.state.h, s.grid.dx)
     }
 
     #[test]

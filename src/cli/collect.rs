@@ -105,11 +105,15 @@ pub fn collect(dir: &Path, quiet: bool) -> Result<CollectReport, CliError> {
     for (r, _) in &runs {
         match r.peaks() {
             None => {
-                map_error = Some("1D runs have no maps".to_string());
+                map_error = Some(format!("{}: no peak grids", r.dir.display()));
                 break;
             }
             Some(Err(e)) => {
                 map_error = Some(e);
+                break;
+            }
+            Some(Ok((h, _))) if h.ny == 1 => {
+                map_error = Some("1D runs have no maps".to_string());
                 break;
             }
             Some(Ok((h, v))) => {

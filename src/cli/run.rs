@@ -1,6 +1,6 @@
 //! `repose run SCENE [--set KEY=VALUE]... [--until T] [--out DIR]`: runs a scene headless and
-//! writes `DIR/final.csv`, `DIR/diagnostics.csv` and a snapshot per output time, in 2D
-//! `peak_thickness.asc` and `peak_speed.asc`, then its record `run.csv` and, last, the marker
+//! writes `DIR/final.csv`, `DIR/diagnostics.csv` and a snapshot per output time,
+//! `peak_thickness.asc` and `peak_speed.asc` (one row in 1D), then its record `run.csv` and, last, the marker
 //! `done` (`output::record`).
 
 use std::io::IsTerminal;
@@ -165,7 +165,7 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
     let start = Instant::now();
     let cells = solver.grid.cells();
     let mut watch = StopWatch::default();
-    let mut peaks = solver.grid.is_2d().then(|| Peaks::new(&solver));
+    let mut peaks = Peaks::new(&solver);
     let mut max_speed = solver.max_speed();
     for (n, &stop) in stops.iter().enumerate() {
         while solver.time() < stop {
@@ -178,9 +178,7 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
             if solver.steps % STOP_CHECK_EVERY == 0 || solver.time() >= stop {
                 watch.record(solver.time(), kinetic_energy(&solver));
                 max_speed = max_speed.max(solver.max_speed());
-                if let Some(p) = &mut peaks {
-                    p.record(&solver);
-                }
+                peaks.record(&solver);
             }
             if let Some(b) = &bar {
                 b.set_position((1000.0 * solver.time() / t_end.max(f64::MIN_POSITIVE)) as u64);
@@ -216,16 +214,14 @@ pub fn run_loaded(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary,
         Ok(())
     })
     .map_err(|e| io_err(&path, e))?;
-    if let Some(p) = peaks {
-        for (name, values) in [
-            ("peak_thickness.asc", p.thickness),
-            ("peak_speed.asc", p.speed),
-        ] {
-            let path = out.join(name);
-            AscGrid::of(&solver.grid, values)
-                .write(&path)
-                .map_err(|e| io_err(&path, e))?;
-        }
+    for (name, values) in [
+        ("peak_thickness.asc", peaks.thickness),
+        ("peak_speed.asc", peaks.speed),
+    ] {
+        let path = out.join(name);
+        AscGrid::of(&solver.grid, values)
+            .write(&path)
+            .map_err(|e| io_err(&path, e))?;
     }
     let rec = RunRecord {
         scene: opts.scene.display().to_string(),

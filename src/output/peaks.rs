@@ -1,5 +1,5 @@
 //! The peak thickness and peak speed of every cell over a run (`peak_thickness.asc`,
-//! `peak_speed.asc` of a 2D run): read from the solver's state, never written into it.
+//! `peak_speed.asc`): read from the solver's state, never written into it.
 
 use crate::solver::Solver;
 
@@ -22,7 +22,8 @@ impl Peaks {
         p
     }
 
-    /// Takes the current state into the maxima.
+    /// Takes the current state into the maxima (`repose run` does at each kinetic-energy
+    /// check, every `STOP_CHECK_EVERY` steps and at output times).
     pub fn record(&mut self, s: &Solver) {
         for k in 0..self.thickness.len() {
             let h = s.state.h[k];

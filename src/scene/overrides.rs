@@ -14,6 +14,7 @@
 //! | `theta` | slope of the reference plane, degrees (RPθ scenes) |
 //! | `curvature` | `true` or `false`: 𝓗 in the friction's bed pressure (general-topography scenes) |
 //! | `gravity`, `wet_threshold` | m/s², m |
+//! | `output_every` | DT: output times DT, 2 DT, … before the scene's end time, instead of its `outputs` (set `t_end` first) |
 
 use super::{Domain, Friction, Model, Scene};
 use crate::physics::correction::Correction;
@@ -37,7 +38,11 @@ pub const KEYS: &[&str] = &[
     "curvature",
     "gravity",
     "wet_threshold",
+    "output_every",
 ];
+
+/// Most output times `output_every` may ask for.
+pub const MAX_OUTPUTS: usize = 10_000;
 
 /// Applies one `KEY=VALUE` to `scene`.
 pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
@@ -154,6 +159,19 @@ pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
         },
         "gravity" => scene.gravity = num()?,
         "wet_threshold" => scene.wet_threshold = num()?,
+        "output_every" => {
+            let dt = num()?;
+            if !(dt > 0.0) || scene.t_end / dt > MAX_OUTPUTS as f64 {
+                return Err(format!(
+                    "--set output_every: expected an interval > 0 giving at most {MAX_OUTPUTS} outputs before t_end = {}, found '{value}'",
+                    scene.t_end
+                ));
+            }
+            scene.outputs = (1..)
+                .map(|k| k as f64 * dt)
+                .take_while(|&t| t < scene.t_end * (1.0 - 1e-12))
+                .collect();
+        }
         _ => {
             return Err(format!(
                 "--set: unknown key '{key}'; known keys: {}",

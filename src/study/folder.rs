@@ -140,7 +140,7 @@ impl RunFolder {
         Cells::read(&self.dir.join(format!("snapshot-{t:.6}.csv")))
     }
 
-    /// `peak_thickness.asc` and `peak_speed.asc` (2D runs), if there.
+    /// `peak_thickness.asc` and `peak_speed.asc`, if there.
     pub fn peaks(&self) -> Option<Result<(AscGrid, AscGrid), String>> {
         let t = self.dir.join("peak_thickness.asc");
         t.is_file().then(|| {

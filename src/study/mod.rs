@@ -6,8 +6,20 @@
 //! - [`folder`]: a run's output folder read back (`run.csv`, `diagnostics.csv`, cells, peaks).
 //! - [`metrics`]: the per-run figures of `summary.csv`.
 //! - [`maps`]: maps across the runs of a 2D sweep.
+//! - [`measure`]: measurements on a state's cells (wet ends, Cartesian chords, moving zones).
+//! - [`exact`]: exact solutions (dam break, sliding layer) and their scenes.
+//! - [`claims`]: a claim checked against runs, and the claims table.
+//! - [`paper`]: the eight tests of section 5 as runs and claims.
+//! - [`figures`]: line charts and maps as PNG and SVG (plotters).
+//! - [`report`]: the figures of each test and `report.md`.
 
+pub mod claims;
+pub mod exact;
+pub mod figures;
 pub mod folder;
 pub mod maps;
+pub mod measure;
 pub mod metrics;
+pub mod paper;
 pub mod plan;
+pub mod report;

@@ -38,11 +38,7 @@ pub fn run_to(s: &mut Solver, t: f64) -> Diagnostics {
 
 /// Largest X of a wet cell (H > 1e-6) in row `j`.
 pub fn rear_of_row(s: &Solver, j: usize) -> f64 {
-    let g = &s.grid;
-    (0..g.nx)
-        .filter(|&i| s.state.h[g.idx(i, j)] > 1e-6)
-        .map(|i| g.x(i))
-        .fold(f64::NEG_INFINITY, f64::max)
+    repose::study::measure::wet_ends(&repose::study::folder::Cells::of(s), j, 1e-6).1
 }
 
 /// Takes `n` steps and asserts that nothing changed, bit for bit.
