@@ -152,6 +152,9 @@ fn write_plan(out: &Path, varies: &[Vary], cases: &[plan::Case]) -> Result<(), C
     .map_err(|e| CliError::failure(format!("{}: cannot write: {e}", path.display())))
 }
 
+/// The cases run to their end, and those that failed with their errors.
+type Outcomes = (Vec<String>, Vec<(String, String)>);
+
 /// Runs the unfinished `runs`, `jobs` at once with `threads` threads each, one progress bar
 /// for all. Never stops at a failure.
 pub fn run_cases(runs: &[CaseRun], jobs: usize, threads: usize, quiet: bool) -> SweepReport {
@@ -167,7 +170,7 @@ pub fn run_cases(runs: &[CaseRun], jobs: usize, threads: usize, quiet: bool) -> 
         b
     });
     let next = AtomicUsize::new(0);
-    let results: Mutex<(Vec<String>, Vec<(String, String)>)> = Mutex::default();
+    let results: Mutex<Outcomes> = Mutex::default();
     std::thread::scope(|scope| {
         for _ in 0..jobs.min(todo.len()).max(1) {
             scope.spawn(|| {

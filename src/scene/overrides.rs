@@ -161,7 +161,7 @@ pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
         "wet_threshold" => scene.wet_threshold = num()?,
         "output_every" => {
             let dt = num()?;
-            if !(dt > 0.0) || scene.t_end / dt > MAX_OUTPUTS as f64 {
+            if dt <= 0.0 || scene.t_end / dt > MAX_OUTPUTS as f64 {
                 return Err(format!(
                     "--set output_every: expected an interval > 0 giving at most {MAX_OUTPUTS} outputs before t_end = {}, found '{value}'",
                     scene.t_end

@@ -51,13 +51,16 @@ pub struct Map {
     pub window: Option<((f64, f64), (f64, f64))>,
 }
 
-const PALETTE: [RGBColor; 6] = [
+const PALETTE: [RGBColor; 9] = [
     RGBColor(0, 90, 181),
     RGBColor(220, 50, 32),
     RGBColor(0, 150, 70),
     RGBColor(150, 60, 170),
     RGBColor(230, 140, 0),
     RGBColor(0, 0, 0),
+    RGBColor(0, 170, 200),
+    RGBColor(140, 90, 40),
+    RGBColor(130, 130, 130),
 ];
 
 fn fonts() {
@@ -92,7 +95,7 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(v), b.max(v))
         });
-    if !(lo < hi) {
+    if lo.is_nan() || hi.is_nan() || lo >= hi {
         return (lo - 0.5, lo + 0.5);
     }
     let pad = 0.04 * (hi - lo);

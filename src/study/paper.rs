@@ -930,7 +930,7 @@ fn stop(r: &RunFolder) -> String {
     if r.record.stop_time.is_nan() {
         format!("still moving at {} s", r.record.t_end)
     } else {
-        format!("{:.2} s", r.record.stop_time)
+        format!("at rest from {:.2} s", r.record.stop_time)
     }
 }
 
@@ -967,7 +967,7 @@ fn test8(dir: &Path) -> Vec<Claim> {
                 src,
                 "1.79 s",
                 format!(
-                    "at rest from {} (kinetic energy below 0.1 % of its peak)",
+                    "{} (rest: kinetic energy below 0.1 % of its peak)",
                     stop(&r)
                 ),
                 Verdict::of((t - 1.79).abs() <= 0.15),
@@ -1022,7 +1022,7 @@ fn test8(dir: &Path) -> Vec<Claim> {
                 what,
                 src,
                 paper,
-                format!("at rest from {}", stop(&r)),
+                stop(&r),
                 Verdict::of(t.is_nan() || t > 1.79),
             ))
         }));

@@ -38,7 +38,7 @@ impl Vary {
                 (3, Some(n)) => (n[0], n[1], n[2]),
                 _ => return Err(bad("expected A:B:STEP with three numbers".into())),
             };
-            if !(step > 0.0) || b < a {
+            if step <= 0.0 || b < a {
                 return Err(bad(format!(
                     "expected A ≤ B and STEP > 0, found A = {a}, B = {b}, STEP = {step}"
                 )));

@@ -10,6 +10,14 @@ use super::folder::{Cells, RunFolder};
 use super::measure::Plane;
 use super::paper::{CORRECTIONS, tag};
 
+/// The runs of a map figure (folder, legend), the time, the title and the part drawn.
+type MapRuns<'a> = (
+    Vec<(&'a str, &'a str)>,
+    f64,
+    &'a str,
+    Option<((f64, f64), (f64, f64))>,
+);
+
 fn run(dir: &Path, name: &str) -> Result<RunFolder, String> {
     RunFolder::read(&dir.join(name))
 }
@@ -98,7 +106,7 @@ pub fn figures(id: &str, dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String>
             let mut s = Vec::new();
             for (n, c) in CORRECTIONS.iter().enumerate() {
                 let r = run(dir, &format!("d52-{}", tag(c)))?.final_cells()?;
-                s.push(series(format!("RP45-{c}"), n, n >= 6, profile(&r, 0)));
+                s.push(series(format!("RP45-{c}"), n, false, profile(&r, 0)));
             }
             let mut ch = chart(
                 "Test 1, δ0 = 52°, t = 0.5 s: every correction (cf. Fig. 9)",
@@ -146,7 +154,7 @@ pub fn figures(id: &str, dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String>
                 s.push(series(format!("RP45-{c}: |J| (H > 1 mm)"), n, true, wet));
             }
             let mut ch = chart(
-                "Test 2, δ0 = 30°: deposits at t = 8 s (cf. Figs. 12, 13)",
+                "Test 2, δ0 = 30°: deposits at t = 8 s, dashed |J| (cf. Figs. 12, 13)",
                 "x, Cartesian (m)",
                 "1 + H (m), J (–)",
                 s,
@@ -182,7 +190,7 @@ pub fn figures(id: &str, dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String>
             files.extend(write_chart(
                 &fig.join("test3-front-rear"),
                 &chart(
-                    "Test 3, δ0 = 30°: front and rear positions (cf. Fig. 19)",
+                    "Test 3, δ0 = 30°: fronts (solid) and rears (dashed) (cf. Fig. 19)",
                     "t (s)",
                     "X (m)",
                     s,
@@ -229,7 +237,7 @@ pub fn figures(id: &str, dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String>
                 }
             }
             let mut ch = chart(
-                "Test 4: first stages (cf. Fig. 21; no experimental data here)",
+                "Test 4: first stages, dashed t = 0.2 s (cf. Fig. 21; no experimental data)",
                 "X (m)",
                 "H (m)",
                 s,
@@ -238,12 +246,7 @@ pub fn figures(id: &str, dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String>
             files.extend(write_chart(&fig.join("test4-first-stages"), &ch)?);
         }
         "test5" | "test6" | "test8" => {
-            let (names, t, title, window): (
-                Vec<(&str, &str)>,
-                f64,
-                &str,
-                Option<((f64, f64), (f64, f64))>,
-            ) = match id {
+            let (names, t, title, window): MapRuns = match id {
                 "test5" => (
                     vec![("J", "RP45-J"), ("NC", "RP45-NC")],
                     0.5,
@@ -300,7 +303,7 @@ pub fn figures(id: &str, dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String>
                 }
             }
             let mut ch = chart(
-                "Test 7: centre-line profiles (cf. Fig. 29; no experimental data here)",
+                "Test 7: centre-line profiles, dashed t = 1 s (cf. Fig. 29; no experimental data)",
                 "X (m)",
                 "H (m)",
                 s,
