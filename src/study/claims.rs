@@ -73,9 +73,9 @@ impl Claim {
         )
     }
 
-    /// The Markdown row.
+    /// The Markdown row (`|` and `*` escaped).
     pub fn row(&self) -> String {
-        let esc = |s: &str| s.replace('|', "\\|");
+        let esc = |s: &str| s.replace('|', "\\|").replace('*', "\\*");
         format!(
             "| {} | {} | {} | {} | {} | {} |",
             esc(&self.id),

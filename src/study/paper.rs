@@ -307,6 +307,17 @@ pub fn tests(quick: bool) -> Vec<Test> {
             dam.t,
         ));
     }
+    let sim = super::exact::Similarity::default();
+    for n in [225, 450, 900] {
+        let file = format!("similarity-{n}.ron");
+        texts.push((file.clone(), sim.scene(n, 1)));
+        specs.push(spec(
+            &format!("similarity-{n}"),
+            &format!("exact:{file}"),
+            &[],
+            sim.t,
+        ));
+    }
     for d in [20.0, 40.0] {
         let file = format!("sliding-layer-{d}.ron");
         texts.push((file.clone(), layer(d).scene(3.0)));
@@ -1108,13 +1119,35 @@ fn exact(dir: &Path) -> Vec<Claim> {
             },
         ));
     }
-    v.push(Claim::new(
+    let sim = super::exact::Similarity::default();
+    let (id, what, src, paper) = (
         "X.similarity",
-        "Savage–Hutter similarity solution (Hutter et al. 1993)",
+        "Savage–Hutter similarity solution (Hutter et al. 1993): parabolic cap on 35°, δ = 20°, g0 = 1 m, H0 = 0.1 m, t = 1 s: L1 error of H and observed order",
         "exact solution",
-        "—",
-        "not implemented in this report".into(),
-        Verdict::NotReproduced,
-    ));
+        "converges",
+    );
+    v.push(or_failed(id, what, src, paper, || {
+        let mut e = Vec::new();
+        for n in [225, 450, 900] {
+            let c = run(dir, &format!("similarity-{n}"))?.final_cells()?;
+            e.push(sim.l1(&c.x, &c.h, c.x[1] - c.x[0]));
+        }
+        let (p1, p2) = ((e[0] / e[1]).log2(), (e[1] / e[2]).log2());
+        let (sc, g) = sim.centre_and_half_length(sim.t);
+        Ok(Claim::new(
+            id,
+            what,
+            src,
+            paper,
+            format!(
+                "exact centre s = {sc:.3} m, half-length {g:.3} m; L1 {:.2e}, {:.2e}, {:.2e} on 225, 450, 900 cells (of a volume {:.4} m²): orders {p1:.2}, {p2:.2}",
+                e[0],
+                e[1],
+                e[2],
+                4.0 / 3.0 * sim.h0 * sim.g0
+            ),
+            Verdict::of(p1 > 0.5 && p2 > 0.5),
+        ))
+    }));
     v
 }

@@ -351,6 +351,33 @@ pub fn figures(id: &str, dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String>
         }
         _ => {}
     }
+    if id == "exact" {
+        let sim = super::exact::Similarity::default();
+        let c = run(dir, "similarity-900")?.final_cells()?;
+        let cos = sim.theta.to_radians().cos();
+        let s = vec![
+            series(
+                "exact (Savage–Hutter similarity solution)".into(),
+                5,
+                false,
+                c.x.iter().map(|&x| (-x / cos, sim.h(x))).collect(),
+            ),
+            series(
+                "RP35-NC, first order, 900 cells".into(),
+                0,
+                true,
+                c.x.iter().zip(&c.h).map(|(&x, &h)| (-x / cos, h)).collect(),
+            ),
+        ];
+        let mut ch = chart(
+            "Parabolic cap on 35°, δ = 20°, t = 1 s",
+            "s, downslope along the plane (m)",
+            "H (m)",
+            s,
+        );
+        ch.x_range = Some((-1.5, 4.5));
+        files.extend(write_chart(&fig.join("exact-similarity"), &ch)?);
+    }
     Ok(files)
 }
 
