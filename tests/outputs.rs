@@ -315,10 +315,25 @@ fn resume_from_a_checkpoint_gives_the_same_files_byte_for_byte() {
             .collect();
         names.sort();
         assert!(names.contains(&"final.csv".to_string()), "{names:?}");
+        // Every file the same, but the wall time in the run's record.
+        let without_wall = |p: &Path| -> Vec<u8> {
+            let b = std::fs::read(p).unwrap();
+            if p.file_name().is_some_and(|f| f == "run.csv") {
+                String::from_utf8(b)
+                    .unwrap()
+                    .lines()
+                    .filter(|l| !l.starts_with("wall_s,"))
+                    .collect::<Vec<_>>()
+                    .join("\n")
+                    .into_bytes()
+            } else {
+                b
+            }
+        };
         for n in &names {
             assert_eq!(
-                std::fs::read(whole.join(n)).unwrap(),
-                std::fs::read(cut.join(n)).unwrap(),
+                without_wall(&whole.join(n)),
+                without_wall(&cut.join(n)),
                 "{name}: {n} differs after the resume"
             );
         }

@@ -1,8 +1,13 @@
 //! The `repose` command's subcommands, as library functions so that tests can call them:
-//! [`run`] (headless simulation of a scene) and [`bench`] (cell updates per second).
+//! [`run`] (headless simulation of a scene), [`bench`] (cell updates per second), [`sweep`]
+//! (many runs of a scene, or their command lines), [`collect`] (a sweep's summary and maps)
+//! and [`reproduce`] (the paper's section 5: claims table, figures, report).
 
 pub mod bench;
+pub mod collect;
+pub mod reproduce;
 pub mod run;
+pub mod sweep;
 
 /// An error that ends a command, with the exit code it should give.
 #[derive(Debug)]

@@ -1,6 +1,8 @@
 //! `repose run SCENE [--set KEY=VALUE]... [--until T] [--out DIR] [--format LIST]
 //! [--stop LIST] [--dt-min S]`: runs a scene headless and writes `DIR/final.csv`,
-//! `DIR/diagnostics.csv` and a snapshot per output time in each chosen format.
+//! `DIR/diagnostics.csv` and a snapshot per output time in each chosen format, the peak
+//! grids `peak_thickness.asc` and `peak_speed.asc` (one row in 1D), then its record
+//! `run.csv` and, last, the marker `done` (`output::record`), which `repose sweep` reads.
 //!
 //! A run that fails (a value no longer finite, a time step below the floor, positivity)
 //! stops with the time, the cell and the fields, and writes the last good state it saw as
@@ -11,7 +13,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::CliError;
+use crate::output::asc::AscGrid;
 use crate::output::checkpoint::{self, Checkpoint};
+use crate::output::record::{self, RunRecord};
 use crate::output::{self, asc, vtk, write_atomic};
 use crate::scene::{Format, LoadedScene, Stop, geotiff, overrides};
 use crate::solver::diagnostics::Diagnostics;
@@ -92,6 +96,8 @@ pub struct RunSummary {
     /// Why the run ended, and when.
     pub reason: StopReason,
     pub t_final: f64,
+    /// Largest speed over the run (of the peak fields, taken with the kinetic energy).
+    pub max_speed: f64,
 }
 
 /// The fraction of its peak kinetic energy below which a run counts as stopped.
@@ -184,7 +190,8 @@ impl LastGood {
 }
 
 /// Maxima over the run, per cell, of the thickness, the speed and the pressure per unit
-/// density |u|² (updated after every step).
+/// density |u|² (updated with the kinetic-energy checks, every `STOP_CHECK_EVERY` steps and
+/// at output times).
 #[derive(Clone, Debug)]
 struct Peaks {
     h: Vec<f64>,
@@ -522,7 +529,6 @@ fn run_from(
         formats.contains(&Format::Asc),
         formats.contains(&Format::Tif),
     );
-    let grids = asc_grids || tif_grids;
     let rules = opts.stop.clone().unwrap_or_else(|| scene.stop.clone());
     let dt_floor = match opts.dt_min {
         Some(d) if !(d >= 0.0 && d.is_finite()) => {
@@ -551,6 +557,16 @@ fn run_from(
             out.display()
         ))
     })?;
+    // A folder run again is complete only once this run has finished.
+    match std::fs::remove_file(out.join(record::DONE)) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(CliError::failure(format!(
+                "{}: cannot remove the old marker: {e}",
+                out.join(record::DONE).display()
+            )));
+        }
+        _ => {}
+    }
 
     let bar = (!opts.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(1000);
@@ -565,13 +581,15 @@ fn run_from(
 
     let mut diagnostics = vec![Diagnostics::of(&solver, scene.wet_threshold)];
     let mut watch = StopWatch::default();
-    let mut peaks = grids.then(|| Peaks::new(solver.grid.cells()));
+    // The peak fields are always kept (`peak_thickness.asc`, `peak_speed.asc` for `repose
+    // collect`), and written as the chosen grids too.
+    let mut peaks = Some(Peaks::new(solver.grid.cells()));
     if let Some(p) = &mut peaks {
         p.record(&solver);
     }
     let mut pvd: Vec<(f64, Vec<String>)> = Vec::new();
     if let Some(c) = from {
-        let r = restore(c, &mut solver, grids)
+        let r = restore(c, &mut solver, true)
             .map_err(|e| CliError::input(format!("{}: {e}", out.join(CHECKPOINT).display())))?;
         (watch, diagnostics, peaks, pvd) = (r.watch, r.diagnostics, r.peaks, r.pvd);
     } else if vti {
@@ -654,10 +672,10 @@ fn run_from(
             if stop - solver.time() <= 1e-12 * stop.max(1.0) {
                 solver.state.t = stop;
             }
-            if let Some(p) = &mut peaks {
-                p.record(&solver);
-            }
             if solver.steps.is_multiple_of(STOP_CHECK_EVERY) || solver.time() >= stop {
+                if let Some(p) = &mut peaks {
+                    p.record(&solver);
+                }
                 let ke = kinetic_energy(&solver);
                 if !ke.is_finite() {
                     let message = not_finite(&solver);
@@ -784,6 +802,38 @@ fn run_from(
         Ok(())
     })
     .map_err(|e| io_err(&path, e))?;
+    if let Some(p) = &peaks {
+        for (name, values) in [
+            ("peak_thickness.asc", p.h.clone()),
+            ("peak_speed.asc", p.speed.clone()),
+        ] {
+            let path = out.join(name);
+            AscGrid::of(&solver.grid, values)
+                .write(&path)
+                .map_err(|e| io_err(&path, e))?;
+        }
+    }
+    // The largest speed of the run, from the peak fields (kept across a resume).
+    let max_speed = peaks
+        .as_ref()
+        .map_or(0.0, |p| p.speed.iter().fold(0.0f64, |m, &v| m.max(v)));
+    let rec = RunRecord {
+        scene: opts.scene.display().to_string(),
+        set: opts.set.clone(),
+        t_end,
+        stop_time: watch.below_since.unwrap_or(f64::NAN),
+        peak_kinetic_energy: watch.peak.0,
+        peak_time: watch.peak.1,
+        max_speed,
+        outflow: solver.outflow,
+        wet_threshold: scene.wet_threshold,
+        steps: solver.steps,
+        cells,
+        wall_s,
+    };
+    rec.write(&out)
+        .map_err(|e| io_err(&out.join(record::RECORD), e))?;
+    record::mark_done(&out).map_err(|e| io_err(&out.join(record::DONE), e))?;
     let cups = if wall_s > 0.0 {
         cells as f64 * (solver.steps - steps0) as f64 / wall_s
     } else {
@@ -833,6 +883,7 @@ fn run_from(
         peak: watch.peak,
         reason,
         t_final: solver.time(),
+        max_speed,
         out,
         steps: solver.steps,
         cells,

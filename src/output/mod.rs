@@ -5,6 +5,7 @@
 
 pub mod asc;
 pub mod checkpoint;
+pub mod record;
 pub mod vtk;
 
 use std::fs::File;
