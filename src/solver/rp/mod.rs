@@ -316,33 +316,43 @@ impl Kernel<'_> {
         j: f64,
         j_b: f64,
         scale: f64,
-        far: impl Fn() -> (f64, f64, bool),
+        far: impl Fn() -> Far,
     ) -> bool {
-        let shore = (hl <= H_DRY && s_n <= 0.0) || (hr <= H_DRY && s_n >= 0.0);
-        let (s_n, s_t) = if shore {
-            let (s_far, t_wet, both) = far();
-            if both {
-                return true;
-            }
-            (s_far, t_wet)
-        } else {
-            (s_n, s_t)
-        };
-        let slope = norm(s_n, s_t);
         let mu = self
             .stage
             .coulomb_mu
             .unwrap_or_else(|| self.stage.ph.friction.mu_start(0.5 * (hl + hr)));
-        let c = self.stage.ph.correction.factor(&Local {
-            j,
-            j_b,
-            slope,
-            mu,
-            speed: 0.0,
-            speed_max: self.stage.speed_max,
-        });
-        slope <= mu * c + ROUND_OFF * scale
+        let within = |s_n: f64, s_t: f64, j: f64, j_b: f64| {
+            let slope = norm(s_n, s_t);
+            let c = self.stage.ph.correction.factor(&Local {
+                j,
+                j_b,
+                slope,
+                mu,
+                speed: 0.0,
+                speed_max: self.stage.speed_max,
+            });
+            slope <= mu * c + ROUND_OFF * scale
+        };
+        if within(s_n, s_t, j, j_b) {
+            return true;
+        }
+        let shore = (hl <= H_DRY && s_n <= 0.0) || (hr <= H_DRY && s_n >= 0.0);
+        shore && {
+            let f = far();
+            f.shore || within(f.s_n, f.s_t, f.j, f.j_b)
+        }
     }
+}
+
+/// The wet cell's face on the far side of a shoreline face: its driving slope (normal, and the
+/// wet cell's own tangential), its J and J_B̃, and whether it is a shoreline too.
+pub(crate) struct Far {
+    pub s_n: f64,
+    pub s_t: f64,
+    pub j: f64,
+    pub j_b: f64,
+    pub shore: bool,
 }
 
 /// The wave-speed bound and speed of one cell, as `wave_bound` takes them.

@@ -10,7 +10,7 @@
 //! The arithmetic is that of the discrete equations of `solver::rp`, operation for
 //! operation: this file only lays them out lane by lane.
 
-use super::{Consts, Kernel, norm};
+use super::{Consts, Far, Kernel, norm};
 use crate::physics::correction::{Local, Rule};
 use crate::solver::H_DRY;
 use crate::solver::flux::{Side, hydrostatic_hll, minmod};
@@ -467,14 +467,23 @@ impl Rows for Kernel<'_> {
                 let scale = (size(rl) + size(rr)) * (k.inv_dy + k.inv_2dxh) + k.tan.abs();
                 // The face beyond the wet cell, when the other side is a shore.
                 let far = || {
-                    if rr.h[p] <= H_DRY {
+                    let (w, f, s, shore) = if rr.h[p] <= H_DRY {
                         let f = &rows[slot(jl - 1)];
                         let s = (rl.z[p] - f.z[p]) * k.inv_dy;
-                        (s, k.tan + dzx(rl) * k.inv_2dxh, f.h[p] <= H_DRY && s <= 0.0)
+                        (rl, f, s, f.h[p] <= H_DRY && s <= 0.0)
                     } else {
                         let f = &rows[slot(jr + 1)];
                         let s = (f.z[p] - rr.z[p]) * k.inv_dy;
-                        (s, k.tan + dzx(rr) * k.inv_2dxh, f.h[p] <= H_DRY && s >= 0.0)
+                        (rr, f, s, f.h[p] <= H_DRY && s >= 0.0)
+                    };
+                    let dz = 0.5 * (dzx(w) + dzx(f));
+                    let db = 0.5 * ((w.b[p + 1] - w.b[p - 1]) + (f.b[p + 1] - f.b[p - 1]));
+                    Far {
+                        s_n: s,
+                        s_t: k.tan + dzx(w) * k.inv_2dxh,
+                        j: 1.0 - k.sin * dz * k.inv_2dx,
+                        j_b: 1.0 - k.sin * db * k.inv_2dx,
+                        shore,
                     }
                 };
                 self.held(
@@ -583,12 +592,21 @@ impl Rows for Kernel<'_> {
                 let scale = size(pl) + size(pr) + k.tan.abs();
                 // The face beyond the wet cell, when the other side is a shore.
                 let far = || {
-                    if row.h[pr] <= H_DRY {
-                        let s = k.tan + (row.z[pl] - row.z[pl - 1]) * k.inv_dxh;
-                        (s, dyz(pl), row.h[pl - 1] <= H_DRY && s <= 0.0)
+                    // The far face lies between padded cells (a, a + 1), the wet cell `w`.
+                    let (a, w, low_dry) = if row.h[pr] <= H_DRY {
+                        (pl - 1, pl, true)
                     } else {
-                        let s = k.tan + (row.z[pr + 1] - row.z[pr]) * k.inv_dxh;
-                        (s, dyz(pr), row.h[pr + 1] <= H_DRY && s >= 0.0)
+                        (pr, pr, false)
+                    };
+                    let dz = row.z[a + 1] - row.z[a];
+                    let s = k.tan + dz * k.inv_dxh;
+                    let dry = if low_dry { row.h[a] } else { row.h[a + 1] };
+                    Far {
+                        s_n: s,
+                        s_t: dyz(w),
+                        j: 1.0 - k.sin * dz * k.inv_dx,
+                        j_b: 1.0 - k.sin * (row.b[a + 1] - row.b[a]) * k.inv_dx,
+                        shore: dry <= H_DRY && if low_dry { s <= 0.0 } else { s >= 0.0 },
                     }
                 };
                 self.held(
