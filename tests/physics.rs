@@ -331,6 +331,14 @@ mod walls {
     //! with δ0 < θ, slides away from the wall, all of it.
     use super::*;
 
+    /// Volume of the material in the cells of a 1D run whose centre lies beyond X = `x`.
+    fn volume_beyond(s: &Solver, x: f64) -> f64 {
+        (0..s.grid.nx)
+            .filter(|&i| s.grid.x(i) > x)
+            .map(|i| s.volume(i))
+            .sum()
+    }
+
     /// A uniform 0.5 mm layer on X ∈ [1, 2] of a 30° plane (RPθ: the bed rises with X, so
     /// downslope is −X) against a wall at X = 2, δ0 = 20°. The layer slides at
     /// a = g(sinθ − tanδ0 cosθ) = 1.81 m/s²; its rear is a rarefaction whose dry edge moves
@@ -349,11 +357,7 @@ mod walls {
             ));
             let m0 = s.mass();
             run_to(&mut s, 0.5);
-            let g = s.grid.clone();
-            let near: f64 = (0..g.nx)
-                .filter(|&i| g.x(i) > 1.9)
-                .map(|i| s.volume(i))
-                .sum();
+            let near = volume_beyond(&s, 1.9);
             assert!(
                 near < 1e-6 * m0,
                 "order {order}: {near:e} m³ of {m0:e} left within 0.1 m of the wall"
@@ -380,11 +384,7 @@ mod walls {
             ));
             let m0 = s.mass();
             run_to(&mut s, 0.5);
-            let g = s.grid.clone();
-            let near: f64 = (0..g.nx)
-                .filter(|&i| g.x(i) > 1.9)
-                .map(|i| s.volume(i))
-                .sum();
+            let near = volume_beyond(&s, 1.9);
             assert!(
                 near < 1e-4 * m0,
                 "order {order}: {near:e} m³ of {m0:e} left within 0.1 m of the rear"
@@ -408,11 +408,7 @@ mod walls {
         );
         let m0 = s.mass();
         run_to(&mut s, 0.5);
-        let g = s.grid.clone();
-        let near: f64 = (0..g.nx)
-            .filter(|&i| g.x(i) > 1.9)
-            .map(|i| s.volume(i))
-            .sum();
+        let near = volume_beyond(&s, 1.9);
         assert!(
             near < 1e-6 * m0,
             "{near:e} m³ of {m0:e} left within 0.1 m of the wall"

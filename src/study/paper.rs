@@ -391,9 +391,12 @@ fn or_failed(
     claim: &str,
     source: &str,
     paper: &str,
-    f: impl FnOnce() -> Result<Claim, String>,
+    f: impl FnOnce() -> Result<(String, Verdict), String>,
 ) -> Claim {
-    f().unwrap_or_else(|e| Claim::failed(id, claim, source, paper, &e))
+    match f() {
+        Ok((measured, verdict)) => Claim::new(id, claim, source, paper, measured, verdict),
+        Err(e) => Claim::failed(id, claim, source, paper, &e),
+    }
 }
 
 fn test1(dir: &Path) -> Vec<Claim> {
@@ -407,11 +410,7 @@ fn test1(dir: &Path) -> Vec<Claim> {
     v.push(or_failed(id, what, src, paper, || {
         let c = run(dir, "initial")?.final_cells()?;
         let (_, rear) = measure::edge_slopes(&c, plane45(), 0);
-        Ok(Claim::new(
-            id,
-            what,
-            src,
-            paper,
+        Ok((
             format!("{rear:.2}° (at the wet edge)"),
             Verdict::of((rear - 36.95).abs() < 0.05),
         ))
@@ -430,11 +429,7 @@ fn test1(dir: &Path) -> Vec<Claim> {
         v.push(or_failed(&id, &what, "§5.1, Fig. 8", paper, || {
             let r = run(dir, &format!("d37-{c}"))?;
             let m = rear_motion(&r);
-            Ok(Claim::new(
-                &id,
-                &what,
-                "§5.1, Fig. 8",
-                paper,
+            Ok((
                 format!("{} by t = 0.5 s", fmt_rear(m)),
                 Verdict::of(m.1 == rests && (rests || m.0 > 0.02)),
             ))
@@ -449,11 +444,7 @@ fn test1(dir: &Path) -> Vec<Claim> {
     v.push(or_failed(id, what, src, paper, || {
         let j = rear_motion(&run(dir, "d30-J")?).0;
         let nc = rear_motion(&run(dir, "d30-NC")?).0;
-        Ok(Claim::new(
-            id,
-            what,
-            src,
-            paper,
+        Ok((
             format!("t = 0.25 s: J +{j:.3} m, NC +{nc:.3} m"),
             Verdict::of(nc > j && j > 0.02),
         ))
@@ -476,14 +467,7 @@ fn test1(dir: &Path) -> Vec<Claim> {
             if c == "J_B" {
                 measured.push_str(" (C = J_B̃ is 1 where B̃ = 0: NC on this plane)");
             }
-            Ok(Claim::new(
-                &id,
-                &what,
-                "§5.1, Fig. 9",
-                paper,
-                measured,
-                Verdict::of(m.1 == (c != "NC")),
-            ))
+            Ok((measured, Verdict::of(m.1 == (c != "NC"))))
         }));
     }
     let (id, what, src, paper) = (
@@ -506,11 +490,7 @@ fn test1(dir: &Path) -> Vec<Claim> {
             (x - nc).abs() < 0.5 * (j - nc).abs()
         });
         let list: Vec<String> = fronts.iter().map(|(c, x)| format!("{c} {x:.2}")).collect();
-        Ok(Claim::new(
-            id,
-            what,
-            src,
-            paper,
+        Ok((
             format!("fronts at t = 0.5 s (X, H > 1 mm): {}", list.join(", ")),
             Verdict::of(ahead && partial_near_nc),
         ))
@@ -548,11 +528,7 @@ fn test2(dir: &Path) -> Vec<Claim> {
     v.push(or_failed(id, what, src, paper, || {
         let c = run(dir, "initial")?.final_cells()?;
         let steepest = steepest_chord(&c, plane45());
-        Ok(Claim::new(
-            id,
-            what,
-            src,
-            paper,
+        Ok((
             format!("{steepest:.3}°"),
             Verdict::of((steepest - a3).abs() < 0.05),
         ))
@@ -566,11 +542,7 @@ fn test2(dir: &Path) -> Vec<Claim> {
     v.push(or_failed(id, what, src, paper, || {
         let below = moved(&run(dir, &format!("onset-J-{:.3}", a3 - 0.05))?);
         let above = moved(&run(dir, &format!("onset-J-{:.3}", a3 + 0.01))?);
-        Ok(Claim::new(
-            id,
-            what,
-            src,
-            paper,
+        Ok((
             format!(
                 "{} at {:.3}°, {} at {:.3}°",
                 if below { "moves" } else { "rests" },
@@ -598,11 +570,7 @@ fn test2(dir: &Path) -> Vec<Claim> {
         let above = moved(&run(dir, &format!("onset-NC-{:.3}", a3 + 0.01))?);
         let d = lowest_rest.ok_or("NC moved at every δ0 tried (56.0°–56.6°)")?;
         let pct = 100.0 * (1.0 - d / a3);
-        Ok(Claim::new(
-            id,
-            what,
-            src,
-            paper,
+        Ok((
             format!(
                 "NC threshold in ({:.2}°, {d:.2}°]: {pct:.1} % below arctan 3",
                 d - 0.05
@@ -620,7 +588,7 @@ fn test2(dir: &Path) -> Vec<Claim> {
         let fr = measure::cartesian_front(&run(dir, "deposit-general-H0")?.final_cells()?, None, 1e-3);
         let fj = measure::cartesian_front(&run(dir, "deposit-J")?.final_cells()?, Some(plane45()), 1e-3);
         let fnc = measure::cartesian_front(&run(dir, "deposit-NC")?.final_cells()?, Some(plane45()), 1e-3);
-        Ok(Claim::new(id, what, src, paper, format!("fronts x = {fr:.3} (reference), {fj:.3} (J, {:.2} m off), {fnc:.3} (NC, {:.2} m off)", (fj - fr).abs(), (fnc - fr).abs()), Verdict::of((fj - fr).abs() < 0.5 && fr - fnc > 5.0)))
+        Ok((format!("fronts x = {fr:.3} (reference), {fj:.3} (J, {:.2} m off), {fnc:.3} (NC, {:.2} m off)", (fj - fr).abs(), (fnc - fr).abs()), Verdict::of((fj - fr).abs() < 0.5 && fr - fnc > 5.0)))
     }));
     v
 }
@@ -655,11 +623,7 @@ fn test3(dir: &Path) -> Vec<Claim> {
     v.push(or_failed(id, what, src, paper, || {
         let j = highest_rear(&run(dir, "curv-J")?, 1e-3)?;
         let nc = highest_rear(&run(dir, "curv-NC")?, 1e-3)?;
-        Ok(Claim::new(
-            id,
-            what,
-            src,
-            paper,
+        Ok((
             format!("highest rear over 6 s: J {j:.2}, NC {nc:.2} (initial 61.0)"),
             Verdict::of(j - 61.0 < 0.5 && nc - 61.0 > 1.5),
         ))
@@ -673,11 +637,7 @@ fn test3(dir: &Path) -> Vec<Claim> {
     v.push(or_failed(id, what, src, paper, || {
         let j = front_at(&run(dir, "curv-J")?, 6.0, 1e-3)?;
         let nc = front_at(&run(dir, "curv-NC")?, 6.0, 1e-3)?;
-        Ok(Claim::new(
-            id,
-            what,
-            src,
-            paper,
+        Ok((
             format!("fronts at t = 6 s: J X = {j:.2}, NC X = {nc:.2}"),
             Verdict::of(j < nc - 2.0),
         ))
@@ -691,11 +651,7 @@ fn test3(dir: &Path) -> Vec<Claim> {
     v.push(or_failed(id, what, src, paper, || {
         let with = front_at(&run(dir, "curv-J")?, 4.0, 1e-3)?;
         let without = front_at(&run(dir, "curv-J-H0")?, 4.0, 1e-3)?;
-        Ok(Claim::new(
-            id,
-            what,
-            src,
-            paper,
+        Ok((
             format!("CURV-J fronts at t = 4 s: with 𝓗 X = {with:.2}, 𝓗 = 0 X = {without:.2}"),
             Verdict::of(without < with - 1.0),
         ))
@@ -735,7 +691,7 @@ fn test4(dir: &Path) -> Vec<Claim> {
         if !deposits {
             measured.push_str(" (no deposit forms on this scene's plane)");
         }
-        Ok(Claim::new(id, what, src, paper, measured, Verdict::of(ok)))
+        Ok((measured, Verdict::of(ok)))
     })];
     let (id, what, src, paper) = (
         "T4.nc-mixedstar",
@@ -750,7 +706,7 @@ fn test4(dir: &Path) -> Vec<Claim> {
         let diff = |a: &Cells, b: &Cells| a.h.iter().zip(&b.h).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
         let hmax = nc.h.iter().copied().fold(0.0, f64::max);
         let (d, dj) = (diff(&nc, &ms), diff(&nc, &j));
-        Ok(Claim::new(id, what, src, paper, format!("t = 0.4 s: max |H_NC − H_Mixed*| = {d:.2e} m ({:.1} % of max H; J differs from NC by {dj:.2e} m)", 100.0 * d / hmax), Verdict::of(d <= 1e-3 * hmax)))
+        Ok((format!("t = 0.4 s: max |H_NC − H_Mixed*| = {d:.2e} m ({:.1} % of max H; J differs from NC by {dj:.2e} m)", 100.0 * d / hmax), Verdict::of(d <= 1e-3 * hmax)))
     }));
     v.push(Claim::new(
         "T4.experiment",
@@ -804,11 +760,7 @@ fn test5(dir: &Path) -> Vec<Claim> {
         let j_settles = j[1..].iter().all(|x| (x - j[1]).abs() <= 2.0 * dx + 1e-9);
         let nc_climbs = nc.windows(2).all(|w| w[1] > w[0]);
         let ok = j_settles && nc_climbs && nc[3] - x0 > 2.5 * (j[3] - x0);
-        Ok(Claim::new(
-            id,
-            what,
-            src,
-            paper,
+        Ok((
             format!(
                 "rear X (initial {x0:.3}) at t = 0.1, 0.2, 0.3, 0.5 s: J {}; NC {}",
                 f(&j),
@@ -845,11 +797,7 @@ fn test6(dir: &Path) -> Vec<Claim> {
             let c = run(dir, "initial")?.final_cells()?;
             let (f, r) = measure::edge_slopes(&c, plane, c.centre_row());
             let m = if front { f } else { r };
-            Ok(Claim::new(
-                id,
-                what,
-                "§5.6",
-                paper,
+            Ok((
                 format!("{m:.2}° (at the wet edge)"),
                 Verdict::of((m - value).abs() < 0.05),
             ))
@@ -874,11 +822,7 @@ fn test6(dir: &Path) -> Vec<Claim> {
             } else {
                 rear > 0 && front == 0
             };
-            Ok(Claim::new(
-                &id,
-                &what,
-                "§5.6, Fig. 26",
-                paper,
+            Ok((
                 format!("moving cells 0.3 m ahead of the crest {front}, behind it {rear}"),
                 Verdict::of(ok),
             ))
@@ -917,11 +861,7 @@ fn test7(dir: &Path) -> Vec<Claim> {
             .iter()
             .map(|(t, f)| format!("t = {t}: NC {:.3}, J {:.3}, Mixed {:.3}", f[0], f[1], f[2]))
             .collect();
-        Ok(Claim::new(
-            id,
-            what,
-            src,
-            paper,
+        Ok((
             format!("fronts (X, H > 0.1 mm) {}", list.join("; ")),
             Verdict::of(ok),
         ))
@@ -972,11 +912,7 @@ fn test8(dir: &Path) -> Vec<Claim> {
         v.push(or_failed(id, what, src, "1.79 s", || {
             let r = run(dir, name)?;
             let t = r.record.stop_time;
-            Ok(Claim::new(
-                id,
-                what,
-                src,
-                "1.79 s",
+            Ok((
                 format!(
                     "{} (rest: kinetic energy below 0.1 % of its peak)",
                     stop(&r)
@@ -1006,11 +942,7 @@ fn test8(dir: &Path) -> Vec<Claim> {
             ok &= (frac > 0.01) == out;
             parts.push(format!("{c} {:.1} %", 100.0 * frac));
         }
-        Ok(Claim::new(
-            id,
-            what,
-            src,
-            paper,
+        Ok((
             format!(
                 "mass out of the domain by 2.5 s: {} (out: more than 1 %)",
                 parts.join(", ")
@@ -1028,14 +960,7 @@ fn test8(dir: &Path) -> Vec<Claim> {
         v.push(or_failed(id, what, src, paper, || {
             let r = run(dir, "general")?;
             let t = r.record.stop_time;
-            Ok(Claim::new(
-                id,
-                what,
-                src,
-                paper,
-                stop(&r),
-                Verdict::of(t.is_nan() || t > 1.79),
-            ))
+            Ok((stop(&r), Verdict::of(t.is_nan() || t > 1.79)))
         }));
         let (id, what, src, paper) = (
             "T8.curvature",
@@ -1046,11 +971,7 @@ fn test8(dir: &Path) -> Vec<Claim> {
         v.push(or_failed(id, what, src, paper, || {
             let with = measure::wet_extent(&run(dir, "general")?.snapshot(1.0)?, 1e-3).1;
             let without = measure::wet_extent(&run(dir, "general-H0")?.snapshot(1.0)?, 1e-3).1;
-            Ok(Claim::new(
-                id,
-                what,
-                src,
-                paper,
+            Ok((
                 format!("fronts at t = 1 s (X, H > 1 mm): with 𝓗 {with:.3}, 𝓗 = 0 {without:.3}"),
                 Verdict::of(without > with),
             ))
@@ -1083,7 +1004,7 @@ fn exact(dir: &Path) -> Vec<Claim> {
             e.push(dam.l1(&c.x, &c.h, c.x[1] - c.x[0]));
         }
         let (p1, p2) = ((e[0] / e[1]).log2(), (e[1] / e[2]).log2());
-        Ok(Claim::new(id, what, src, paper, format!("L1 {:.4}, {:.4}, {:.4} on 260, 520, 1040 cells: orders {p1:.2}, {p2:.2}; second order {:.4} on 520", e[0], e[1], e[2], e[3]), Verdict::of(p1 > 0.7 && p2 > 0.7 && e[3] < e[1])))
+        Ok((format!("L1 {:.4}, {:.4}, {:.4} on 260, 520, 1040 cells: orders {p1:.2}, {p2:.2}; second order {:.4} on 520", e[0], e[1], e[2], e[3]), Verdict::of(p1 > 0.7 && p2 > 0.7 && e[3] < e[1])))
     }));
     for (d, what) in [
         (20.0, "accelerates as g(sinθ − tanδ cosθ)"),
@@ -1108,11 +1029,7 @@ fn exact(dir: &Path) -> Vec<Claim> {
                     c.u.iter()
                         .map(|&u| (-u - layer.u(1.0)).abs())
                         .fold(0.0, f64::max);
-                Ok(Claim::new(
-                    &id,
-                    &what,
-                    "exact solution",
-                    "exact to round-off",
+                Ok((
                     format!("max |u − u_exact| at t = 1 s: {err:.1e} m/s"),
                     Verdict::of(err < 1e-9),
                 ))
@@ -1134,12 +1051,7 @@ fn exact(dir: &Path) -> Vec<Claim> {
         }
         let (p1, p2) = ((e[0] / e[1]).log2(), (e[1] / e[2]).log2());
         let (sc, g) = sim.centre_and_half_length(sim.t);
-        Ok(Claim::new(
-            id,
-            what,
-            src,
-            paper,
-            format!(
+        Ok((format!(
                 "exact centre s = {sc:.3} m, half-length {g:.3} m; L1 {:.2e}, {:.2e}, {:.2e} on 225, 450, 900 cells (of a volume {:.4} m²): orders {p1:.2}, {p2:.2}",
                 e[0],
                 e[1],
