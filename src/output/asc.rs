@@ -176,28 +176,6 @@ fn write_grid(w: &mut dyn Write, a: &AscGrid) -> io::Result<()> {
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn round_trip_keeps_rows_from_the_south_and_both_cell_sizes() {
-        let g = Grid::plane((0.0, 3.0), (-1.0, 1.0), 3, 4);
-        let a = AscGrid::of(&g, (0..12).map(|k| k as f64 * 0.5).collect());
-        let mut text = Vec::new();
-        write_grid(&mut text, &a).unwrap();
-        let text = String::from_utf8(text).unwrap();
-        assert!(text.contains("dx 1\ndy 0.5\n"), "{text}");
-        let b = AscGrid::parse(&text).unwrap();
-        assert_eq!(a, b);
-        assert!(
-            AscGrid::parse("ncols 2\nnrows 1\n")
-                .unwrap_err()
-                .contains("xllcorner")
-        );
-    }
-}
-
 /// Writes `values` (row-major from the southern row, `grid.idx` order) as an ESRI ASCII grid
 /// whose lower-left corner is (`x0`, `y0`). A grid whose cells are not square gets `dx` and
 /// `dy` instead of `cellsize` (as GDAL reads and writes them).
@@ -227,4 +205,26 @@ pub fn write_asc(
         writeln!(w, "{}", row.join(" "))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_keeps_rows_from_the_south_and_both_cell_sizes() {
+        let g = Grid::plane((0.0, 3.0), (-1.0, 1.0), 3, 4);
+        let a = AscGrid::of(&g, (0..12).map(|k| k as f64 * 0.5).collect());
+        let mut text = Vec::new();
+        write_grid(&mut text, &a).unwrap();
+        let text = String::from_utf8(text).unwrap();
+        assert!(text.contains("dx 1\ndy 0.5\n"), "{text}");
+        let b = AscGrid::parse(&text).unwrap();
+        assert_eq!(a, b);
+        assert!(
+            AscGrid::parse("ncols 2\nnrows 1\n")
+                .unwrap_err()
+                .contains("xllcorner")
+        );
+    }
 }
