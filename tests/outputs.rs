@@ -178,12 +178,21 @@ fn general_model_writes_the_bed_surface_as_a_structured_grid() {
 fn stop_criteria_end_the_run_with_their_reason() {
     let dir = tempfile::tempdir().unwrap();
     // Well below its threshold (δ0 = 85° on 45°) nothing moves: at rest at the first check.
+    // (Under the text's |J|: the pile's front overhangs in Cartesian terms, J < 0, which the
+    // default J₊ lets move whatever the friction, `physics::readings`.)
     let out = dir.path().join("rest");
     let scene = scene_path("teaching-rear-threshold.ron");
     let stdout = run_ok(
         scene.to_str().unwrap(),
         &out,
-        &["--set", "delta0=85", "--stop", "rest"],
+        &[
+            "--set",
+            "delta0=85",
+            "--set",
+            "j_factor=abs",
+            "--stop",
+            "rest",
+        ],
     );
     assert!(
         stdout.contains("stopped at t = ") && stdout.contains("every cell at rest"),
@@ -201,12 +210,21 @@ fn stop_criteria_end_the_run_with_their_reason() {
     assert!(!out.join("snapshot-0.100000.csv").exists());
     let (_, fin) = read_csv(&out.join("final.csv"));
     assert!(column(&fin, 4).iter().all(|&u| u == 0.0));
-    // With δ0 = 60° the front slumps and stops after the output at 0.1 s.
+    // With δ0 = 60° the front slumps and stops after the output at 0.1 s (under |J| too:
+    // with J₊ its overhanging front still moves at the output at 0.25 s).
     let out = dir.path().join("slump");
     run_ok(
         scene.to_str().unwrap(),
         &out,
-        &["--set", "delta0=60", "--stop", "rest", "--quiet"],
+        &[
+            "--set",
+            "delta0=60",
+            "--set",
+            "j_factor=abs",
+            "--stop",
+            "rest",
+            "--quiet",
+        ],
     );
     let (_, diag) = read_csv(&out.join("diagnostics.csv"));
     let times: Vec<f64> = diag.iter().map(|r| r[0].parse().unwrap()).collect();

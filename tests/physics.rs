@@ -395,9 +395,8 @@ mod walls {
     /// The same on the general model over the bed z = tan30° x (second order, which these
     /// scenes use: at first order a layer thinner than the bed step between two cells feels
     /// only part of its weight, `solver::general`).
+    /// (It failed while the wall's ghost mirrored the bed: issue 16, item 3.)
     #[test]
-    #[ignore = "known defect: the general model's wall ghost mirrors the bed, so the wall cell \
-                loses the weight its continued bed would give (issue 16, item 3)"]
     fn general_layer_slides_away_from_an_upslope_wall() {
         let mut s = solver_from(
             "Scene(name: \"wall\", model: Topography(curvature: true),
@@ -415,6 +414,30 @@ mod walls {
         );
     }
 
+    /// The general model against a downslope wall: the ghost mirrors the edge cell (the
+    /// continued bed would fall away), the wall holds what presses against it, and a layer
+    /// on a slope gentler than δ0 next to an upslope wall stays at rest bit for bit.
+    #[test]
+    fn general_walls_hold_what_presses_and_what_friction_holds() {
+        let scene = |bc: &str, mass: &str, delta0: f64| {
+            format!(
+                "Scene(name: \"wall\", model: Topography(curvature: true),
+                  domain: Line(x: (-2.0, 2.0), cells: 400), boundaries: ({bc}),
+                  bed: Cartesian(\"tan(rad(30))*x\"),
+                  mass: Thickness(\"{mass}\"), friction: Coulomb(delta0: {delta0}),
+                  correction: J, cfl: 0.5, order: 2, t_end: 1.0)"
+            )
+        };
+        let mut s = solver_from(&scene("x_min: Wall", "if(X < -1, 0.005, 0)", 20.0));
+        let m0 = s.mass();
+        run_to(&mut s, 0.5);
+        assert!((s.mass() - m0).abs() < 1e-12 * m0, "a wall loses no mass");
+        assert!(s.state.h[0] > 0.005, "material gathers against the wall");
+        // δ0 = 35° > 30°: the layer against the upslope wall is held by friction.
+        let s = solver_from(&scene("x_max: Wall", "if(X > 1, 0.0005, 0)", 35.0));
+        assert_exact_rest(s, 200);
+    }
+
     /// The same layer against a downslope wall (at X = −2, the layer on X ∈ [−2, −1])
     /// presses against it: with δ0 = 20° < 30° it moves into the wall and stops there, and
     /// the wall holds it (no mass lost, the last cell at rest).
@@ -430,5 +453,112 @@ mod walls {
         run_to(&mut s, 0.5);
         assert!((s.mass() - m0).abs() < 1e-12 * m0);
         assert!(s.state.h[0] > 0.005, "material gathers against the wall");
+    }
+}
+
+mod readings {
+    //! The paper's open choices on RPθ (`physics::readings`): how J enters C at a wet/dry
+    //! neighbour, and |U|max from the run without correction stepped alongside.
+    use super::*;
+    use repose::physics::correction::Correction;
+
+    /// Test 1's pile (the paper's parabola on a 45° plane), `cells` cells, with `extra`.
+    fn test1(cells: usize, correction: &str, extra: &str) -> Solver {
+        solver_from(&format!(
+            "Scene(name: \"t1\", model: ReferencePlane(theta: 45.0),
+              domain: Line(x: (0.0, 100.0), cells: {cells}),
+              mass: Paraboloid(center: (60.0, 0.0), amplitude: 5.0, radius: 1.0),
+              friction: Coulomb(delta0: 30.0), correction: {correction}, cfl: 0.8, order: 2,
+              t_end: 1.0, {extra})"
+        ))
+    }
+
+    #[test]
+    fn wet_side_j_takes_the_difference_inside_the_material_at_the_edges() {
+        // J = 1 − sinθ ∂X(B̃ + H): centred inside the pile, one-sided within the material in
+        // the first and last wet cells, where the centred difference would see the jump of
+        // H to zero (|J − 1| ~ sinθ H/(2ΔX)). B̃ = 0 here, so z = H.
+        let abs = test1(1000, "J", "readings: (j_factor: Abs)");
+        let wet = test1(1000, "J", "readings: (j_factor: WetSide)");
+        let (h, dx, sin) = (&wet.state.h, wet.grid.dx, 45f64.to_radians().sin());
+        let first = h.iter().position(|&v| v > 0.0).unwrap();
+        let last = h.iter().rposition(|&v| v > 0.0).unwrap();
+        assert!(last > first + 10, "the pile spans cells {first}..={last}");
+        let tol = 1e-12;
+        let one_sided = |a: usize, b: usize| 1.0 - sin * (h[b] - h[a]) / dx;
+        assert!((wet.jacobian[first] - one_sided(first, first + 1)).abs() < tol);
+        assert!((wet.jacobian[last] - one_sided(last - 1, last)).abs() < tol);
+        // |J| as the paper writes it takes the centred difference across the dry cell.
+        let across = 1.0 - sin * (h[last + 1] - h[last - 1]) / (2.0 * dx);
+        assert!((abs.jacobian[last] - across).abs() < tol);
+        // Inside, the two readings are the same J bit for bit.
+        for i in first + 1..last {
+            assert_eq!(
+                wet.jacobian[i].to_bits(),
+                abs.jacobian[i].to_bits(),
+                "cell {i}"
+            );
+        }
+    }
+
+    #[test]
+    fn positive_j_gives_no_bed_pressure_where_the_surface_overhangs() {
+        // C = J₊ (the default): 0 where J ≤ 0 (the surface folds over in Cartesian terms), |J| = J elsewhere.
+        // Test 1's pile on 2000 cells: |∂X H| reaches 10 at its edges, sinθ |∂X H| ≈ 7, so
+        // J < 0 at one edge and J > 1 at the other.
+        let abs = test1(2000, "J", "readings: (j_factor: Abs)");
+        let pos = test1(2000, "J", "");
+        let negative = (0..abs.grid.nx)
+            .filter(|&i| abs.state.h[i] > 0.0 && abs.jacobian[i] < 0.0)
+            .count();
+        assert!(negative > 0, "the test needs cells with J < 0");
+        for i in 0..abs.grid.nx {
+            if abs.state.h[i] > 0.0 {
+                let j = abs.jacobian[i];
+                assert_eq!(abs.correction[i], j.abs(), "cell {i}");
+                assert_eq!(pos.correction[i], j.max(0.0), "cell {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn uncorrected_speed_max_steps_an_nc_run_alongside() {
+        // Velocity* with |U|max from the run without correction: the companion is that NC
+        // run, at the same time as the corrected one, started from the same pile. Its
+        // largest speed equals that of an NC run stepped alone to the same time to the time
+        // discretisation (the two take different steps: the companion's are cut at the
+        // corrected run's times): second order in Δt, 1 % is generous.
+        let mut vs = test1(1000, "VelocityStar", "readings: (speed_max: Uncorrected)");
+        let mut alone = test1(1000, "NC", "");
+        let mut current = test1(1000, "VelocityStar", "");
+        for t in [0.25, 0.5, 1.0] {
+            vs.advance_to(t).unwrap();
+            current.advance_to(t).unwrap();
+            // The companion was brought to the start of the corrected run's last step.
+            let c = vs.companion().expect("a companion NC run");
+            assert_eq!(c.physics.correction, Correction::NC);
+            assert!(
+                (c.time() - (vs.time() - vs.last_dt)).abs() < 1e-12,
+                "{} vs {}",
+                c.time(),
+                vs.time()
+            );
+            alone.advance_to(c.time()).unwrap();
+            let (a, b) = (c.max_speed(), alone.max_speed());
+            println!("t = {}: companion |U|max {a}, NC alone {b}", c.time());
+            assert!(
+                (a - b).abs() <= 0.01 * b,
+                "t = {t}: companion {a} vs NC alone {b}"
+            );
+        }
+        assert!(
+            current.companion().is_none(),
+            "the default reading needs no companion"
+        );
+        // The reading changes the run: NC's |U|max exceeds Velocity*'s own.
+        assert!(
+            vs.state.h != current.state.h,
+            "the two readings gave the same run"
+        );
     }
 }

@@ -522,21 +522,32 @@ mod sweep_vs_reference {
     fn the_general_sweep_is_the_plain_kernel_bit_for_bit() {
         let bowl = "0.5 * (x * x + 0.5 * y * y) + 0.2 * sin(2 * x) * cos(3 * y)";
         for order in [1, 2] {
-            for (bc, corr, friction) in [
+            for (bc, corr, friction, readings) in [
                 (
                     "(x_min: Wall, x_max: Open, y_min: Open, y_max: Wall)",
                     "J",
                     "Coulomb(delta0: 8.0)",
+                    "",
+                ),
+                // The paper's readings (physics::readings): J = 1 − s·∇H, J₊, and |U|max
+                // from the companion NC run (which inherits the kernel).
+                (
+                    "(x_min: Wall, x_max: Open, y_min: Open, y_max: Wall)",
+                    "MixedStar",
+                    "Coulomb(delta0: 8.0)",
+                    "readings: (jacobian: Paper, speed_max: Uncorrected, j_factor: Positive),",
                 ),
                 (
                     "(x_min: Periodic, x_max: Periodic, y_min: Wall, y_max: Wall)",
                     "MixedStar",
                     "Pouliquen(beta: 0.136, L: 0.00065, gamma: 0.001, delta1: 8.0, delta2: 20.0, delta3: 9.0)",
+                    "",
                 ),
                 (
                     "(x_min: Open, x_max: Wall, y_min: Periodic, y_max: Periodic)",
                     "Slope",
                     "Coulomb(delta0: 12.0)",
+                    "",
                 ),
             ] {
                 compare(
@@ -546,7 +557,7 @@ mod sweep_vs_reference {
                          bed: Cartesian(\"{bowl}\"),
                          mass: Paraboloid(center: (0.8, 0.3), amplitude: 0.4, radius: 0.7),
                          friction: {friction}, correction: {corr}, cfl: 0.8, order: {order},
-                         t_end: 1.0, boundaries: {bc})"
+                         t_end: 1.0, boundaries: {bc}, {readings})"
                     ),
                     60,
                 );
@@ -559,6 +570,18 @@ mod sweep_vs_reference {
                      mass: Paraboloid(center: (60.0, 0.0), amplitude: 5.0, radius: 1.0),
                      friction: Coulomb(delta0: 30.0), correction: J, cfl: 0.8, order: {order},
                      t_end: 1.0, boundaries: (x_min: Wall, x_max: Open))"
+                ),
+                300,
+            );
+            compare(
+                &format!(
+                    "Scene(name: \"line, the paper's J\", model: Topography(curvature: true),
+                     domain: Line(x: (0.0, 70.0), cells: 700),
+                     bed: Bend(corner: (50.0, 13.397459621556135), angles: (15.0, 45.0), tangent: 5.0),
+                     mass: Paraboloid(center: (60.0, 0.0), amplitude: 5.0, radius: 1.0),
+                     friction: Coulomb(delta0: 30.0), correction: J, cfl: 0.8, order: {order},
+                     t_end: 1.0, boundaries: (x_min: Wall, x_max: Open),
+                     readings: (jacobian: Paper))"
                 ),
                 300,
             );
@@ -632,5 +655,93 @@ mod thickness {
                 );
             }
         }
+    }
+}
+
+mod readings {
+    //! The paper's open choices (`physics::readings`) on the general model: the two forms of
+    //! J, and the errors of readings that do not apply.
+    use super::*;
+
+    /// J of every cell at t = 0 (the solver fills it with a Δt = 0 stage) for a uniform
+    /// layer of thickness `h` normal to the bed `bed` on (−2, 2), 400 cells.
+    fn jacobians(bed: &str, h: f64, jacobian: &str) -> (Solver, Vec<f64>) {
+        let s = solver_from(&scene(
+            "Line(x: (-2.0, 2.0), cells: 400)",
+            &format!("Cartesian(\"{bed}\")"),
+            &format!("Thickness(\"{h}\")"),
+            "Coulomb(delta0: 60.0)",
+            1,
+            &format!("readings: (jacobian: {jacobian})"),
+        ));
+        let j = s.jacobian.clone();
+        (s, j)
+    }
+
+    #[test]
+    fn the_two_forms_of_j_differ_by_h_div_s_and_agree_on_a_plane() {
+        // 1 − s·∇H − (1 − ∇·(sH)) = H ∂x s for a uniform H; s = B'/√(1 + B'²), so on
+        // B = a x², ∂x s = 2a/(1 + 4a²x²)^{3/2}. The centred differences are exact to
+        // O(Δx²) (Δx = 0.01: relative 1e-4 of the curvature's scale), so 1e-3 of the largest
+        // value bounds the discretisation error with a factor ten to spare.
+        let (a, h) = (0.3, 0.05);
+        let (s, div) = jacobians(&format!("{a} * x * x"), h, "Divergence");
+        let (_, paper) = jacobians(&format!("{a} * x * x"), h, "Paper");
+        let peak = h * 2.0 * a;
+        for i in 2..s.grid.nx - 2 {
+            let x = s.grid.x(i);
+            let want = h * 2.0 * a / (1.0 + 4.0 * a * a * x * x).powf(1.5);
+            let got = paper[i] - div[i];
+            assert!(
+                (got - want).abs() <= 1e-3 * peak,
+                "cell {i} (x = {x}): J_paper − J_div = {got}, H ∂x s = {want}"
+            );
+        }
+        // On a plane ∇·s = 0: the two are the same J to round-off.
+        let (_, div) = jacobians("0.7 * x", h, "Divergence");
+        let (_, paper) = jacobians("0.7 * x", h, "Paper");
+        for (i, (d, p)) in div.iter().zip(&paper).enumerate() {
+            assert!((d - p).abs() < 1e-13, "cell {i}: {d} vs {p}");
+        }
+    }
+
+    #[test]
+    fn readings_that_do_not_apply_are_refused_with_the_line() {
+        let general = scene(
+            "Line(x: (-2.0, 2.0), cells: 40)",
+            "Cartesian(\"0.3 * x * x\")",
+            "Thickness(\"0.05\")",
+            "Coulomb(delta0: 30.0)",
+            1,
+            "\n readings: (j_factor: WetSide)",
+        );
+        let e = LoadedScene::parse(&general, "g.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("g.ron:4") && e.contains("WetSide"), "{e}");
+        let mut l = LoadedScene::parse(
+            &scene(
+                "Line(x: (-2.0, 2.0), cells: 40)",
+                "Cartesian(\"0.3 * x * x\")",
+                "Thickness(\"0.05\")",
+                "Coulomb(delta0: 30.0)",
+                1,
+                "",
+            ),
+            "g.ron",
+        )
+        .unwrap();
+        let e = repose::scene::overrides::apply(&mut l.scene, "j_factor=wetside").unwrap_err();
+        assert!(e.contains("--set j_factor") && e.contains("RPθ"), "{e}");
+        let e = repose::scene::overrides::apply(&mut l.scene, "jacobian=exact").unwrap_err();
+        assert!(
+            e.contains("divergence, paper") && e.contains("'exact'"),
+            "{e}"
+        );
+        repose::scene::overrides::apply(&mut l.scene, "jacobian=paper").unwrap();
+        assert_eq!(
+            l.physics().readings.jacobian,
+            repose::physics::readings::Jacobian::Paper
+        );
     }
 }

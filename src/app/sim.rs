@@ -29,6 +29,7 @@ use std::time::{Duration, Instant};
 use bevy::prelude::*;
 
 use crate::physics::correction::Correction;
+use crate::physics::readings::Readings;
 use crate::scene::{Friction, LoadedScene, Model, Scene, SceneError, overrides};
 use crate::solver::Solver;
 use crate::solver::diagnostics::Diagnostics;
@@ -524,6 +525,12 @@ impl Simulation {
                 *curvature = on;
             }
         });
+    }
+
+    /// Sets the readings of the paper's open choices of run `k` (`physics::readings`),
+    /// effective on its next step.
+    pub fn set_readings(&mut self, k: usize, r: Readings) {
+        self.edit_live(Some(k), |s| s.readings = r);
     }
 
     /// Sets the CFL number of every run, effective on the next step.

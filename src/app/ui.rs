@@ -22,6 +22,7 @@ use super::meshes::{self, Field, Range, auto_range, threshold_counts};
 use super::sim::Simulation;
 use super::view::CaptureTarget;
 use crate::physics::correction::Correction;
+use crate::physics::readings::{JFactor, Jacobian, Readings, SpeedMax};
 use crate::scene::Friction;
 use crate::solver::diagnostics::{Diagnostics, ThresholdClass};
 
@@ -212,6 +213,56 @@ pub fn correction_ui(ui: &mut egui::Ui, c: &mut Correction) -> bool {
     *c != before
 }
 
+/// The readings of the paper's open choices (`physics::readings`) that apply to the model
+/// (`general`: the general-topography model); returns whether one changed.
+pub fn readings_ui(ui: &mut egui::Ui, r: &mut Readings, general: bool) -> bool {
+    let before = *r;
+    egui::CollapsingHeader::new("the paper's open choices")
+        .id_salt(ui.next_auto_id())
+        .show(ui, |ui| {
+            fn row<T: Copy + PartialEq>(
+                ui: &mut egui::Ui,
+                label: &str,
+                hover: &str,
+                v: &mut T,
+                all: &[(T, &'static str)],
+            ) {
+                ui.horizontal(|ui| {
+                    ui.label(label).on_hover_text(hover);
+                    for &(x, n) in all {
+                        ui.selectable_value(v, x, n);
+                    }
+                });
+            }
+            if general {
+                row(
+                    ui,
+                    "J",
+                    "divergence: 1 − ∇·(sH), the Jacobian of x = X − sH (default); paper: 1 − s·∇H (eq. 32)",
+                    &mut r.jacobian,
+                    &Jacobian::ALL,
+                );
+            }
+            row(
+                ui,
+                "|U|max",
+                "of Table 1: current: this run's own maximum (default); uncorrected: that of the same run without correction, stepped alongside",
+                &mut r.speed_max,
+                &SpeedMax::ALL,
+            );
+            let factors: &[(JFactor, &'static str)] =
+                if general { &JFactor::ALL[..2] } else { &JFactor::ALL };
+            row(
+                ui,
+                "C from J",
+                "positive: max(J, 0) (default, what the paper's Fig. 9 needs); abs: |J| (the paper's text); wetside: |J| with ∂X inside the material beside a dry cell (RPθ)",
+                &mut r.j_factor,
+                factors,
+            );
+        });
+    *r != before
+}
+
 /// The friction law and its parameters (angles in degrees); returns whether anything changed.
 pub fn friction_ui(ui: &mut egui::Ui, f: &mut Friction) -> bool {
     let before = f.clone();
@@ -375,6 +426,10 @@ pub fn physics_ui(ui: &mut egui::Ui, sim: &mut Simulation, k: usize, controls: &
     let mut c = sim.runs[k].loaded.scene.correction;
     if correction_ui(ui, &mut c) {
         sim.set_correction(k, c);
+    }
+    let mut r = sim.runs[k].loaded.scene.readings;
+    if readings_ui(ui, &mut r, general) {
+        sim.set_readings(k, r);
     }
     ui.label("friction");
     let mut f = sim.runs[k].loaded.scene.friction.clone();

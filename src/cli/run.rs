@@ -17,6 +17,7 @@ use crate::output::asc::AscGrid;
 use crate::output::checkpoint::{self, Checkpoint};
 use crate::output::record::{self, RunRecord};
 use crate::output::{self, asc, vtk, write_atomic};
+use crate::physics::readings::SpeedMax;
 use crate::scene::{Format, LoadedScene, Stop, geotiff, overrides};
 use crate::solver::diagnostics::Diagnostics;
 use crate::solver::{Solver, State};
@@ -315,6 +316,15 @@ pub fn resume(dir: &Path, quiet: bool) -> Result<RunSummary, CliError> {
         return Err(CliError::input(format!(
             "{}: the scene file changed since the checkpoint in {} was written",
             scene.display(),
+            dir.display()
+        )));
+    }
+    if loaded.scene.readings.speed_max == SpeedMax::Uncorrected
+        && loaded.scene.correction.rule().need_slow
+    {
+        return Err(CliError::input(format!(
+            "{}: the run uses speed_max: Uncorrected, whose companion run without correction \
+             is not kept in checkpoints; rerun it from the start",
             dir.display()
         )));
     }

@@ -14,13 +14,16 @@
 //! | Mixed     | \|J\| if both the Velocity and the Slope conditions hold, else 1       |
 //! | Mixed*    | as Mixed, else \|J_B̃\|                                                 |
 //!
-//! The paper takes |J| (eq. 13, section 5); so does Repose wherever J appears as a factor.
+//! The paper's text takes |J| (eq. 13, section 5); Repose takes J₊ = max(J, 0) by default,
+//! which differs only where the free surface overhangs (J ≤ 0) and is what the paper's
+//! Fig. 9 needs (`physics::readings::JFactor`, where the experiment is written down; |J|
+//! and a wet-side J are offered beside it).
 //! The Slope condition selects the two pathological situations of Fig. 3, where the
 //! uncorrected model decides the threshold of motion wrongly.
 //!
-//! **|U|max** is the current maximum speed over the whole domain at the start of the step
-//! (the paper defines it from the uncorrected model; Repose uses the running simulation's
-//! own maximum, which is what a single simulation can know).
+//! **|U|max** is by default the current maximum speed over the whole domain at the start of
+//! the step; the paper defines it from the uncorrected model, which
+//! `physics::readings::SpeedMax::Uncorrected` offers (an NC run stepped alongside).
 //!
 //! In 2D, ∂Xη stands for the norm of the driving slope (∂Xη, ∂Yη / cosθ), the quantity the
 //! model compares with μ C at rest (proof of Theorem 1, eq. 41).
@@ -139,6 +142,7 @@ impl Correction {
             need_slow,
             need_path,
             star,
+            positive: false,
         }
     }
 }
@@ -157,6 +161,8 @@ pub struct Rule {
     pub need_path: bool,
     /// Otherwise |J_B̃| (the starred variants and J_B̃ itself), else 1.
     pub star: bool,
+    /// J enters as J₊ = max(J, 0) instead of |J| (`physics::readings::JFactor::Positive`).
+    pub positive: bool,
 }
 
 impl Rule {
@@ -168,7 +174,11 @@ impl Rule {
         let apply_j = self.always_j
             || (self.conditional && (slow || !self.need_slow) && (pathological || !self.need_path));
         if apply_j {
-            l.j.abs()
+            if self.positive {
+                l.j.max(0.0)
+            } else {
+                l.j.abs()
+            }
         } else if self.star {
             l.j_b.abs()
         } else {

@@ -9,8 +9,11 @@
 //!   free surface into B̃ and H.
 //! - [`topography`]: a general bed B(X, Y): normal (eq. 28), curvature tensor 𝓗 (eq. 33),
 //!   the curvature terms of eq. (32) and the bed-pressure factor of eq. (43).
+//! - [`readings`]: the choices the paper's text leaves open (the form of J, |U|max, how J
+//!   enters C), each a named option with its default.
 
 pub mod correction;
 pub mod friction;
+pub mod readings;
 pub mod reference_plane;
 pub mod topography;

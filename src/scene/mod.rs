@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::physics::correction::Correction;
 use crate::physics::friction::{FrictionLaw, Pouliquen};
+use crate::physics::readings::{JFactor, Jacobian, Readings};
 use crate::physics::reference_plane::ReferencePlane;
 use crate::physics::topography::{self, Topography};
 use crate::solver::{Boundaries, Grid, Numerics, Order, Physics, Solver, State};
@@ -77,6 +78,11 @@ pub struct Scene {
     /// Ends the run before `t_end` when one of these holds (default none: the end time).
     #[serde(default)]
     pub stop: Vec<Stop>,
+    /// The paper's open choices (`physics::readings`): `readings: (jacobian: Paper,
+    /// speed_max: Uncorrected, j_factor: Positive)`, each optional (defaults `Divergence`,
+    /// `Current`, `Abs`).
+    #[serde(default)]
+    pub readings: Readings,
 }
 
 /// An output format.
@@ -92,6 +98,26 @@ pub enum Format {
     Asc,
     /// The same grids as Float64 GeoTIFF (`.tif`).
     Tif,
+}
+
+impl Scene {
+    /// Why this scene's readings do not apply to its model, if they do not.
+    pub fn readings_conflict(&self) -> Option<String> {
+        let r = self.readings;
+        match self.model {
+            Model::ReferencePlane { .. } if r.jacobian != Jacobian::Divergence => Some(
+                "jacobian: Paper applies to the general-topography model (RPθ's J = 1 − sinθ \
+                 ∂X(B̃ + H) has one form)"
+                    .into(),
+            ),
+            Model::Topography { .. } if r.j_factor == JFactor::WetSide => Some(
+                "j_factor: WetSide is a reading of RPθ; the general-topography model offers \
+                 Abs or Positive"
+                    .into(),
+            ),
+            _ => None,
+        }
+    }
 }
 
 impl Format {
@@ -504,6 +530,9 @@ impl LoadedScene {
                 }
             }
         }
+        if let Some(e) = s.readings_conflict() {
+            return Err(self.error_at("readings", e));
+        }
         let interval = |(a, b): (f64, f64), name: &str| {
             if a.is_finite() && b.is_finite() && a < b {
                 Ok(())
@@ -703,6 +732,7 @@ impl LoadedScene {
             friction: s.friction.law(),
             correction: s.correction,
             curvature,
+            readings: s.readings,
         }
     }
 

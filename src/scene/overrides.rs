@@ -13,11 +13,15 @@
 //! | `order` | 1 or 2 |
 //! | `theta` | slope of the reference plane, degrees (RPθ scenes) |
 //! | `curvature` | `true` or `false`: 𝓗 in the friction's bed pressure (general-topography scenes) |
+//! | `jacobian` | `divergence` (default) or `paper`: J of the general-topography model (`physics::readings`) |
+//! | `speed_max` | `current` (default) or `uncorrected`: \|U\|max of Table 1 |
+//! | `j_factor` | `positive` (default), `abs` or `wetside` (RPθ): how J enters C |
 //! | `gravity`, `wet_threshold` | m/s², m |
 //! | `output_every` | DT: output times DT, 2 DT, … before the scene's end time, instead of its `outputs` (set `t_end` first) |
 
 use super::{Domain, Friction, Model, Scene};
 use crate::physics::correction::Correction;
+use crate::physics::readings::{self, JFactor, Jacobian, SpeedMax};
 
 /// The keys `--set` understands.
 pub const KEYS: &[&str] = &[
@@ -36,6 +40,9 @@ pub const KEYS: &[&str] = &[
     "order",
     "theta",
     "curvature",
+    "jacobian",
+    "speed_max",
+    "j_factor",
     "gravity",
     "wet_threshold",
     "output_every",
@@ -157,6 +164,20 @@ pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
                 return Err("--set curvature applies to general-topography scenes (RPθ has no curvature terms)".into());
             }
         },
+        "jacobian" | "speed_max" | "j_factor" => {
+            // Checked on a copy, so that a refused value leaves the scene as it was.
+            let mut r = scene.readings;
+            match key {
+                "jacobian" => r.jacobian = readings::parse(&Jacobian::ALL, key, value)?,
+                "speed_max" => r.speed_max = readings::parse(&SpeedMax::ALL, key, value)?,
+                _ => r.j_factor = readings::parse(&JFactor::ALL, key, value)?,
+            }
+            let before = std::mem::replace(&mut scene.readings, r);
+            if let Some(e) = scene.readings_conflict() {
+                scene.readings = before;
+                return Err(format!("--set {key}: {e}"));
+            }
+        }
         "gravity" => scene.gravity = num()?,
         "wet_threshold" => scene.wet_threshold = num()?,
         "output_every" => {

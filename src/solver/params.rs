@@ -4,7 +4,9 @@
 //! steps.
 
 use crate::physics::correction::Correction;
+use crate::physics::correction::Rule;
 use crate::physics::friction::FrictionLaw;
+use crate::physics::readings::{JFactor, Readings};
 use crate::physics::reference_plane::ReferencePlane;
 
 /// The physics of a run: gravity, plane, friction and correction. May change between steps.
@@ -16,6 +18,18 @@ pub struct Physics {
     pub correction: Correction,
     /// General-topography model only: 𝓗 in the friction's bed pressure (false: 𝓗 = 0 there).
     pub curvature: bool,
+    /// The readings of the paper's open choices (`physics::readings`).
+    pub readings: Readings,
+}
+
+impl Physics {
+    /// Table 1's rule for this run's correction, with J entering as the readings say.
+    #[inline]
+    pub fn rule(&self) -> Rule {
+        let mut r = self.correction.rule();
+        r.positive = self.readings.j_factor == JFactor::Positive;
+        r
+    }
 }
 
 /// Spatial order of the scheme.

@@ -10,6 +10,8 @@ use super::model::Model;
 use super::params::{Numerics, Order, Physics};
 use super::stage::{Needs, Out, Stage, Stats};
 use super::state::State;
+use crate::physics::correction::Correction;
+use crate::physics::readings::SpeedMax;
 use crate::physics::topography::Topography;
 use crate::solver::general::GeneralModel;
 use crate::solver::rp::ReferencePlaneModel;
@@ -73,6 +75,9 @@ pub struct Solver {
     stage2: State,
     amax: f64,
     speed_max: f64,
+    /// The same run without correction, stepped alongside for |U|max of Table 1 when the
+    /// reading `SpeedMax::Uncorrected` asks for it (None otherwise).
+    companion: Option<Box<Solver>>,
 }
 
 impl Solver {
@@ -171,6 +176,7 @@ impl Solver {
             dt_floor: 0.0,
             amax,
             speed_max,
+            companion: None,
         };
         // A stage with Δt = 0 fills J, C and the moving flags of the initial state.
         solver.stage(false, 0.0, speed_max);
@@ -216,6 +222,7 @@ impl Solver {
         self.correction = correction;
         self.moving = moving;
         (self.amax, self.speed_max) = bounds;
+        self.companion = None;
         self.outflow = outflow;
         self.steps = steps;
         self.last_dt = last_dt;
@@ -397,8 +404,9 @@ impl Solver {
             self.steps += 1;
             return Ok(dt);
         }
+        let table_max = self.uncorrected_speed_max()?;
         for _ in 0..40 {
-            let s1 = self.stage(false, dt, self.speed_max);
+            let s1 = self.stage(false, dt, table_max.unwrap_or(self.speed_max));
             if s1.negative {
                 dt *= 0.5;
                 continue;
@@ -410,7 +418,7 @@ impl Solver {
                     return Ok(dt);
                 }
                 Order::Second => {
-                    let s2 = self.stage(true, dt, s1.speed_max);
+                    let s2 = self.stage(true, dt, table_max.unwrap_or(s1.speed_max));
                     if s2.negative {
                         dt *= 0.5;
                         continue;
@@ -433,6 +441,40 @@ impl Solver {
             t: self.state.t,
             dt,
         })
+    }
+
+    /// |U|max of Table 1 from the run without correction (`SpeedMax::Uncorrected`), when
+    /// that reading is chosen and the correction uses |U|max: the companion NC run, started
+    /// from this run's state when the reading is first needed (at t = 0 in a run from its
+    /// scene), is advanced to this run's time and its largest speed at the start of the step
+    /// is used for both stages. None: the run's own maximum applies.
+    fn uncorrected_speed_max(&mut self) -> Result<Option<f64>, SolverError> {
+        let wanted = self.physics.readings.speed_max == SpeedMax::Uncorrected
+            && self.physics.rule().need_slow;
+        if !wanted {
+            self.companion = None;
+            return Ok(None);
+        }
+        let mut ph = self.physics;
+        ph.correction = Correction::NC;
+        ph.readings.speed_max = SpeedMax::Current;
+        if self.companion.is_none() {
+            let mut c = self.clone();
+            c.physics = ph;
+            self.companion = Some(Box::new(c));
+        }
+        let c = self.companion.as_mut().expect("just made");
+        c.physics = ph;
+        c.numerics = self.numerics;
+        c.boundaries = self.boundaries;
+        c.dt_floor = self.dt_floor;
+        c.advance_to(self.state.t)?;
+        Ok(Some(c.speed_max))
+    }
+
+    /// The companion NC run of `SpeedMax::Uncorrected`, if one is stepped alongside.
+    pub fn companion(&self) -> Option<&Solver> {
+        self.companion.as_deref()
     }
 
     fn finish(

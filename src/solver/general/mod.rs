@@ -53,8 +53,16 @@
 //!    neighbour whose bed rises above it (`eta_seen`). A shoreline needs no rule of its own
 //!    here: the reconstruction is on the full potential η, so a dry bed above the wet
 //!    surface gives h* = 0 on both sides and the face exchanges exactly nothing.
-//!    A wall mirrors the bed into its ghost cell, so the cell beside an upslope wall gets no
-//!    weight through that face (a known defect, `tests/physics.rs::walls`).
+//!    A wall mirrors the edge cell into its ghost (the normal velocity reversed), except the
+//!    bed beyond an upslope wall, which the ghost continues linearly (`wall_ghost_bed`): a
+//!    mirrored bed there would be flat, and the edge cell would lose the weight of its
+//!    half-face and, at second order, its whole in-cell source (the minmod slope of η against
+//!    a flat ghost is 0), so a thin layer against the wall stuck on a slope steeper than δ0.
+//!    A wall face next to a cell at rest is held (the wall's reaction) unless the ghost's
+//!    bed rises; then the static test above decides, as for any face, and a wall it does not
+//!    hold gives the edge cell its pressure and weight. A wall face passes no mass and no
+//!    tangential momentum (with a mirrored ghost both are zero by symmetry; with a continued
+//!    bed they are set to zero).
 //! 2. **Moving faces** exchange the hydrostatic-reconstruction HLL flux (`solver::flux`) on
 //!    the potential η: with face values c_f, α_f, the two sides enter as h = c_k H_k / c_f,
 //!    z = B_k / c_f (so z* = max(B_L, B_R)/c_f and h* = (η_k − max B)₊ / c_f), and the
@@ -92,6 +100,43 @@
 
 pub(crate) mod reference;
 pub(crate) mod sweep;
+
+/// The bed of a wall's ghost cell `m` cells (1 or 2) beyond the edge cell, whose bed is `b`
+/// and bed slope along the direction `slope`, on the `high` or low side: the bed continued
+/// linearly, b ± m d slope, where it rises beyond the wall (an upslope wall), so that the
+/// edge cell feels the weight the continued bed gives it; None where it does not rise, and
+/// the ghost mirrors the edge cell (its bed included) as the reflection of a vertical wall.
+#[inline(always)]
+pub(crate) fn wall_ghost_bed(b: f64, slope: f64, m: usize, d: f64, high: bool) -> Option<f64> {
+    let m = m as f64;
+    if high && slope > 0.0 {
+        Some(b + m * d * slope)
+    } else if !high && slope < 0.0 {
+        Some(b - m * d * slope)
+    } else {
+        None
+    }
+}
+
+/// One direction's part of the divergence term of J over a difference from `m` to `p` (each
+/// (s, H), s the bed slope along that direction), before division by the spacing, as the
+/// reading `physics::readings::Jacobian` says: `Divergence` (J = 1 − ∇·(sH)) s₊H₊ − s₋H₋;
+/// `Paper` (J = 1 − s·∇H, eq. 32) s_at (H₊ − H₋), with s_at the slope where J is taken.
+/// With s_at the mean of s₋ and s₊ the two differ by exactly H̄ (s₊ − s₋) (the discrete
+/// product rule), i.e. by H ∇·s.
+#[inline(always)]
+pub(crate) fn j_part(
+    paper: bool,
+    s_at: f64,
+    (s_m, h_m): (f64, f64),
+    (s_p, h_p): (f64, f64),
+) -> f64 {
+    if paper {
+        s_at * (h_p - h_m)
+    } else {
+        s_p * h_p - s_m * h_m
+    }
+}
 
 use crate::physics::topography::Topography;
 use crate::solver::H_DRY;

@@ -6,8 +6,12 @@
 
 use rayon::prelude::*;
 
-use super::{Kernel, cell_bound, driving_slope, eta_seen, round_off_allowance, topo_norm};
+use super::{
+    Kernel, cell_bound, driving_slope, eta_seen, j_part, round_off_allowance, topo_norm,
+    wall_ghost_bed,
+};
 use crate::physics::correction::Local;
+use crate::physics::readings::Jacobian;
 use crate::physics::topography::{curvature_acceleration, pressure_factor};
 use crate::solver::H_DRY;
 use crate::solver::flux::{Side, hydrostatic_hll, minmod};
@@ -86,6 +90,30 @@ impl Kernel<'_> {
             bx: t.bx[k],
             by: if TWO_D { t.by[k] } else { 0.0 },
         };
+        // The bed beyond an upslope wall is continued (`wall_ghost_bed`), in X first (so in
+        // the corners too), in Y where the X index is a cell's.
+        let (nx, ny) = (g.nx as isize, g.ny as isize);
+        if wx {
+            let (high, m) = if i >= nx {
+                (true, i - nx + 1)
+            } else {
+                (false, -i)
+            };
+            let ke = jj * g.nx + if high { g.nx - 1 } else { 0 };
+            if let Some(v) = wall_ghost_bed(t.b[ke], t.bx[ke], m as usize, g.dx, high) {
+                c.b = v;
+            }
+        } else if wy {
+            let (high, m) = if j >= ny {
+                (true, j - ny + 1)
+            } else {
+                (false, -j)
+            };
+            let ke = if high { (g.ny - 1) * g.nx } else { 0 } + ii;
+            if let Some(v) = wall_ghost_bed(t.b[ke], t.by[ke], m as usize, g.dy, high) {
+                c.b = v;
+            }
+        }
         if wx {
             c.qx = -c.qx;
         }
@@ -161,7 +189,9 @@ impl Kernel<'_> {
             self.nb::<TWO_D>(!along_x, i, j, 1),
             self.nb::<TWO_D>(!along_x, i, j, -1),
         );
-        let e = self.cell::<TWO_D>(i, j).eta();
+        let c = self.cell::<TWO_D>(i, j);
+        let e = c.eta();
+        let paper = self.stage.ph.readings.jacobian == Jacobian::Paper;
         let d = if along_x {
             self.stage.grid.dy
         } else {
@@ -170,7 +200,7 @@ impl Kernel<'_> {
         let st = |c: &GCell| if along_x { c.sy } else { c.sx };
         (
             (eta_seen(a.eta(), a.h, e) - eta_seen(b.eta(), b.h, e)) * (0.5 / d),
-            (st(&a) * a.h - st(&b) * b.h) * (0.5 / d),
+            j_part(paper, st(&c), (st(&b), b.h), (st(&a), a.h)) * (0.5 / d),
         )
     }
 
@@ -211,19 +241,25 @@ impl Kernel<'_> {
         let alpha = 1.0 + gt_b * gt_b;
         let inv_ad = inv_d / alpha;
         if cl.at_rest() && cr.at_rest() {
-            let held = wall || {
+            // A wall holds unless its ghost's bed rises (continued beyond an upslope wall).
+            let rises = wall && cl.b != cr.b;
+            let held = (wall && !rises) || {
                 let (el, hl) = self.tangential::<TWO_D>(along_x, i, j);
                 let (i2, j2) = if along_x { (i + 1, j) } else { (i, j + 1) };
                 let (er, hr) = self.tangential::<TWO_D>(along_x, i2, j2);
                 let g_n = (cr.eta() - cl.eta()) * inv_d;
                 let g_t = 0.5 * (el + er);
                 let slope = driving_slope(c_f, sn_f, st_f, g_n, g_t);
-                let jac = 1.0 - (sn(&cr) * cr.h - sn(&cl) * cl.h) * inv_d - 0.5 * (hl + hr);
+                let paper = self.stage.ph.readings.jacobian == Jacobian::Paper;
+                let s_at = 0.5 * (sn(&cl) + sn(&cr));
+                let jac = 1.0
+                    - j_part(paper, s_at, (sn(&cl), cl.h), (sn(&cr), cr.h)) * inv_d
+                    - 0.5 * (hl + hr);
                 let mu = self
                     .stage
                     .coulomb_mu
                     .unwrap_or_else(|| self.stage.ph.friction.mu_start(0.5 * (cl.h + cr.h)));
-                let corr = self.stage.ph.correction.factor(&Local {
+                let corr = self.stage.ph.rule().factor(&Local {
                     j: jac,
                     j_b: 1.0,
                     slope,
@@ -258,16 +294,22 @@ impl Kernel<'_> {
             side(&cr, rrec.minus),
             self.stage.ph.g * c_f * alpha,
         );
+        // A wall whose ghost continues the bed passes no mass and no tangential momentum.
+        let (mass, tang) = if wall && cl.b != cr.b {
+            (0.0, 0.0)
+        } else {
+            (fl.mass, fl.tang)
+        };
         (
             [
-                fl.mass * inv_d,
+                mass * inv_d,
                 -fl.mom_l * inv_d + lrec.half_source,
                 fl.mom_r * inv_d + rrec.half_source,
-                fl.tang * inv_d,
+                tang * inv_d,
                 -fl.pres_l * inv_ad + lrec.half_iso,
                 fl.pres_r * inv_ad + rrec.half_iso,
             ],
-            fl.mass * len,
+            mass * len,
         )
     }
 
@@ -415,7 +457,8 @@ impl Kernel<'_> {
                 qys += dt * c.h * ay;
             }
             // Centred J = 1 − ∇·(sH) and driving slope √(Gᵗ(𝓘 − ssᵗ)G)/c at the cell.
-            let mut jac = 1.0 - (xp.sx * xp.h - xm.sx * xm.h) * inv_2dx;
+            let paper = self.stage.ph.readings.jacobian == Jacobian::Paper;
+            let mut jac = 1.0 - j_part(paper, c.sx, (xm.sx, xm.h), (xp.sx, xp.h)) * inv_2dx;
             let gx = (xp.eta() - xm.eta()) * inv_2dx;
             let mut gy = 0.0;
             if TWO_D {
@@ -423,7 +466,7 @@ impl Kernel<'_> {
                     self.cell::<TWO_D>(ii, jj + 1),
                     self.cell::<TWO_D>(ii, jj - 1),
                 );
-                jac -= (yp.sy * yp.h - ym.sy * ym.h) * inv_2dy;
+                jac -= j_part(paper, c.sy, (ym.sy, ym.h), (yp.sy, yp.h)) * inv_2dy;
                 gy = (yp.eta() - ym.eta()) * inv_2dy;
             }
             let (mut qx, mut qy) = (0.0, 0.0);
@@ -438,7 +481,7 @@ impl Kernel<'_> {
                     .stage
                     .coulomb_mu
                     .unwrap_or_else(|| self.stage.ph.friction.mu(hn, speed_old, g));
-                corr = self.stage.ph.correction.factor(&Local {
+                corr = self.stage.ph.rule().factor(&Local {
                     j: jac,
                     j_b: 1.0,
                     slope: driving_slope(c.c, c.sx, c.sy, gx, gy),

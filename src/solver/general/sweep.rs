@@ -14,8 +14,12 @@
 //! the reference: `Solver::set_reference_kernel`) operation for operation, so the two give the
 //! same results bit for bit; `tests/topography.rs` checks it on curved beds.
 
-use super::{Kernel, driving_slope, eta_seen, round_off_allowance, topo_norm, wet_bound};
+use super::{
+    Kernel, driving_slope, eta_seen, j_part, round_off_allowance, topo_norm, wall_ghost_bed,
+    wet_bound,
+};
 use crate::physics::correction::{Local, Rule};
+use crate::physics::readings::Jacobian;
 use crate::physics::topography::{Topography, curvature_acceleration, pressure_factor};
 use crate::solver::H_DRY;
 use crate::solver::flux::{Side, hydrostatic_hll, minmod};
@@ -81,16 +85,51 @@ impl PaddedTopo {
             }
             out
         };
+        let mut b = f(&t.b, false);
+        let (bx, by) = (f(&t.bx, false), f(&t.by, !two_d));
+        // The bed beyond an upslope wall is continued (`wall_ghost_bed`): in X in every
+        // padded row (Y ghost rows included), in Y in the columns of the cells.
+        for rr in 0..rows {
+            for (wall, high) in [(bc.x_min, false), (bc.x_max, true)] {
+                if wall != Boundary::Wall {
+                    continue;
+                }
+                let e = rr * w + if high { nx - 1 + G } else { G };
+                for m in 1..=G {
+                    let p = if high { e + m } else { e - m };
+                    if let Some(v) = wall_ghost_bed(b[e], bx[e], m, grid.dx, high) {
+                        b[p] = v;
+                    }
+                }
+            }
+        }
+        if two_d {
+            for (wall, high) in [(bc.y_min, false), (bc.y_max, true)] {
+                if wall != Boundary::Wall {
+                    continue;
+                }
+                let re = if high { ny - 1 + 2 } else { 2 };
+                for p in G..nx + G {
+                    let e = re * w + p;
+                    for m in 1..=2 {
+                        let q = if high { e + m * w } else { e - m * w };
+                        if let Some(v) = wall_ghost_bed(b[e], by[e], m, grid.dy, high) {
+                            b[q] = v;
+                        }
+                    }
+                }
+            }
+        }
         *self = PaddedTopo {
             key,
             w,
             two_d,
-            b: f(&t.b, false),
+            b,
             sx: f(&t.sx, false),
             sy: f(&t.sy, !two_d),
             c: f(&t.c, false),
-            bx: f(&t.bx, false),
-            by: f(&t.by, !two_d),
+            bx,
+            by,
         };
     }
 
@@ -144,6 +183,7 @@ pub(crate) struct GRow<'a> {
     v: &'a [f64],
     sxh: &'a [f64],
     rest: &'a [bool],
+    b: &'a [f64],
     sx: &'a [f64],
     sy: &'a [f64],
     c: &'a [f64],
@@ -166,6 +206,7 @@ fn views<'a>(dyns: &'a [GDyn; RING], topo: &'a PaddedTopo) -> [GRow<'a>; RING] {
             v: &d.v,
             sxh: &d.sxh,
             rest: &d.rest,
+            b: t.b,
             sx: t.sx,
             sy: t.sy,
             c: t.c,
@@ -455,6 +496,8 @@ pub(crate) struct Consts {
     rule: Rule,
     speed_max: f64,
     curvature: bool,
+    /// J = 1 − s·∇H (`Jacobian::Paper`) instead of 1 − ∇·(sH).
+    paper: bool,
 }
 
 impl Kernel<'_> {
@@ -466,9 +509,10 @@ impl Kernel<'_> {
             inv_dy: 1.0 / self.stage.grid.dy,
             inv_2dx: 0.5 / self.stage.grid.dx,
             inv_2dy: 0.5 / self.stage.grid.dy,
-            rule: self.stage.ph.correction.rule(),
+            rule: self.stage.ph.rule(),
             speed_max: self.stage.speed_max,
             curvature: self.stage.ph.curvature,
+            paper: self.stage.ph.readings.jacobian == Jacobian::Paper,
         }
     }
 
@@ -508,7 +552,9 @@ impl Kernel<'_> {
         let g_n = (r.eta[pr] - l.eta[pl]) * inv_d;
         let g_t = 0.5 * (el + er);
         let slope = driving_slope(c_f, sn_f, st_f, g_n, g_t);
-        let jac = 1.0 - (sn.1 * r.h[pr] - sn.0 * l.h[pl]) * inv_d - 0.5 * (hl + hr);
+        let s_at = 0.5 * (sn.0 + sn.1);
+        let jac =
+            1.0 - j_part(k.paper, s_at, (sn.0, l.h[pl]), (sn.1, r.h[pr])) * inv_d - 0.5 * (hl + hr);
         let mu = self
             .stage
             .coulomb_mu
@@ -555,14 +601,19 @@ impl Kernel<'_> {
         };
         faces::<SECOND>(n, stencil, k.g, k.inv_dx, out, f0);
         let (below, above) = (&rows[slot(j - 1)], &rows[slot(j + 1)]);
-        // (∂_t η, ∂_t(s_t H)) at a cell of this row, centred in Y.
+        // (∂_t η, J's tangential part ∂_t(s_t H) or s_t ∂_t H) at a cell of this row, centred in Y.
         let tangential = |_: &GRow<'_>, p: usize| {
             if TWO_D {
                 let e = row.eta[p];
                 (
                     (eta_seen(above.eta[p], above.h[p], e) - eta_seen(below.eta[p], below.h[p], e))
                         * k.inv_2dy,
-                    (above.sy[p] * above.h[p] - below.sy[p] * below.h[p]) * k.inv_2dy,
+                    j_part(
+                        k.paper,
+                        row.sy[p],
+                        (below.sy[p], below.h[p]),
+                        (above.sy[p], above.h[p]),
+                    ) * k.inv_2dy,
                 )
             } else {
                 (0.0, 0.0)
@@ -575,8 +626,19 @@ impl Kernel<'_> {
             }
             let wall = (f == 0 && self.stage.bc.x_min == Boundary::Wall)
                 || (f == nx && self.stage.bc.x_max == Boundary::Wall);
-            if wall || self.held_face::<TWO_D>(k, true, (row, pl), (row, pr), &tangential) {
+            // A wall holds unless its ghost's bed rises (continued beyond an upslope wall).
+            let rises = wall && row.b[pl] != row.b[pr];
+            if (wall && !rises)
+                || self.held_face::<TWO_D>(k, true, (row, pl), (row, pr), &tangential)
+            {
                 out.clear(f);
+            }
+        }
+        // A wall whose ghost continues the bed passes no mass and no tangential momentum.
+        for (f, wall) in [(0, self.stage.bc.x_min), (nx, self.stage.bc.x_max)] {
+            if wall == Boundary::Wall && (f0..f0 + n).contains(&f) && row.b[f + 1] != row.b[f + 2] {
+                out.mass[f] = 0.0;
+                out.tang[f] = 0.0;
             }
         }
         let len = if TWO_D { self.stage.grid.dy } else { 1.0 };
@@ -612,14 +674,19 @@ impl Kernel<'_> {
         let stencil = [lane(reach_l), lane(jl), lane(jr), lane(reach_r)];
         faces::<SECOND>(cols.len(), stencil, k.g, k.inv_dy, out, cols.lo);
         let (rl, rr) = (&rows[slot(jl)], &rows[slot(jr)]);
-        // (∂_t η, ∂_t(s_t H)) at a cell, centred in X within its row.
+        // (∂_t η, J's tangential part) at a cell, centred in X within its row.
         let tangential = |row: &GRow<'_>, p: usize| {
             let e = row.eta[p];
             (
                 (eta_seen(row.eta[p + 1], row.h[p + 1], e)
                     - eta_seen(row.eta[p - 1], row.h[p - 1], e))
                     * k.inv_2dx,
-                (row.sx[p + 1] * row.h[p + 1] - row.sx[p - 1] * row.h[p - 1]) * k.inv_2dx,
+                j_part(
+                    k.paper,
+                    row.sx[p],
+                    (row.sx[p - 1], row.h[p - 1]),
+                    (row.sx[p + 1], row.h[p + 1]),
+                ) * k.inv_2dx,
             )
         };
         let wall = (fj == 0 && self.stage.bc.y_min == Boundary::Wall)
@@ -629,8 +696,17 @@ impl Kernel<'_> {
             if !(rl.rest[p] && rr.rest[p]) || (rl.h[p] <= 0.0 && rr.h[p] <= 0.0) {
                 continue;
             }
-            if wall || self.held_face::<true>(k, false, (rl, p), (rr, p), &tangential) {
+            let rises = wall && rl.b[p] != rr.b[p];
+            if (wall && !rises) || self.held_face::<true>(k, false, (rl, p), (rr, p), &tangential) {
                 out.clear(i);
+            }
+        }
+        if wall {
+            for i in cols.lo..cols.hi {
+                if rl.b[i + G] != rr.b[i + G] {
+                    out.mass[i] = 0.0;
+                    out.tang[i] = 0.0;
+                }
             }
         }
         let mut outflow = 0.0;
@@ -1025,11 +1101,16 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
     for i in 0..n {
         let p = i + G;
         let (h, qx, qy, sx, sy, c) = (h0[p], qx0[p], qy0[p], sx0[p], sy0[p], c0[p]);
-        let mut jac = 1.0 - (sxh0[p + 1] - sxh0[p - 1]) * k.inv_2dx;
+        let dsh = if k.paper {
+            sx * (h0[p + 1] - h0[p - 1])
+        } else {
+            sxh0[p + 1] - sxh0[p - 1]
+        };
+        let mut jac = 1.0 - dsh * k.inv_2dx;
         let gx = (eta0[p + 1] - eta0[p - 1]) * k.inv_2dx;
         let mut gy = 0.0;
         if TWO_D {
-            jac -= (asy[p] * ah[p] - bsy[p] * bh[p]) * k.inv_2dy;
+            jac -= j_part(k.paper, sy, (bsy[p], bh[p]), (asy[p], ah[p])) * k.inv_2dy;
             gy = (aeta[p] - beta[p]) * k.inv_2dy;
         }
         oj[i] = jac;

@@ -324,7 +324,7 @@ impl Kernel<'_> {
             .unwrap_or_else(|| self.stage.ph.friction.mu_start(0.5 * (hl + hr)));
         let within = |s_n: f64, s_t: f64, j: f64, j_b: f64| {
             let slope = norm(s_n, s_t);
-            let c = self.stage.ph.correction.factor(&Local {
+            let c = self.stage.ph.rule().factor(&Local {
                 j,
                 j_b,
                 slope,

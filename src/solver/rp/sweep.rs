@@ -12,6 +12,7 @@
 
 use super::{Consts, Far, Kernel, norm};
 use crate::physics::correction::{Local, Rule};
+use crate::physics::readings::JFactor;
 use crate::solver::H_DRY;
 use crate::solver::flux::{Side, hydrostatic_hll, minmod};
 use crate::solver::grid::{Boundary, map};
@@ -710,8 +711,9 @@ impl Rows for Kernel<'_> {
         };
         let step = StepConsts {
             dt: self.stage.dt,
-            rule: self.stage.ph.correction.rule(),
+            rule: self.stage.ph.rule(),
             speed_max: self.stage.speed_max,
+            wet_side: self.stage.ph.readings.j_factor == JFactor::WetSide,
         };
         let oqy = if TWO_D { &mut oqy[lo..hi] } else { oqy };
         let outs = [
@@ -765,6 +767,8 @@ struct StepConsts {
     dt: f64,
     rule: Rule,
     speed_max: f64,
+    /// J's ∂X taken inside the material beside a dry cell (`JFactor::WetSide`).
+    wet_side: bool,
 }
 
 /// The residual, update and friction projection of a row of `nx` cells (see
@@ -808,6 +812,7 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
         dt,
         rule,
         speed_max,
+        wet_side,
     } = *step;
     // Every array is sliced to the length the loop reads, so that it has no bounds checks
     // (an early exit keeps a loop scalar).
@@ -863,7 +868,20 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
         let qys = if TWO_D { qy + dt * rqy } else { 0.0 };
         let dzx = z0[p + 1] - z0[p - 1];
         let dbx = b0[p + 1] - b0[p - 1];
-        let jac = 1.0 - k.sin * dzx * k.inv_2dx;
+        let jac = if wet_side {
+            // One-sided within the material at a wet/dry neighbour (2 × the half-difference,
+            // so that inv_2dx applies), the bed's where both neighbours are dry.
+            let (dry_m, dry_p) = (h0[p - 1] <= H_DRY, h0[p + 1] <= H_DRY);
+            let d = match (dry_m, dry_p) {
+                (false, false) => dzx,
+                (false, true) => 2.0 * (z0[p] - z0[p - 1]),
+                (true, false) => 2.0 * (z0[p + 1] - z0[p]),
+                (true, true) => dbx,
+            };
+            1.0 - k.sin * d * k.inv_2dx
+        } else {
+            1.0 - k.sin * dzx * k.inv_2dx
+        };
         let wet = hn > H_DRY;
         let speed_old = if h > H_DRY {
             norm(qx, qy) * (1.0 / h)
