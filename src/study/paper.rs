@@ -143,9 +143,10 @@ pub fn tests(quick: bool) -> Vec<Test> {
         &[ref_cells],
         8.0,
     ));
-    for c in ["J", "NC"] {
+    // Every correction's deposit (Fig. 14; J and NC also Fig. 13).
+    for c in CORRECTIONS {
         specs.push(spec(
-            &format!("deposit-{c}"),
+            &format!("deposit-{}", tag(c)),
             t2,
             &[rp_cells, "order=2", &format!("correction={c}")],
             8.0,
@@ -162,7 +163,8 @@ pub fn tests(quick: bool) -> Vec<Test> {
     let t3 = "test3-bend-15-45.ron";
     let cells = q("cells=3500", "cells=7000");
     let mut specs = Vec::new();
-    for c in ["J", "NC"] {
+    // J and NC (Figs. 17–19), and the corrections restricted to regimes (Fig. 19).
+    for c in ["J", "NC", "Velocity", "Slope", "Mixed"] {
         specs.push(spec(
             &format!("curv-{c}"),
             t3,
@@ -590,6 +592,34 @@ fn test2(dir: &Path) -> Vec<Claim> {
         let fnc = measure::cartesian_front(&run(dir, "deposit-NC")?.final_cells()?, Some(plane45()), 1e-3);
         Ok((format!("fronts x = {fr:.3} (reference), {fj:.3} (J, {:.2} m off), {fnc:.3} (NC, {:.2} m off)", (fj - fr).abs(), (fnc - fr).abs()), Verdict::of((fj - fr).abs() < 0.5 && fr - fnc > 5.0)))
     }));
+    let (id, what, src, paper) = (
+        "T2.families",
+        "δ0 = 30°: two families of deposits, the starred corrections (C = J_B̃ where the criterion fails) near RP45-J, the others (C = 1 there) near RP45-NC",
+        "§5.2, Fig. 14",
+        "J_B, Velocity*, Slope*, Mixed* ≈ J; Velocity, Slope, Mixed ≈ NC",
+    );
+    v.push(or_failed(id, what, src, paper, || {
+        let front = |c: &str| -> Result<f64, String> {
+            Ok(measure::cartesian_front(
+                &run(dir, &format!("deposit-{}", tag(c)))?.final_cells()?,
+                Some(plane45()),
+                1e-3,
+            ))
+        };
+        let (fj, fnc) = (front("J")?, front("NC")?);
+        let mut parts = vec![format!("J {fj:.2}"), format!("NC {fnc:.2}")];
+        let mut ok = true;
+        for c in &CORRECTIONS[2..] {
+            let f = front(c)?;
+            let near_j = (f - fj).abs() < (f - fnc).abs();
+            ok &= near_j == (c.ends_with('*') || *c == "J_B");
+            parts.push(format!("{c} {f:.2}"));
+        }
+        Ok((
+            format!("deposit fronts x (H > 1 mm): {}", parts.join(", ")),
+            Verdict::of(ok),
+        ))
+    }));
     v
 }
 
@@ -640,6 +670,33 @@ fn test3(dir: &Path) -> Vec<Claim> {
         Ok((
             format!("fronts at t = 6 s: J X = {j:.2}, NC X = {nc:.2}"),
             Verdict::of(j < nc - 2.0),
+        ))
+    }));
+    let (id, what, src, paper) = (
+        "T3.partial",
+        "CURV with corrections restricted to regimes (Velocity, Slope, Mixed): rears do not spread upward; fronts close to NC's, behind J's, Slope's the fastest and Mixed's the closest to NC",
+        "§5.3, Fig. 19",
+        "rears stay; NC ≤ Mixed < … < Slope < J in speed",
+    );
+    v.push(or_failed(id, what, src, paper, || {
+        let j = front_at(&run(dir, "curv-J")?, 6.0, 1e-3)?;
+        let nc = front_at(&run(dir, "curv-NC")?, 6.0, 1e-3)?;
+        let mut parts = vec![format!("fronts at t = 6 s: J {j:.2}, NC {nc:.2}")];
+        let (mut rears_stay, mut fronts) = (true, Vec::new());
+        for c in ["Velocity", "Slope", "Mixed"] {
+            let r = run(dir, &format!("curv-{c}"))?;
+            let (f, rear) = (front_at(&r, 6.0, 1e-3)?, highest_rear(&r, 1e-3)?);
+            rears_stay &= rear - 61.0 < 0.5;
+            parts.push(format!("{c} {f:.2} (highest rear {rear:.2})"));
+            fronts.push(f);
+        }
+        let near_nc = fronts.iter().all(|&f| (f - nc).abs() < (f - j).abs());
+        let slope_fastest = fronts[1] <= fronts[0] && fronts[1] <= fronts[2];
+        let mixed_closest = (fronts[2] - nc).abs() <= (fronts[0] - nc).abs()
+            && (fronts[2] - nc).abs() <= (fronts[1] - nc).abs();
+        Ok((
+            parts.join(", "),
+            Verdict::of(rears_stay && near_nc && slope_fastest && mixed_closest),
         ))
     }));
     let (id, what, src, paper) = (

@@ -162,6 +162,24 @@ pub fn figures(id: &str, dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String>
             ch.x_range = Some((-15.0, 2.0));
             ch.y_range = Some((0.9, 3.0));
             files.extend(write_chart(&fig.join("test2-deposit"), &ch)?);
+            // Every correction's deposit (Fig. 14): starred solid, the others dashed.
+            let mut s = Vec::new();
+            for (n, c) in CORRECTIONS.iter().enumerate() {
+                let r = run(dir, &format!("deposit-{}", tag(c)))?.final_cells()?;
+                let pts = (0..r.len())
+                    .map(|k| (p.cartesian(r.x[k], r.b[k]).0, r.h[k]))
+                    .collect();
+                let dashed = !(c.ends_with('*') || *c == "J_B" || *c == "J");
+                s.push(series(format!("RP45-{c}"), n, dashed, pts));
+            }
+            let mut ch = chart(
+                "Test 2, δ0 = 30°: deposits of every correction at t = 8 s (cf. Fig. 14)",
+                "x, Cartesian (m)",
+                "H (m)",
+                s,
+            );
+            ch.x_range = Some((-15.0, 2.0));
+            files.extend(write_chart(&fig.join("test2-deposits-all"), &ch)?);
         }
         "test3" => {
             let mut s = Vec::new();
@@ -169,6 +187,9 @@ pub fn figures(id: &str, dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String>
                 ("curv-J", "CURV-J"),
                 ("curv-NC", "CURV-NC"),
                 ("curv-J-H0", "CURV-J without curvature"),
+                ("curv-Velocity", "CURV-Velocity"),
+                ("curv-Slope", "CURV-Slope"),
+                ("curv-Mixed", "CURV-Mixed"),
             ]
             .iter()
             .enumerate()
