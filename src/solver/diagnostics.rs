@@ -110,7 +110,9 @@ pub fn cartesian_slope(s: &Solver, i: usize, j: usize) -> f64 {
     s.cartesian_slope(i, j)
 }
 
-/// The threshold class of cell (i, j), or `None` if it is dry (H ≤ `wet_threshold`).
+/// The threshold class of cell (i, j), or `None` if it is dry (H ≤ `wet_threshold`): whether
+/// it should move (its Cartesian surface steeper than the friction angle, or overhanging) and
+/// whether it moved in the last step.
 pub fn threshold_class(
     s: &Solver,
     i: usize,
@@ -122,7 +124,10 @@ pub fn threshold_class(
     if h <= wet_threshold {
         return None;
     }
-    let should_move = cartesian_slope(s, i, j) > s.physics.friction.mu_start(h);
+    // A surface that overhangs in Cartesian terms (J ≤ 0, the J of the last step) should move
+    // whatever the friction: no basal friction holds a fold (`physics::readings::JFactor`).
+    let should_move =
+        s.jacobian[k] <= 0.0 || cartesian_slope(s, i, j) > s.physics.friction.mu_start(h);
     let moves = s.moving[k] == 1;
     Some(match (should_move, moves) {
         (false, false) => ThresholdClass::ShouldRestAndRests,
