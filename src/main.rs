@@ -1,5 +1,6 @@
 //! The `repose` command: `gui` (the default: the visualiser on a scene), `run` a scene
-//! headless, `sweep` and `collect` many runs, or `bench` the solver. Built without the `gui` feature, the default is to run
+//! headless, `sweep` and `collect` many runs, `screenshot` or `record` a scene without a
+//! window, or `bench` the solver. Built without the `gui` feature, the default is to run
 //! the default scene headless.
 
 use std::path::PathBuf;
@@ -113,6 +114,9 @@ enum Command {
     /// Run a scene to a time and render it to a PNG without a window (CPU rendering works
     /// through Mesa's lavapipe).
     Screenshot(ShotArgs),
+    /// Render a scene at the times T0, T0 + 1/N, …, T1 without a window and encode the
+    /// frames: an MP4 through ffmpeg, an animated GIF, or a folder of PNG frames.
+    Record(RecordArgs),
     /// Measure cell updates per second on the paper's grids.
     Bench {
         /// About a second per case.
@@ -165,6 +169,10 @@ struct GuiArgs {
     /// Close the window after this many seconds.
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     quit_after: Option<f64>,
+    /// Record the window from the start into this clip (FILE.mp4, FILE.gif or a folder), as
+    /// the Record button does; with --quit-after the clip is finished before closing.
+    #[arg(long, value_name = "CLIP")]
+    record: Option<PathBuf>,
 }
 
 #[cfg(feature = "gui")]
@@ -195,29 +203,26 @@ fn gui(a: GuiArgs) -> Result<(), CliError> {
         play: a.play,
         stats: a.stats,
         quit_after: a.quit_after,
+        record: a.record,
     };
     repose::app::window::run_gui(&scene, opts);
     Ok(())
 }
 
-/// Arguments of `repose screenshot`.
+/// What `repose screenshot` and `repose record` render, and how.
 #[derive(clap::Args)]
-struct ShotArgs {
+#[cfg_attr(not(feature = "gui"), allow(dead_code))]
+struct RenderArgs {
     /// The scene file (RON).
     scene: PathBuf,
-    /// Simulated time of the picture, s.
-    #[arg(long, value_name = "T", default_value_t = 0.0)]
-    at: f64,
-    /// The PNG to write.
-    #[arg(long, value_name = "FILE.png")]
-    out: PathBuf,
     /// thickness, jacobian, correction, speed or threshold.
     #[arg(long, default_value = "thickness")]
     field: String,
     /// Image size.
     #[arg(long, value_name = "WxH", default_value = "800x600")]
     size: String,
-    /// overview, side, top or closeup.
+    /// overview, side, top, closeup (the material), or opening (what the window opens on:
+    /// the material, from the side for a 1D scene).
     #[arg(long, value_name = "NAME", default_value = "overview")]
     view: String,
     /// Render the whole app with its egui panels.
@@ -234,32 +239,106 @@ struct ShotArgs {
     compare: Vec<String>,
 }
 
+/// Arguments of `repose screenshot`.
+#[derive(clap::Args)]
+struct ShotArgs {
+    #[command(flatten)]
+    render: RenderArgs,
+    /// Simulated time of the picture, s.
+    #[arg(long, value_name = "T", default_value_t = 0.0)]
+    at: f64,
+    /// The PNG to write.
+    #[arg(long, value_name = "FILE.png")]
+    out: PathBuf,
+}
+
+/// Arguments of `repose record`.
+#[derive(clap::Args)]
+#[cfg_attr(not(feature = "gui"), allow(dead_code))]
+struct RecordArgs {
+    #[command(flatten)]
+    render: RenderArgs,
+    /// Simulated time of the first frame, s.
+    #[arg(
+        long,
+        value_name = "T0",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    from: f64,
+    /// Simulated time of the last frame, s (a frame every 1/FPS s from T0 while ≤ T1).
+    #[arg(long, value_name = "T1", allow_negative_numbers = true)]
+    to: f64,
+    /// Frames per second of simulated time (and of the clip: it plays in simulated time).
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 10.0,
+        allow_negative_numbers = true
+    )]
+    fps: f64,
+    /// The clip: FILE.mp4 (H.264, needs ffmpeg on the PATH), FILE.gif, or a folder (a name
+    /// without an extension) for PNG frames frame-00000.png, …
+    #[arg(long, value_name = "FILE.mp4|FILE.gif|DIR")]
+    out: PathBuf,
+    /// No progress line.
+    #[arg(long)]
+    quiet: bool,
+}
+
 #[cfg(feature = "gui")]
-fn screenshot(a: ShotArgs) -> Result<(), CliError> {
-    use repose::app::{camera::View, capture, meshes::Field, sim::Simulation};
-    let field = Field::parse(&a.field).ok_or_else(|| {
-        CliError::input(format!(
-            "--field: expected thickness, jacobian, correction, speed or threshold, found '{}'",
-            a.field
-        ))
-    })?;
-    let view = View::parse(&a.view).ok_or_else(|| {
-        CliError::input(format!(
-            "--view: expected overview, side or top, found '{}'",
-            a.view
-        ))
-    })?;
-    let size = a
-        .size
-        .split_once('x')
-        .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
-        .filter(|&(w, h)| (16..=8192).contains(&w) && (16..=8192).contains(&h))
-        .ok_or_else(|| {
+impl RenderArgs {
+    /// The capture options, checked (no file is read).
+    fn options(&self) -> Result<repose::app::capture::CaptureOptions, CliError> {
+        use repose::app::{camera::View, meshes::Field};
+        let field = Field::parse(&self.field).ok_or_else(|| {
             CliError::input(format!(
-                "--size: expected WxH between 16 and 8192, found '{}'",
-                a.size
+                "--field: expected thickness, jacobian, correction, speed or threshold, found '{}'",
+                self.field
             ))
         })?;
+        let view = View::parse(&self.view).ok_or_else(|| {
+            CliError::input(format!(
+                "--view: expected {}, found '{}'",
+                View::names(),
+                self.view
+            ))
+        })?;
+        let size = self
+            .size
+            .split_once('x')
+            .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
+            .filter(|&(w, h)| (16..=8192).contains(&w) && (16..=8192).contains(&h))
+            .ok_or_else(|| {
+                CliError::input(format!(
+                    "--size: expected WxH between 16 and 8192, found '{}'",
+                    self.size
+                ))
+            })?;
+        Ok(repose::app::capture::CaptureOptions {
+            field,
+            size,
+            view,
+            ui: self.ui,
+            reduced_mesh: self.reduced_mesh,
+        })
+    }
+
+    /// The scene with its overrides (and the compared run), at its start; checks first
+    /// that rendering is possible here.
+    fn simulation(&self) -> Result<repose::app::sim::Simulation, CliError> {
+        repose::app::capture::check_adapter().map_err(CliError::failure)?;
+        let loaded = cli::run::load_with_overrides(&self.scene, &self.set)?;
+        let compare = (!self.compare.is_empty()).then_some(self.compare.as_slice());
+        repose::app::sim::Simulation::new(loaded, compare)
+            .map_err(|e| CliError::input(e.to_string()))
+    }
+}
+
+#[cfg(feature = "gui")]
+fn screenshot(a: ShotArgs) -> Result<(), CliError> {
+    use repose::app::capture;
+    let opts = a.render.options()?;
     if !(a.at >= 0.0 && a.at.is_finite()) {
         return Err(CliError::input(format!(
             "--at: expected a time ≥ 0, found {}",
@@ -272,22 +351,62 @@ fn screenshot(a: ShotArgs) -> Result<(), CliError> {
             a.out.display()
         )));
     }
-    capture::check_adapter().map_err(CliError::failure)?;
-    let loaded = cli::run::load_with_overrides(&a.scene, &a.set)?;
-    let compare = (!a.compare.is_empty()).then_some(a.compare.as_slice());
-    let mut sim = Simulation::new(loaded, compare).map_err(|e| CliError::input(e.to_string()))?;
+    let mut sim = a.render.simulation()?;
     sim.run_to(a.at).map_err(CliError::failure)?;
-    let opts = capture::CaptureOptions {
-        out: a.out.clone(),
-        field,
-        size,
-        view,
-        ui: a.ui,
-        reduced_mesh: a.reduced_mesh,
-    };
-    capture::capture(sim, &opts).map_err(CliError::failure)?;
+    capture::capture(sim, &opts, &a.out).map_err(CliError::failure)?;
     println!("wrote {}", a.out.display());
     Ok(())
+}
+
+#[cfg(feature = "gui")]
+fn record(a: RecordArgs) -> Result<(), CliError> {
+    use repose::app::capture;
+    use repose::output::clip::ClipWriter;
+    use std::io::Write;
+    let opts = a.render.options()?;
+    let times = cli::record::frame_times(a.from, a.to, a.fps).map_err(CliError::input)?;
+    // The clip's kind, ffmpeg and the folder are checked before anything is simulated.
+    let mut clip = ClipWriter::create(&a.out, a.fps).map_err(CliError::input)?;
+    let sim = a.render.simulation()?;
+    let n = times.len();
+    let start = std::time::Instant::now();
+    let quiet = a.quiet;
+    capture::capture_frames(sim, &opts, &times, |k, img| {
+        clip.push(&img)?;
+        if !quiet {
+            let mut e = std::io::stderr();
+            let _ = write!(
+                e,
+                "\rrecording: frame {}/{n}, t = {:.4} s, {:.1} s elapsed",
+                k + 1,
+                times[k],
+                start.elapsed().as_secs_f64()
+            );
+            let _ = e.flush();
+        }
+        Ok(())
+    })
+    .map_err(CliError::failure)?;
+    if !quiet {
+        eprintln!();
+    }
+    let s = clip.finish().map_err(CliError::failure)?;
+    println!(
+        "wrote {} ({} frames, {}x{}, {} fps of simulated time)",
+        s.path.display(),
+        s.frames,
+        s.size.0,
+        s.size.1,
+        a.fps
+    );
+    Ok(())
+}
+
+#[cfg(not(feature = "gui"))]
+fn record(_a: RecordArgs) -> Result<(), CliError> {
+    Err(CliError::input(
+        "repose was built without the `gui` feature: recording needs it",
+    ))
 }
 
 #[cfg(not(feature = "gui"))]
@@ -406,6 +525,7 @@ fn main() -> ExitCode {
         }
         Some(Command::Gui(args)) => gui(args),
         Some(Command::Screenshot(args)) => screenshot(args),
+        Some(Command::Record(args)) => record(args),
         None => gui(GuiArgs::default()),
     };
     match result {

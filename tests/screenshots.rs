@@ -274,3 +274,227 @@ fn the_comparison_catches_a_moved_mass_and_a_changed_colour_map() {
         );
     }
 }
+
+/// The scene of the recorded clips (a pour lesson scene can take its place).
+const CLIP_SCENE: &str = "test5-parabola-45-2d.ron";
+
+/// `repose record SCENE ARGS --out OUT` with `path` as the PATH (None: this one's).
+fn record(scene: &Path, args: &[&str], out: &Path, path: Option<&str>) -> std::process::Output {
+    let xdg = tempfile::tempdir().unwrap();
+    let mut c = Command::new(env!("CARGO_BIN_EXE_repose"));
+    c.arg("record")
+        .arg(scene)
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .env("XDG_RUNTIME_DIR", xdg.path());
+    if let Some(p) = path {
+        c.env("PATH", p);
+    }
+    c.output().unwrap()
+}
+
+fn on_path(program: &str) -> bool {
+    std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(program).is_file()))
+}
+
+/// Files in `dir`, sorted.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    names
+}
+
+/// A clip of `scene` from 0 to 0.2 s at 10 frames a second, 160 × 120: three frames, each
+/// the state at its time (the last one matches `repose screenshot --at 0.2` within the
+/// golden images' tolerance; a frame late or early would be the mass 0.1 s away, which the
+/// comparison catches at 20 ms), as PNG frames, as a GIF and, where ffmpeg is, as an MP4.
+fn check_clip(scene: &Path) {
+    let tmp = tempfile::tempdir().unwrap();
+    let args = [
+        "--from", "0", "--to", "0.2", "--fps", "10", "--size", "160x120",
+    ];
+    let frames = tmp.path().join("frames");
+    let o = record(scene, &args, &frames, None);
+    assert!(
+        o.status.success(),
+        "record failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("frame 3/3"),
+        "no progress line"
+    );
+    assert_eq!(
+        listing(&frames),
+        ["frame-00000.png", "frame-00001.png", "frame-00002.png"]
+    );
+    let last = image::open(frames.join("frame-00002.png"))
+        .unwrap()
+        .to_rgb8();
+    let shot = render(
+        scene.to_str().unwrap(),
+        &["--at", "0.2", "--size", "160x120"],
+        &tmp.path().join("shot.png"),
+    );
+    let (f, max, _) = compare(&shot, &last);
+    eprintln!(
+        "last frame vs screenshot: {:.4} % pixels differ, max {max}",
+        100.0 * f
+    );
+    assert!(
+        matches(f),
+        "the last frame is not the state at 0.2 s: {:.3} % differ",
+        100.0 * f
+    );
+    let first = image::open(frames.join("frame-00000.png"))
+        .unwrap()
+        .to_rgb8();
+    assert!(!matches(compare(&first, &last).0), "the frames do not move");
+
+    let gif_path = tmp.path().join("clip.gif");
+    let o = record(scene, &args, &gif_path, None);
+    assert!(
+        o.status.success(),
+        "record failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let mut dec = gif::Decoder::new(std::fs::File::open(&gif_path).unwrap()).unwrap();
+    assert_eq!((dec.width(), dec.height()), (160, 120));
+    let mut delays = Vec::new();
+    while let Some(f) = dec.read_next_frame().unwrap() {
+        delays.push(f.delay);
+    }
+    assert_eq!(delays, [10, 10, 10], "three frames of 1/10 s");
+
+    if on_path("ffmpeg") && on_path("ffprobe") {
+        let mp4 = tmp.path().join("clip.mp4");
+        let o = record(scene, &args, &mp4, None);
+        assert!(
+            o.status.success(),
+            "record failed: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let p = Command::new("ffprobe")
+            .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
+            .args([
+                "-show_entries",
+                "stream=width,height,nb_read_frames,pix_fmt",
+            ])
+            .args(["-of", "csv=p=0"])
+            .arg(&mp4)
+            .output()
+            .unwrap();
+        assert_eq!(
+            String::from_utf8_lossy(&p.stdout).trim(),
+            "160,120,yuv420p,3"
+        );
+    } else {
+        eprintln!("no ffmpeg/ffprobe on the PATH: the MP4 is not checked");
+    }
+    let left = listing(tmp.path());
+    assert!(left.iter().all(|n| !n.contains("partial")), "{left:?}");
+}
+
+#[test]
+fn a_recorded_clip_has_its_frames_at_their_times() {
+    if !can_render() {
+        return;
+    }
+    check_clip(&scene_path(CLIP_SCENE));
+}
+
+#[test]
+fn a_failing_ffmpeg_is_reported_with_its_message_and_leaves_no_clip() {
+    if !can_render() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let bin = tmp.path().join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    let fake = bin.join("ffmpeg");
+    std::fs::write(
+        &fake,
+        "#!/bin/sh\necho 'Unknown encoder libx264' >&2\nexit 1\n",
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!("{}:/usr/bin:/bin", bin.display());
+    let out = tmp.path().join("clip.mp4");
+    let args = ["--to", "0.1", "--size", "64x48"];
+    let o = record(&scene_path(CLIP_SCENE), &args, &out, Some(&path));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("ffmpeg failed") && err.contains("Unknown encoder libx264"),
+        "{err}"
+    );
+    assert_eq!(listing(tmp.path()), ["bin"]);
+}
+
+#[test]
+fn bad_record_input_fails_clearly_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("file"), "x").unwrap();
+    let scene = scene_path(CLIP_SCENE);
+    let gif = tmp.path().join("c.gif");
+    let cases: &[(&[&str], PathBuf, &str)] = &[
+        (
+            &["--from", "1", "--to", "0.5"],
+            gif.clone(),
+            "--to: expected a time ≥ the start time 1",
+        ),
+        (
+            &["--to", "1", "--fps", "0"],
+            gif.clone(),
+            "--fps: expected a number of frames per second > 0",
+        ),
+        (
+            &["--to", "1", "--fps", "-5"],
+            gif.clone(),
+            "--fps: expected",
+        ),
+        (
+            &["--to", "1"],
+            tmp.path().join("c.avi"),
+            "unknown kind of clip '.avi'",
+        ),
+        (
+            &["--to", "1"],
+            tmp.path().join("file").join("c.gif"),
+            "cannot",
+        ),
+        (
+            &["--to", "1", "--view", "sideways"],
+            gif.clone(),
+            "--view: expected overview, side, top, closeup or opening",
+        ),
+    ];
+    for (args, out, expected) in cases {
+        let o = record(&scene, args, out, None);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(expected),
+            "{args:?}: expected '{expected}' in: {err}"
+        );
+    }
+    // An MP4 without ffmpeg says what to do.
+    let o = record(
+        &scene,
+        &["--to", "1"],
+        &tmp.path().join("c.mp4"),
+        Some("/nonexistent"),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("needs ffmpeg, which is not on the PATH"),
+        "{err}"
+    );
+    assert_eq!(listing(tmp.path()), ["file"]);
+}

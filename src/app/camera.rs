@@ -56,10 +56,20 @@ pub enum View {
     Top,
     /// The overview direction, framing the material rather than the whole domain.
     Closeup,
+    /// What the window opens on: the material framed (the bed where nothing is wet), seen
+    /// as in [`View::Closeup`] for a 2D scene and from the side, along its profile, for a
+    /// 1D one ([`View::resolve`]).
+    Opening,
 }
 
 impl View {
-    pub const ALL: [View; 4] = [View::Overview, View::Side, View::Top, View::Closeup];
+    pub const ALL: [View; 5] = [
+        View::Overview,
+        View::Side,
+        View::Top,
+        View::Closeup,
+        View::Opening,
+    ];
 
     pub fn parse(s: &str) -> Option<View> {
         View::ALL.into_iter().find(|v| v.name() == s)
@@ -71,13 +81,36 @@ impl View {
             View::Side => "side",
             View::Top => "top",
             View::Closeup => "closeup",
+            View::Opening => "opening",
         }
     }
 
-    /// Sets the viewing direction of `orbit` (after it has been fitted).
+    /// The names, for messages: `overview, side, top, closeup or opening`.
+    pub fn names() -> String {
+        let n: Vec<&str> = View::ALL.iter().map(|v| v.name()).collect();
+        format!("{} or {}", n[..n.len() - 1].join(", "), n[n.len() - 1])
+    }
+
+    /// Whether this view frames the material rather than the whole domain.
+    pub fn frames_material(self) -> bool {
+        matches!(self, View::Closeup | View::Opening)
+    }
+
+    /// The view itself, [`View::Opening`] made concrete: [`View::Closeup`] for a 2D scene,
+    /// the side direction (framing the material) for a 1D one, whose profile it shows.
+    pub fn resolve(self, two_d: bool) -> View {
+        match self {
+            View::Opening if two_d => View::Closeup,
+            View::Opening => View::Side,
+            v => v,
+        }
+    }
+
+    /// Sets the viewing direction of `orbit` (after it has been fitted); [`View::Opening`]
+    /// needs [`View::resolve`] first (alone it looks as the overview does).
     pub fn apply(self, orbit: &mut Orbit) {
         let (yaw, pitch) = match self {
-            View::Overview | View::Closeup => (-0.6, 0.52),
+            View::Overview | View::Closeup | View::Opening => (-0.6, 0.52),
             View::Side => (0.0, 0.05),
             View::Top => (0.0, 1.5607),
         };

@@ -4,15 +4,17 @@
 //!
 //! ```text
 //! ReposePlugin (here)  SimulationPlugin + ViewPlugin + InteractionPlugin + UiPlugin
+//!                      + RecordPlugin
 //!   sim.rs             SimulationPlugin   Simulation: the runs, stepped in FixedUpdate
 //!   view.rs            ViewPlugin         camera, lights, mesh entities (ViewSync);
 //!                                         Controls, Orbit, Drawn, CaptureTarget
 //!   interaction.rs     InteractionPlugin  mouse and keys; carries out PendingRequests
 //!   ui.rs              UiPlugin           the egui panels and their camera; FrameTime
+//!   record.rs          RecordPlugin       the Record button: the window into a clip
 //! stats.rs             StatsPlugin        the --stats lines and --quit-after
 //! window.rs            run_gui            repose gui: the window around ReposePlugin
-//! capture.rs           capture            repose screenshot: Simulation-, View- and
-//!                                         UiPlugin rendered into an image
+//! capture.rs           capture            repose screenshot and record: Simulation-,
+//!                                         View- and UiPlugin rendered into images
 //! ```
 //!
 //! Beside them, plain data and functions: [`controls`] (what the user chose and asked
@@ -21,7 +23,7 @@
 //!
 //! ```text
 //! window → ReposePlugin (this file), stats      capture → ui, view
-//! ui → view       interaction → view            view → sim       stats → sim
+//! ui → view, record   interaction → view        view → sim       stats, record → sim
 //! any of them → controls, camera, meshes, colormap (which use no plugin's file)
 //! sim → no other file of the app
 //! ```
@@ -37,6 +39,7 @@ pub mod colormap;
 pub mod controls;
 pub mod interaction;
 pub mod meshes;
+pub mod record;
 pub mod sim;
 pub mod stats;
 pub mod ui;
@@ -46,16 +49,24 @@ pub mod window;
 use bevy::prelude::*;
 
 use interaction::InteractionPlugin;
+use record::RecordPlugin;
 use sim::SimulationPlugin;
 use ui::UiPlugin;
 use view::ViewPlugin;
 
 /// Everything of the interactive app but the window and the renderer: the stepping, the 3D
-/// view, the mouse and keys, and the panels (these need bevy_egui's `EguiPlugin`).
+/// view, the mouse and keys, the panels (these need bevy_egui's `EguiPlugin`) and the
+/// Record button's recordings.
 pub struct ReposePlugin;
 
 impl Plugin for ReposePlugin {
     fn build(&self, app: &mut App) {
-        app.add_plugins((SimulationPlugin, ViewPlugin, InteractionPlugin, UiPlugin));
+        app.add_plugins((
+            SimulationPlugin,
+            ViewPlugin,
+            InteractionPlugin,
+            UiPlugin,
+            RecordPlugin,
+        ));
     }
 }

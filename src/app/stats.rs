@@ -1,9 +1,11 @@
 //! The stats logger ([`StatsPlugin`], `repose gui --stats --quit-after`): once a second, the
 //! rates of the running app on standard output as CSV ([`STATS_HEADER`]), and the close of
-//! the app after `quit_after` seconds of wall time.
+//! the app after `quit_after` seconds of wall time (a recording of the Record button
+//! finished first).
 
 use bevy::prelude::*;
 
+use super::record::Recorder;
 use super::sim::Simulation;
 
 /// Once a second, the rates of the running app on standard output, as CSV: what the panel
@@ -40,7 +42,12 @@ impl Plugin for StatsPlugin {
     }
 }
 
-fn log_stats(mut log: ResMut<StatsLog>, sim: Res<Simulation>, mut exit: MessageWriter<AppExit>) {
+fn log_stats(
+    mut log: ResMut<StatsLog>,
+    sim: Res<Simulation>,
+    recorder: Option<ResMut<Recorder>>,
+    mut exit: MessageWriter<AppExit>,
+) {
     log.window.1 += 1;
     let elapsed = log.window.0.elapsed().as_secs_f64();
     if elapsed >= 1.0 {
@@ -60,6 +67,13 @@ fn log_stats(mut log: ResMut<StatsLog>, sim: Res<Simulation>, mut exit: MessageW
         .quit_after
         .is_some_and(|q| log.start.elapsed().as_secs_f64() >= q)
     {
+        // A recording is stopped first, and the app closes once its clip is written.
+        if let Some(mut rec) = recorder
+            && rec.is_recording()
+        {
+            rec.wanted = false;
+            return;
+        }
         exit.write(AppExit::Success);
     }
 }

@@ -1,7 +1,8 @@
 //! The egui panels ([`UiPlugin`]): scene, playback, model, correction (all of Table 1),
 //! friction law with its parameters in degrees, numerics, view (field and colour bar),
-//! plots. The panels have a camera of their own, drawn over the 3D view, and give the 3D
-//! camera the part of the window they leave free. Each panel is a plain function of
+//! plots, and the Record button's section ([`super::record`]). The panels have a camera of
+//! their own, drawn over the 3D view, and give the 3D camera the part of the window they
+//! leave free. Each panel is a plain function of
 //! `(ui, &mut state)`, tested with egui_kittest without Bevy; [`ui_system`] lays them out.
 //! Values the panels change are read from the runs' scenes and written through
 //! [`Simulation`]'s setters.
@@ -19,6 +20,7 @@ use super::camera::MainCamera;
 use super::colormap::{self, Map};
 use super::controls::{Controls, PendingRequests, Requests};
 use super::meshes::{self, Field, Range, auto_range, threshold_counts};
+use super::record::{Recorder, record_ui};
 use super::sim::Simulation;
 use super::view::CaptureTarget;
 use crate::physics::correction::Correction;
@@ -116,6 +118,7 @@ pub fn ui_system(
     mut pending: ResMut<PendingRequests>,
     mut frame: ResMut<FrameTime>,
     time: Res<Time<Real>>,
+    mut recorder: Option<ResMut<Recorder>>,
 ) -> Result {
     if !frame.frozen {
         let ms = time.delta_secs_f64() * 1e3;
@@ -179,6 +182,12 @@ pub fn ui_system(
                             };
                         }
                     });
+                if let Some(rec) = recorder.as_deref_mut() {
+                    ui.separator();
+                    egui::CollapsingHeader::new("Record")
+                        .default_open(true)
+                        .show(ui, |ui| record_ui(ui, rec));
+                }
             });
         });
     if controls.show_plots {

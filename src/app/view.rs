@@ -8,7 +8,7 @@ use bevy::asset::RenderAssetUsages;
 use bevy::mesh::{Indices, PrimitiveTopology};
 use bevy::prelude::*;
 
-use super::camera::{MainCamera, Orbit};
+use super::camera::{MainCamera, Orbit, View};
 use super::controls::Controls;
 use super::meshes::{self, MeshData};
 use super::sim::{Run, Simulation};
@@ -93,6 +93,8 @@ pub struct RunMesh {
 #[derive(Resource, Default)]
 pub struct Drawn {
     generation: Option<u64>,
+    /// The scene file of the first run the camera was last framed on ([`View::Opening`]).
+    framed_scene: Option<String>,
     version: u64,
     controls: Option<Controls>,
 }
@@ -134,6 +136,19 @@ pub fn fit_mass(sim: &Simulation, orbit: &mut Orbit) {
     fit_with(sim, orbit, |r| {
         meshes::mass_bounds(&r.solver, r.loaded.scene.wet_threshold)
     });
+}
+
+/// Frames `view`: fits the material ([`View::frames_material`]) or the domain of every
+/// run, then looks from the view's direction ([`View::Opening`]: from the side when every
+/// run is 1D).
+pub fn frame(sim: &Simulation, orbit: &mut Orbit, view: View) {
+    if view.frames_material() {
+        fit_mass(sim, orbit);
+    } else {
+        fit(sim, orbit);
+    }
+    let two_d = sim.runs.iter().any(|r| r.solver.grid.is_2d());
+    view.resolve(two_d).apply(orbit);
 }
 
 fn fit_with(sim: &Simulation, orbit: &mut Orbit, bounds: impl Fn(&Run) -> ([f32; 3], [f32; 3])) {
@@ -222,8 +237,11 @@ fn sync_meshes(
                 },
             ));
         }
-        if drawn.generation.is_none() {
-            fit_mass(&sim, &mut orbit);
+        // A scene opened (the first, or another from the panel): the opening view.
+        let file = sim.runs.first().map(|r| r.loaded.file.clone());
+        if file.is_some() && drawn.framed_scene != file {
+            frame(&sim, &mut orbit, View::Opening);
+            drawn.framed_scene = file;
         }
         drawn.generation = Some(sim.generation);
         drawn.version = sim.version;

@@ -10,6 +10,7 @@ use bevy_egui::EguiPlugin;
 
 use super::ReposePlugin;
 use super::controls::Controls;
+use super::record::Recorder;
 use super::sim::Simulation;
 use super::stats::StatsPlugin;
 
@@ -26,6 +27,8 @@ pub struct GuiOptions {
     pub stats: bool,
     /// Close the window after this many seconds of wall time.
     pub quit_after: Option<f64>,
+    /// Record the window into this clip from the start, as the Record button does.
+    pub record: Option<std::path::PathBuf>,
 }
 
 /// Opens the window on `scene` and runs until closed.
@@ -53,7 +56,8 @@ pub fn run_gui(scene: &Path, opts: GuiOptions) -> ExitCode {
     if let Some(e) = &sim.error {
         eprintln!("error: {e}");
     }
-    sim.playing = opts.play && sim.error.is_none();
+    // With --record, playing starts with the recording (after the window's first frames).
+    sim.playing = opts.play && opts.record.is_none() && sim.error.is_none();
     let mut app = App::new();
     app.add_plugins(DefaultPlugins.set(WindowPlugin {
         primary_window: Some(Window {
@@ -68,6 +72,13 @@ pub fn run_gui(scene: &Path, opts: GuiOptions) -> ExitCode {
     .insert_resource(sim)
     .insert_resource(controls)
     .add_plugins(ReposePlugin);
+    if let Some(path) = opts.record {
+        let mut rec = app.world_mut().resource_mut::<Recorder>();
+        rec.path = path.display().to_string();
+        rec.wanted = true;
+        rec.warm_up = super::record::WARM_UP_FRAMES;
+        rec.play_on_start = opts.play;
+    }
 
     if opts.stats || opts.quit_after.is_some() {
         app.add_plugins(StatsPlugin {

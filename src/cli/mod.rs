@@ -1,10 +1,12 @@
 //! The `repose` command's subcommands, as library functions so that tests can call them:
 //! [`run`] (headless simulation of a scene), [`bench`] (cell updates per second), [`sweep`]
 //! (many runs of a scene, or their command lines), [`collect`] (a sweep's summary and maps)
-//! and [`reproduce`] (the paper's section 5: claims table, figures, report).
+//! [`reproduce`] (the paper's section 5: claims table, figures, report) and [`record`]
+//! (the times of a clip's frames; the rendering is the app's).
 
 pub mod bench;
 pub mod collect;
+pub mod record;
 pub mod reproduce;
 pub mod run;
 pub mod sweep;

@@ -5,6 +5,8 @@
 
 pub mod asc;
 pub mod checkpoint;
+#[cfg(feature = "gui")]
+pub mod clip;
 pub mod record;
 pub mod vtk;
 
