@@ -156,6 +156,8 @@ fn record_frames(mut commands: Commands, mut rec: ResMut<Recorder>, mut sim: Res
                 }
             }
             Err(e) => {
+                // In the panel, and on standard error for `repose gui --record`.
+                eprintln!("error: {e}");
                 rec.wanted = false;
                 rec.status = e;
             }
