@@ -179,7 +179,7 @@ fn collect_writes_one_row_per_run_and_maps_across_2d_runs() {
     assert_eq!(
         lines.next().unwrap(),
         "run,scene,cells,delta0,correction,stop_time,front,rear,runout,deposit_area,\
-         deposit_volume,max_speed,mass_error"
+         deposit_volume,max_speed,mass_error,stop_time_rest,stop_time_front"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 4);

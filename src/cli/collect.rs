@@ -24,8 +24,8 @@ pub struct CollectReport {
 }
 
 /// The header of `summary.csv` after the folder and parameter columns.
-pub const FIGURES: &str =
-    "stop_time,front,rear,runout,deposit_area,deposit_volume,max_speed,mass_error";
+pub const FIGURES: &str = "stop_time,front,rear,runout,deposit_area,deposit_volume,max_speed,mass_error,\
+     stop_time_rest,stop_time_front";
 
 /// Collects `dir`.
 pub fn collect(dir: &Path, quiet: bool) -> Result<CollectReport, CliError> {
@@ -89,6 +89,8 @@ pub fn collect(dir: &Path, quiet: bool) -> Result<CollectReport, CliError> {
                     m.deposit_volume,
                     m.max_speed,
                     m.mass_error,
+                    m.stop_time_rest,
+                    m.stop_time_front,
                 ]
                 .map(|v| num(round12(v))),
             );

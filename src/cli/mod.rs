@@ -7,6 +7,7 @@ pub mod bench;
 pub mod collect;
 pub mod reproduce;
 pub mod run;
+pub mod stopwatch;
 pub mod sweep;
 
 /// An error that ends a command, with the exit code it should give.

@@ -91,6 +91,10 @@ pub struct RunSummary {
     /// below [`STOPPED`] × its peak (checked every [`STOP_CHECK_EVERY`] steps and at each
     /// output time); `None` if it did not.
     pub stop_time: Option<f64>,
+    /// Since when every wet cell is at rest, and since when the front moves slower than
+    /// 1 cm/s (`cli::stopwatch`); `None` if not at the end.
+    pub stop_time_rest: Option<f64>,
+    pub stop_time_front: Option<f64>,
     /// The peak kinetic energy and its time.
     pub peak: (f64, f64),
     /// Why the run ended, and when.
@@ -100,32 +104,12 @@ pub struct RunSummary {
     pub max_speed: f64,
 }
 
-/// The fraction of its peak kinetic energy below which a run counts as stopped.
-pub const STOPPED: f64 = 1e-3;
+pub use super::stopwatch::STOPPED;
+use super::stopwatch::StopWatch;
 
 /// Steps between two checks of the kinetic energy (a check costs a pass over the cells,
 /// 6 % of a 2D first-order step when done every step).
 pub const STOP_CHECK_EVERY: u64 = 4;
-
-/// Tracks the kinetic energy after every step to find when the flow stops.
-#[derive(Clone, Copy, Debug, Default)]
-struct StopWatch {
-    peak: (f64, f64),
-    below_since: Option<f64>,
-}
-
-impl StopWatch {
-    fn record(&mut self, t: f64, ke: f64) {
-        if ke > self.peak.0 {
-            self.peak = (ke, t);
-        }
-        if ke < STOPPED * self.peak.0 {
-            self.below_since.get_or_insert(t);
-        } else {
-            self.below_since = None;
-        }
-    }
-}
 
 /// ∑ ½ volume · speed² over the domain.
 fn kinetic_energy(s: &crate::solver::Solver) -> f64 {
@@ -377,14 +361,7 @@ fn checkpoint_of(
             "scalars".to_string(),
             vec![s.time(), s.steps as f64, s.outflow, s.last_dt, amax, smax],
         ),
-        (
-            "watch".into(),
-            vec![
-                watch.peak.0,
-                watch.peak.1,
-                watch.below_since.unwrap_or(f64::NAN),
-            ],
-        ),
+        ("watch".into(), watch.to_array()),
         (
             "diagnostics".into(),
             diagnostics
@@ -431,7 +408,7 @@ struct Resumed {
 fn restore(c: &Checkpoint, s: &mut Solver, grids: bool) -> Result<Resumed, String> {
     let sc = c.array("scalars")?;
     let w = c.array("watch")?;
-    if sc.len() != 6 || w.len() != 3 {
+    if sc.len() != 6 {
         return Err("the checkpoint's scalars are incomplete".into());
     }
     let state = State {
@@ -493,10 +470,7 @@ fn restore(c: &Checkpoint, s: &mut Solver, grids: bool) -> Result<Resumed, Strin
         })
         .collect();
     Ok(Resumed {
-        watch: StopWatch {
-            peak: (w[0], w[1]),
-            below_since: (!w[2].is_nan()).then_some(w[2]),
-        },
+        watch: StopWatch::from_array(w)?,
         diagnostics,
         peaks,
         pvd,
@@ -681,7 +655,7 @@ fn run_from(
                     let message = not_finite(&solver);
                     return Err(fail(&mut solver, last_good, false, &diagnostics, message));
                 }
-                watch.record(solver.time(), ke);
+                watch.record(&solver, ke, scene.wet_threshold);
                 if solver.steps.is_multiple_of(LAST_GOOD_EVERY) {
                     last_good.take(&solver);
                 }
@@ -822,6 +796,8 @@ fn run_from(
         set: opts.set.clone(),
         t_end,
         stop_time: watch.below_since.unwrap_or(f64::NAN),
+        stop_time_rest: watch.rest_since.unwrap_or(f64::NAN),
+        stop_time_front: watch.front_since.unwrap_or(f64::NAN),
         peak_kinetic_energy: watch.peak.0,
         peak_time: watch.peak.1,
         max_speed,
@@ -873,6 +849,16 @@ fn run_from(
             ),
             None => {}
         }
+        let when = |o: Option<f64>| {
+            o.map_or("not by the end".to_string(), |t| {
+                format!("from t = {t:.4} s")
+            })
+        };
+        println!(
+            "every wet cell at rest {}; front slower than 1 cm/s {}",
+            when(watch.rest_since),
+            when(watch.front_since)
+        );
         if !rules.is_empty() {
             println!("stopped at t = {} s: {}", solver.time(), reason.describe());
         }
@@ -880,6 +866,8 @@ fn run_from(
     }
     Ok(RunSummary {
         stop_time: watch.below_since,
+        stop_time_rest: watch.rest_since,
+        stop_time_front: watch.front_since,
         peak: watch.peak,
         reason,
         t_final: solver.time(),

@@ -25,6 +25,10 @@ pub struct RunRecord {
     pub t_end: f64,
     /// When the kinetic energy fell for good below 0.1 % of its peak (NaN: it did not).
     pub stop_time: f64,
+    /// Since when every wet cell is at rest (NaN: not at the end).
+    pub stop_time_rest: f64,
+    /// Since when the front moves slower than 1 cm/s (NaN: not at the end).
+    pub stop_time_front: f64,
     pub peak_kinetic_energy: f64,
     pub peak_time: f64,
     /// Largest speed over the run (checked with the kinetic energy).
@@ -49,6 +53,8 @@ impl RunRecord {
             for (k, v) in [
                 ("t_end", self.t_end),
                 ("stop_time", self.stop_time),
+                ("stop_time_rest", self.stop_time_rest),
+                ("stop_time_front", self.stop_time_front),
                 ("peak_kinetic_energy", self.peak_kinetic_energy),
                 ("peak_time", self.peak_time),
                 ("max_speed", self.max_speed),
@@ -70,6 +76,8 @@ impl RunRecord {
             .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
         let mut r = RunRecord {
             stop_time: f64::NAN,
+            stop_time_rest: f64::NAN,
+            stop_time_front: f64::NAN,
             ..Default::default()
         };
         for (n, line) in text.lines().enumerate().skip(1) {
@@ -86,6 +94,8 @@ impl RunRecord {
                 "set" => r.set.push(v.to_string()),
                 "t_end" => r.t_end = f()?,
                 "stop_time" => r.stop_time = f()?,
+                "stop_time_rest" => r.stop_time_rest = f()?,
+                "stop_time_front" => r.stop_time_front = f()?,
                 "peak_kinetic_energy" => r.peak_kinetic_energy = f()?,
                 "peak_time" => r.peak_time = f()?,
                 "max_speed" => r.max_speed = f()?,

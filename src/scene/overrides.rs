@@ -12,6 +12,7 @@
 //! | `t_end` | end time, s |
 //! | `order` | 1 or 2 |
 //! | `theta` | slope of the reference plane, degrees (RPθ scenes) |
+//! | `z0` | elevation of the reference plane at X = 0, m (RPθ scenes): z = z0 + X tanθ |
 //! | `curvature` | `true` or `false`: 𝓗 in the friction's bed pressure (general-topography scenes) |
 //! | `gravity`, `wet_threshold` | m/s², m |
 //! | `output_every` | DT: output times DT, 2 DT, … before the scene's end time, instead of its `outputs` (set `t_end` first) |
@@ -35,6 +36,7 @@ pub const KEYS: &[&str] = &[
     "t_end",
     "order",
     "theta",
+    "z0",
     "curvature",
     "gravity",
     "wet_threshold",
@@ -145,6 +147,14 @@ pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
             }
             Model::Topography { .. } => {
                 return Err("--set theta applies to reference-plane scenes; this scene uses the general-topography model".into());
+            }
+        },
+        "z0" => match scene.model {
+            Model::ReferencePlane { theta, .. } => {
+                scene.model = Model::ReferencePlane { theta, z0: num()? }
+            }
+            Model::Topography { .. } => {
+                return Err("--set z0 applies to reference-plane scenes; this scene uses the general-topography model".into());
             }
         },
         "curvature" => match &mut scene.model {

@@ -1,5 +1,6 @@
 //! The figures of one finished run that `repose collect` puts in a row of `summary.csv`:
-//! stop time, front, rear and runout, deposit area and volume, maximum speed, mass error.
+//! stop time, front, rear and runout, deposit area and volume, maximum speed, mass error,
+//! and the stop times by the two other definitions (every wet cell at rest, front speed).
 //!
 //! Front and rear are the ends of the wet extent along X (cell centres with H above the
 //! run's wet threshold). The front is the downslope end: −X where the bed is lower at the
@@ -26,6 +27,10 @@ pub struct Metrics {
     pub max_speed: f64,
     /// (volume at the end + outflow − initial volume) / initial volume.
     pub mass_error: f64,
+    /// Since when every wet cell is at rest, and since when the front moves slower than
+    /// 1 cm/s (`cli::stopwatch`; NaN: not at the end).
+    pub stop_time_rest: f64,
+    pub stop_time_front: f64,
 }
 
 /// +1 when downslope is +X, −1 when it is −X (from the bed of the middle row).
@@ -79,5 +84,7 @@ pub fn of_cells(run: &RunFolder, cells: &Cells) -> Metrics {
         deposit_volume: d1.mass,
         max_speed,
         mass_error: (d1.mass + run.record.outflow - d0.mass) / d0.mass,
+        stop_time_rest: run.record.stop_time_rest,
+        stop_time_front: run.record.stop_time_front,
     }
 }
