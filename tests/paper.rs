@@ -86,6 +86,8 @@ fn test1_delta37_rear_rests_with_j_and_climbs_with_nc() {
         "RP45-NC t = 0.1: rear {} (from {})",
         d.x_max_wet, start.x_max_wet
     );
+    // Margin from this code's output, not the paper (which shows the climb in Fig. 8 without
+    // a number): measured 61.16 − 61.00 = 0.16 by t = 0.1 s (README, "What the tests check").
     assert!(
         d.x_max_wet > start.x_max_wet + 0.1,
         "RP45-NC rear should climb upslope: {}",
@@ -112,6 +114,8 @@ fn test1_delta30_both_rears_climb_nc_further() {
         );
         rears.push(d.x_max_wet);
     }
+    // Margins from this code's output (the paper's Fig. 7 gives the ordering, no numbers):
+    // measured at t = 0.25 s J 61.21, NC 61.66 (README, "What the tests check").
     assert!(
         rears[1] > rears[0] + 0.2,
         "NC rear {} should be well above J rear {}",
@@ -229,6 +233,8 @@ fn test5_delta37_rear_stops_with_j_and_climbs_with_nc() {
     eprintln!(
         "Test 5 centre-line rear at t = {times:?}: RP45-J {j:?}, RP45-NC {nc:?} (initial {x0})"
     );
+    // Margins from this code's output (Fig. 24 gives the behaviour, no numbers): measured J
+    // 20.975 → 21.275 (0.30) and NC 21.425, 21.725, 21.975 (README, "What the tests check").
     assert_eq!(j[0], j[2], "RP45-J rear should have stopped by t = 0.1");
     assert!(j[2] - x0 < 0.35, "RP45-J rear moved {}", j[2] - x0);
     assert!(
@@ -256,6 +262,9 @@ fn test6_delta58_j_moves_at_front_nc_at_rear() {
         eprintln!(
             "Test 6 RP20-{c} t = 0.05: moving cells front {front}, rear {rear} (crest X = {xc})"
         );
+        // The zero counts are the paper's claim (Fig. 26: only the front, or only the
+        // rear, moves); the 1000 cells are a floor under this code's output (measured 20 366
+        // and 8 032 cells, README), so that a few moving cells do not pass.
         if c == "J" {
             assert!(front > 1000 && rear == 0, "J: front {front} rear {rear}");
         } else {
@@ -305,6 +314,8 @@ fn test2_rp45_j_deposit_is_close_to_the_reference_and_nc_is_not() {
         nc.outflow,
         nc.mass() + nc.outflow
     );
+    // Margins from this code's output (Fig. 13 shows the deposits, no numbers): measured
+    // RP45-J 0.27 m from the reference, RP45-NC 6.5 m beyond it (README).
     assert!((fj - fr).abs() < 0.5, "RP45-J {fj} vs reference {fr}");
     assert!(fr - fnc > 5.0, "RP45-NC {fnc} vs reference {fr}");
     // The reference leaves nothing on the 45° face (δ0 = 30° < 45°).
@@ -344,47 +355,94 @@ fn test3_rear_stays_with_j_climbs_with_nc_and_j_front_is_ahead() {
         "Test 3 (H > 1 mm): highest rear over 0–2 s CURV-J {rj:.3}, CURV-NC {rnc:.3} \
          (initial 60.995); front at 6 s CURV-J {fj:.3}, CURV-NC {fnc:.3}"
     );
+    // Margins from this code's output (Figs. 18, 19 give the ordering, no numbers): measured
+    // rears 61.33 (J) and 63.21 (NC), fronts at 6 s 19.01 and 25.35 (README).
     assert!(rj - 61.0 < 0.5, "CURV-J rear climbed to {rj}");
     assert!(rnc - 61.0 > 1.5, "CURV-NC rear only at {rnc}");
     assert!(fj < fnc - 2.0, "fronts J {fj} NC {fnc}");
 }
 
-/// Test 8 (section 5.8) on the analytic chute, Coulomb δ0 = 30°: when RP40-J and RP40-NC
-/// stop (kinetic energy below 0.1 % of its peak) and how far they run. The experiment stops
-/// at 1.79 s; RP40-NC overshoots.
+/// Test 8 (section 5.8) on the Gray et al. (1999) rasters (regenerated: the 0.22 m cap, the
+/// channel axis at y = 0), RP40, Coulomb δ0 = 30°, at the scene's 335 × 101 cells: when
+/// RP40-J and RP40-NC stop, under the definitions of `cli::stopwatch`. The experiment
+/// stops at 1.79 s and so does the paper's RP40-J; this code does not reproduce it. The
+/// study of docs/test8-stop.md (scripts/test8-stop-study.sh: three grids, θ = −35°, −40°,
+/// −45°, z0 ± 0.1 m) measured, for RP40-J, the kinetic energy below 0.1 % of its peak from
+/// 2.50 s (2.48–2.53 over grids and placements), the front slower than 1 cm/s from 1.45 s
+/// (1.39–1.57), and never every wet cell at rest (a film drains down the 40°
+/// incline, which δ0 = 30° cannot hold); RP40-NC stops later by either definition and
+/// spreads further. The tolerances are the study's spreads, not the distance to 1.79 s.
 #[test]
 fn test8_rp40_stop_time_and_run_out() {
     use repose::cli::run::{RunOptions, run_loaded};
+    // From the study (docs/test8-stop.md), 335 × 101 cells, θ = −40°, z0 = 1.2589 m.
+    const STOP_KE_J: f64 = 2.496;
+    const STOP_FRONT_J: f64 = 1.453;
+    // The largest distance of a grid's (168 × 51, 670 × 202) or a placement's (θ = −35°,
+    // −45°; z0 ± 0.1 m) stop time from the scene's, rounded up: 0.037 s and 0.112 s.
+    const KE_SPREAD: f64 = 0.05;
+    const FRONT_SPREAD: f64 = 0.15;
     let go = |c: &str| {
-        let l = load(
-            "test8-gray99-rp40-analytic.ron",
-            &[&format!("correction={c}")],
-        );
+        let l = load("test8-gray99-rp40.ron", &[&format!("correction={c}")]);
         let out = tempfile::tempdir().unwrap();
         let opts = RunOptions {
-            scene: common::scene_path("test8-gray99-rp40-analytic.ron"),
-            until: Some(3.0),
+            scene: common::scene_path("test8-gray99-rp40.ron"),
+            until: Some(3.5),
             out: Some(out.path().to_path_buf()),
             quiet: true,
             ..Default::default()
         };
-        let sum = run_loaded(&l, &opts).unwrap();
-        let last = *sum.diagnostics.last().unwrap();
-        (sum.stop_time, last)
+        run_loaded(&l, &opts).unwrap()
     };
-    let ((tj, dj), (tnc, dnc)) = (go("J"), go("NC"));
+    let (j, nc) = (go("J"), go("NC"));
+    let (dj, dnc) = (
+        *j.diagnostics.last().unwrap(),
+        *nc.diagnostics.last().unwrap(),
+    );
     println!(
-        "Test 8 RP40 (analytic chute): J at rest from {tj:?} s, mass in the domain {:.4}; \
-         NC at rest from {tnc:?} s, mass in the domain {:.4} (initial 0.0410)",
-        dj.mass, dnc.mass
+        "Test 8 RP40 (rasters): J stops (KE) {:?} s, front {:?} s, every wet cell {:?}, front X {:.4}; \
+         NC stops (KE) {:?} s, front {:?} s, every wet cell {:?}, front X {:.4}; experiment 1.79 s",
+        j.stop_time,
+        j.stop_time_front,
+        j.stop_time_rest,
+        dj.x_max_wet,
+        nc.stop_time,
+        nc.stop_time_front,
+        nc.stop_time_rest,
+        dnc.x_max_wet
     );
-    let tj = tj.expect("RP40-J stops");
-    assert!(tj > 1.5 && tj < 3.0, "{tj}");
-    // NC runs past the end of the run-out (X = 2.3 m, x ≈ 2.8 m): a quarter of the mass leaves.
+    let tj = j.stop_time.expect("RP40-J stops (kinetic energy)");
+    let fj = j.stop_time_front.expect("RP40-J's front stops");
     assert!(
-        dj.mass > 0.99 * 0.0409 && dnc.mass < 0.9 * 0.0409,
-        "{} {}",
-        dj.mass,
-        dnc.mass
+        (tj - STOP_KE_J).abs() <= KE_SPREAD,
+        "RP40-J stops at {tj} s (KE)"
     );
+    assert!(
+        (fj - STOP_FRONT_J).abs() <= FRONT_SPREAD,
+        "RP40-J's front stops at {fj} s"
+    );
+    // The experiment's 1.79 s: this code's RP40-J stops (KE) 0.7 s later; recorded, so that
+    // a change that brings it closer is seen.
+    assert!(
+        tj - 1.79 > 0.5,
+        "RP40-J now stops at {tj} s: update docs/test8-stop.md"
+    );
+    // A film keeps draining down the incline: never every wet cell at rest.
+    assert!(j.stop_time_rest.is_none() && nc.stop_time_rest.is_none());
+    // NC stops after J by both definitions and its front goes further: J > 1 on the
+    // run-out (the plane descends, the bed does not) gives J more friction there.
+    let tnc = nc.stop_time.expect("RP40-NC stops (kinetic energy)");
+    let fnc = nc.stop_time_front.expect("RP40-NC's front stops");
+    assert!(
+        tnc > tj + 0.05 && fnc > fj + 0.2,
+        "J {tj} {fj}, NC {tnc} {fnc}"
+    );
+    assert!(
+        dnc.x_max_wet > dj.x_max_wet,
+        "fronts J {} NC {}",
+        dj.x_max_wet,
+        dnc.x_max_wet
+    );
+    // Walls on three sides and the run-out beyond the raster: no mass leaves.
+    assert!((dj.mass / j.diagnostics[0].mass - 1.0).abs() < 1e-12);
 }

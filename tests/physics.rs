@@ -65,6 +65,51 @@ mod exact_rest {
         }
     }
 
+    /// Pouliquen's threshold bracketed as the Coulomb ones are. In 1D a face between two
+    /// cells at rest is held when the Cartesian chord between their free-surface points is
+    /// at most as steep as μ_start(h̄_f) (C = |J|: |S_f|/|J_f| is the chord's slope, module
+    /// docs of `solver::rp`), so the mound rests exactly when tan δ3 ≥ max over faces of
+    /// (tan chord_f − T(h̄_f)), T(h) = (tan δ2 − tan δ1)/(1 + h/L) the thickness term of
+    /// μ_start. That threshold is computed from the built solver's cells (no run); the mound
+    /// must rest bit for bit 10 000 steps 0.01° above it and move 0.01° below it (the hold's
+    /// round-off allowance, 16 ε of the slope's terms, is far below 0.01°), orders 1 and 2.
+    /// On 20°, |∂X H| ≤ 0.15: the threshold is near 27°, between δ1 and δ2.
+    #[test]
+    fn pouliquen_1d_rests_just_above_and_moves_just_below_its_threshold() {
+        let mass = "Paraboloid(center: (5.0, 0.0), amplitude: 0.075, radius: 1.0)";
+        let law = |d3: f64| {
+            format!(
+                "Pouliquen(beta: 0.136, L: 0.00065, gamma: 0.001, delta1: 21.0, delta2: 30.7, delta3: {d3})"
+            )
+        };
+        let build =
+            |d3: f64, order: u8| solver_from(&mound_scene(LINE, 20.0, mass, &law(d3), order));
+        let s = build(25.0, 1);
+        let thickness_term = |h: f64| s.physics.friction.mu_start(h) - 25f64.to_radians().tan();
+        let h = &s.state.h;
+        let need = (0..s.grid.nx - 1)
+            .filter(|&i| h[i] > 0.0 || h[i + 1] > 0.0)
+            .map(|i| {
+                let (xl, zl, _) = s.point(i, 0, h[i]);
+                let (xr, zr, _) = s.point(i + 1, 0, h[i + 1]);
+                ((zr - zl) / (xr - xl)).abs() - thickness_term(0.5 * (h[i] + h[i + 1]))
+            })
+            .fold(f64::NEG_INFINITY, f64::max);
+        let d3 = need.atan().to_degrees();
+        eprintln!("Pouliquen mound on 20°: rests for δ3 ≥ {d3:.4}°");
+        assert!(d3 > 21.0 && d3 < 30.7, "threshold {d3}° outside [δ1, δ2]");
+        for order in [1, 2] {
+            assert_exact_rest(build(d3 + 0.01, order), 10_000);
+            let mut s = build(d3 - 0.01, order);
+            s.step(f64::INFINITY).unwrap();
+            let h0 = build(d3 - 0.01, order).state.h;
+            assert!(
+                s.moving.contains(&1) || s.state.h != h0,
+                "order {order}: at rest 0.01° below the threshold {d3}°"
+            );
+        }
+    }
+
     #[test]
     fn coulomb_and_pouliquen_2d() {
         // A 2D mound on 10°: |∇H| ≤ 0.15; the driving slope stays below 20°.
