@@ -61,6 +61,18 @@
 //!    criterion of a cell is therefore that of its faces: a cell at rest stays at rest
 //!    exactly when all its faces are held; a cell with one held face and one open face
 //!    feels the terms of the open face only (a one-sided criterion next to the hold).
+//!
+//!    **The discrete rest criterion**, written out (issue 16, item 2). A cell k at rest stays
+//!    at rest after a step exactly when the friction projection below cancels its momentum
+//!    residual: |R_q| ≤ μ_b C_k g_n H_k^{n+1} (per unit Δt). With every face held, R_q = 0
+//!    and this holds bit for bit. With one X face held and the other open (1D), R_q is the
+//!    open face's part alone: its momentum flux against the reconstructed pressure
+//!    p(h*_k) of the cell's side, over ΔX̂, and −½ g sinθ H_k. The continuum criterion is
+//!    centred, |g_n ∂X̂ζ + g sinθ| ≤ μ C g_n: the discrete one keeps the cell's whole
+//!    friction against half of the pressure and gravity terms, and acts one step late when
+//!    the neighbour beyond the open face starts to push (that neighbour's state enters the
+//!    face only once it moves). In 2D the same holds face by face. What this does to
+//!    releases that stop, by grid refinement: `docs/refinement.md`.
 //! 2. **Moving faces** (not held) exchange the hydrostatic-reconstruction HLL flux
 //!    (`solver::flux`) on the potential z = B̃: mass flux F_H, and normal momentum
 //!    F_n − p(h*_L) to L and F_n − p(h*_R) to R, p(h) = g_n h²/2, tangential momentum F_t.
