@@ -110,6 +110,73 @@ mod exact_rest {
         }
     }
 
+    /// The 2D Pouliquen mound's threshold bracketed: δ3* found by bisection to 0.001° on
+    /// whether one step from the pile changes anything (a state whose every face is held
+    /// does not change by a bit, and one with an open face exchanges mass or momentum), then
+    /// the pile must rest bit for bit 10 000 steps 0.01° above δ3* and move 0.01° below it.
+    /// δ3* cannot be below the threshold of the X faces of the centre row alone (their
+    /// tangential slope is zero by symmetry, so they are held exactly when the 1D criterion
+    /// of the test above holds), which is computed from the cells and checked.
+    #[test]
+    fn pouliquen_2d_rests_just_above_and_moves_just_below_its_threshold() {
+        let domain = "Plane(x: (3.5, 6.5), y: (-1.2, 1.2), cells: (60, 48))";
+        let mass = "Paraboloid(center: (5.0, 0.0), amplitude: 0.075, radius: 1.0)";
+        let build = |d3: f64| {
+            solver_from(&mound_scene(
+                domain,
+                20.0,
+                mass,
+                &format!(
+                    "Pouliquen(beta: 0.136, L: 0.00065, gamma: 0.001, delta1: 21.0, delta2: 30.7, delta3: {d3})"
+                ),
+                1,
+            ))
+        };
+        let changes = |d3: f64| {
+            let mut s = build(d3);
+            let h0 = s.state.h.clone();
+            s.step(f64::INFINITY).unwrap();
+            s.state.h != h0 || s.moving.contains(&1)
+        };
+        let (mut lo, mut hi) = (21.0, 30.0);
+        assert!(
+            changes(lo) && !changes(hi),
+            "the threshold is not in [21°, 30°]"
+        );
+        while hi - lo > 1e-3 {
+            let mid = 0.5 * (lo + hi);
+            if changes(mid) { lo = mid } else { hi = mid }
+        }
+        // The centre row's X faces alone.
+        let s = build(25.0);
+        let (g, h) = (&s.grid, &s.state.h);
+        let j = g.ny / 2;
+        let t = |h: f64| s.physics.friction.mu_start(h) - 25f64.to_radians().tan();
+        let row = (0..g.nx - 1)
+            .filter(|&i| h[g.idx(i, j)] > 0.0 || h[g.idx(i + 1, j)] > 0.0)
+            .map(|i| {
+                let (hl, hr) = (h[g.idx(i, j)], h[g.idx(i + 1, j)]);
+                let (xl, zl, _) = s.point(i, j, hl);
+                let (xr, zr, _) = s.point(i + 1, j, hr);
+                ((zr - zl) / (xr - xl)).abs() - t(0.5 * (hl + hr))
+            })
+            .fold(f64::NEG_INFINITY, f64::max)
+            .atan()
+            .to_degrees();
+        eprintln!(
+            "2D Pouliquen mound on 20°: rests for δ3 ≥ {hi:.4}° (centre row alone {row:.4}°)"
+        );
+        assert!(
+            hi >= row - 1e-3,
+            "threshold {hi}° below the centre row's {row}°"
+        );
+        assert_exact_rest(build(hi + 0.01), 10_000);
+        assert!(
+            changes(hi - 0.01),
+            "at rest 0.01° below the threshold {hi}°"
+        );
+    }
+
     #[test]
     fn coulomb_and_pouliquen_2d() {
         // A 2D mound on 10°: |∇H| ≤ 0.15; the driving slope stays below 20°.
