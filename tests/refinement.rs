@@ -66,7 +66,7 @@ fn run(case: &Case, (nx, ny): (usize, usize), order: u8) -> Outcome {
     let mut watch = StopWatch::default();
     while s.time() < case.t_end {
         s.step(case.t_end - s.time()).unwrap();
-        if s.steps % 4 == 0 || s.time() >= case.t_end {
+        if s.steps.is_multiple_of(4) || s.time() >= case.t_end {
             let ke = kinetic_energy(&s);
             watch.record(&s, ke, wet);
         }
