@@ -140,9 +140,14 @@ pub fn wet_rest_and_front_speed(s: &Solver, wet_threshold: f64) -> (bool, f64) {
     }
     let n = FRONT_CELLS;
     let front_column = |i: usize| (down >= 0.0 && i + n > hi) || (down <= 0.0 && i < lo + n);
+    // Only the columns within n of the wet extent's ends can be front columns.
+    let columns: Vec<usize> = (lo..=hi)
+        .filter(|&i| i < lo + n || i + n > hi)
+        .filter(|&i| front_column(i))
+        .collect();
     let mut front = 0.0f64;
     for j in 0..g.ny {
-        for i in (0..g.nx).filter(|&i| front_column(i)) {
+        for &i in &columns {
             let k = g.idx(i, j);
             if s.state.h[k] > wet_threshold {
                 front = front.max(s.speed(k));
