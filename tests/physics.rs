@@ -65,6 +65,118 @@ mod exact_rest {
         }
     }
 
+    /// Pouliquen's threshold bracketed as the Coulomb ones are. In 1D a face between two
+    /// cells at rest is held when the Cartesian chord between their free-surface points is
+    /// at most as steep as μ_start(h̄_f) (C = |J|: |S_f|/|J_f| is the chord's slope, module
+    /// docs of `solver::rp`), so the mound rests exactly when tan δ3 ≥ max over faces of
+    /// (tan chord_f − T(h̄_f)), T(h) = (tan δ2 − tan δ1)/(1 + h/L) the thickness term of
+    /// μ_start. That threshold is computed from the built solver's cells (no run); the mound
+    /// must rest bit for bit 10 000 steps 0.01° above it and move 0.01° below it (the hold's
+    /// round-off allowance, 16 ε of the slope's terms, is far below 0.01°), orders 1 and 2.
+    /// On 20°, |∂X H| ≤ 0.15: the threshold is near 27°, between δ1 and δ2.
+    #[test]
+    fn pouliquen_1d_rests_just_above_and_moves_just_below_its_threshold() {
+        let mass = "Paraboloid(center: (5.0, 0.0), amplitude: 0.075, radius: 1.0)";
+        let law = |d3: f64| {
+            format!(
+                "Pouliquen(beta: 0.136, L: 0.00065, gamma: 0.001, delta1: 21.0, delta2: 30.7, delta3: {d3})"
+            )
+        };
+        let build =
+            |d3: f64, order: u8| solver_from(&mound_scene(LINE, 20.0, mass, &law(d3), order));
+        let s = build(25.0, 1);
+        let thickness_term = |h: f64| s.physics.friction.mu_start(h) - 25f64.to_radians().tan();
+        let h = &s.state.h;
+        let need = (0..s.grid.nx - 1)
+            .filter(|&i| h[i] > 0.0 || h[i + 1] > 0.0)
+            .map(|i| {
+                let (xl, zl, _) = s.point(i, 0, h[i]);
+                let (xr, zr, _) = s.point(i + 1, 0, h[i + 1]);
+                ((zr - zl) / (xr - xl)).abs() - thickness_term(0.5 * (h[i] + h[i + 1]))
+            })
+            .fold(f64::NEG_INFINITY, f64::max);
+        let d3 = need.atan().to_degrees();
+        eprintln!("Pouliquen mound on 20°: rests for δ3 ≥ {d3:.4}°");
+        assert!(d3 > 21.0 && d3 < 30.7, "threshold {d3}° outside [δ1, δ2]");
+        for order in [1, 2] {
+            assert_exact_rest(build(d3 + 0.01, order), 10_000);
+            let mut s = build(d3 - 0.01, order);
+            s.step(f64::INFINITY).unwrap();
+            let h0 = build(d3 - 0.01, order).state.h;
+            assert!(
+                s.moving.contains(&1) || s.state.h != h0,
+                "order {order}: at rest 0.01° below the threshold {d3}°"
+            );
+        }
+    }
+
+    /// The 2D Pouliquen mound's threshold bracketed: δ3* found by bisection to 0.001° on
+    /// whether one step from the pile changes anything (a state whose every face is held
+    /// does not change by a bit, and one with an open face exchanges mass or momentum), then
+    /// the pile must rest bit for bit 10 000 steps 0.01° above δ3* and move 0.01° below it.
+    /// δ3* cannot be below the threshold of the X faces of the centre row alone (their
+    /// tangential slope is zero by symmetry, so they are held exactly when the 1D criterion
+    /// of the test above holds), which is computed from the cells and checked.
+    #[test]
+    fn pouliquen_2d_rests_just_above_and_moves_just_below_its_threshold() {
+        let domain = "Plane(x: (3.5, 6.5), y: (-1.2, 1.2), cells: (60, 48))";
+        let mass = "Paraboloid(center: (5.0, 0.0), amplitude: 0.075, radius: 1.0)";
+        let build = |d3: f64| {
+            solver_from(&mound_scene(
+                domain,
+                20.0,
+                mass,
+                &format!(
+                    "Pouliquen(beta: 0.136, L: 0.00065, gamma: 0.001, delta1: 21.0, delta2: 30.7, delta3: {d3})"
+                ),
+                1,
+            ))
+        };
+        let changes = |d3: f64| {
+            let mut s = build(d3);
+            let h0 = s.state.h.clone();
+            s.step(f64::INFINITY).unwrap();
+            s.state.h != h0 || s.moving.contains(&1)
+        };
+        let (mut lo, mut hi) = (21.0, 30.0);
+        assert!(
+            changes(lo) && !changes(hi),
+            "the threshold is not in [21°, 30°]"
+        );
+        while hi - lo > 1e-3 {
+            let mid = 0.5 * (lo + hi);
+            if changes(mid) { lo = mid } else { hi = mid }
+        }
+        // The centre row's X faces alone.
+        let s = build(25.0);
+        let (g, h) = (&s.grid, &s.state.h);
+        let j = g.ny / 2;
+        let t = |h: f64| s.physics.friction.mu_start(h) - 25f64.to_radians().tan();
+        let row = (0..g.nx - 1)
+            .filter(|&i| h[g.idx(i, j)] > 0.0 || h[g.idx(i + 1, j)] > 0.0)
+            .map(|i| {
+                let (hl, hr) = (h[g.idx(i, j)], h[g.idx(i + 1, j)]);
+                let (xl, zl, _) = s.point(i, j, hl);
+                let (xr, zr, _) = s.point(i + 1, j, hr);
+                ((zr - zl) / (xr - xl)).abs() - t(0.5 * (hl + hr))
+            })
+            .fold(f64::NEG_INFINITY, f64::max)
+            .atan()
+            .to_degrees();
+        eprintln!(
+            "2D Pouliquen mound on 20°: rests for δ3 ≥ {hi:.4}° (centre row alone {row:.4}°)"
+        );
+        assert!(
+            hi >= row - 1e-3,
+            "threshold {hi}° below the centre row's {row}°"
+        );
+        assert_exact_rest(build(hi + 0.01), 10_000);
+        assert!(
+            changes(hi - 0.01),
+            "at rest 0.01° below the threshold {hi}°"
+        );
+    }
+
     #[test]
     fn coulomb_and_pouliquen_2d() {
         // A 2D mound on 10°: |∇H| ≤ 0.15; the driving slope stays below 20°.

@@ -9,6 +9,7 @@ pub mod collect;
 pub mod record;
 pub mod reproduce;
 pub mod run;
+pub mod stopwatch;
 pub mod sweep;
 
 /// An error that ends a command, with the exit code it should give.

@@ -12,6 +12,7 @@
 //! | `t_end` | end time, s |
 //! | `order` | 1 or 2 |
 //! | `theta` | slope of the reference plane, degrees (RPθ scenes) |
+//! | `z0` | elevation of the reference plane at X = 0, m (RPθ scenes): z = z0 + X tanθ |
 //! | `curvature` | `true` or `false`: 𝓗 in the friction's bed pressure (general-topography scenes) |
 //! | `jacobian` | `divergence` (default) or `paper`: J of the general-topography model (`physics::readings`) |
 //! | `speed_max` | `current` (default) or `uncorrected`: \|U\|max of Table 1 |
@@ -39,6 +40,7 @@ pub const KEYS: &[&str] = &[
     "t_end",
     "order",
     "theta",
+    "z0",
     "curvature",
     "jacobian",
     "speed_max",
@@ -152,6 +154,14 @@ pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
             }
             Model::Topography { .. } => {
                 return Err("--set theta applies to reference-plane scenes; this scene uses the general-topography model".into());
+            }
+        },
+        "z0" => match scene.model {
+            Model::ReferencePlane { theta, .. } => {
+                scene.model = Model::ReferencePlane { theta, z0: num()? }
+            }
+            Model::Topography { .. } => {
+                return Err("--set z0 applies to reference-plane scenes; this scene uses the general-topography model".into());
             }
         },
         "curvature" => match &mut scene.model {
