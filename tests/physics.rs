@@ -432,3 +432,361 @@ mod walls {
         assert!(s.state.h[0] > 0.005, "material gathers against the wall");
     }
 }
+
+/// The sandbox (issue 15): material poured from a source, the cone it builds and the angle
+/// of its flanks at rest; tilting the plane; sculpting the bed.
+mod sandbox {
+    use super::*;
+
+    /// A pour onto a horizontal Cartesian bed (z = 0) seen from a reference plane of slope
+    /// `theta` (the bed is B̃ in the plane's coordinates, converted by geometry), Coulomb
+    /// δ0 = `delta0`, from a source at X = 0 that pours `rate` for `pour` seconds.
+    fn pour_scene(
+        domain: &str,
+        theta: f64,
+        delta0: f64,
+        correction: &str,
+        rate: f64,
+        pour: f64,
+    ) -> String {
+        pour_scene_order(domain, theta, delta0, correction, rate, pour, 1)
+    }
+
+    fn pour_scene_order(
+        domain: &str,
+        theta: f64,
+        delta0: f64,
+        correction: &str,
+        rate: f64,
+        pour: f64,
+        order: u8,
+    ) -> String {
+        format!(
+            "Scene(name: \"pour\", model: ReferencePlane(theta: {theta}), domain: {domain},
+              boundaries: Boundaries(x_min: Wall, x_max: Wall, y_min: Wall, y_max: Wall),
+              bed: Cartesian(\"0\"), mass: Thickness(\"0\"),
+              friction: Coulomb(delta0: {delta0}), correction: {correction}, cfl: 0.5, order: {order},
+              t_end: 100.0,
+              sources: [(center: (0.0, 0.0), radius: 0.02, rate: {rate}, start: 0.0, stop: {pour})])"
+        )
+    }
+
+    /// Runs until every cell is at rest (zero momentum after a step) or `t_max`.
+    fn settle(s: &mut Solver, t_max: f64) -> bool {
+        while s.time() < t_max {
+            s.step(t_max - s.time()).unwrap();
+            let still = s.state.qx.iter().chain(&s.state.qy).all(|&q| q == 0.0);
+            if still && s.time() > s.sources.iter().map(|x| x.stop).fold(0.0, f64::max) {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// The Cartesian angles (degrees) of the two flanks of the pile in row `j`, facing −x
+    /// (downslope of the plane: the front) and +x (upslope: the rear): a least-squares line
+    /// through the free-surface points (x, z) of the cells whose surface lies between 25 %
+    /// and 75 % of the apex height above the bed — away from the rounded apex (the source's
+    /// cells) and the toe (the last cells, where the layer thins to a cell's chord).
+    fn flank_angles(s: &Solver, j: usize) -> (f64, f64) {
+        let g = &s.grid;
+        let pts: Vec<(f64, f64, f64)> = (0..g.nx)
+            .map(|i| {
+                let k = g.idx(i, j);
+                let (x, z, _) = s.point(i, j, s.state.h[k]);
+                let (_, zb, _) = s.point(i, j, 0.0);
+                (x, z, z - zb)
+            })
+            .collect();
+        let (apex, top) =
+            pts.iter().enumerate().fold(
+                (0, 0.0f64),
+                |a, (i, p)| if p.2 > a.1 { (i, p.2) } else { a },
+            );
+        let fit = |range: &mut dyn Iterator<Item = usize>| {
+            let sel: Vec<(f64, f64)> = range
+                .map(|i| pts[i])
+                .filter(|p| p.2 > 0.25 * top && p.2 < 0.75 * top)
+                .map(|p| (p.0, p.1))
+                .collect();
+            assert!(sel.len() >= 8, "only {} points on a flank", sel.len());
+            let n = sel.len() as f64;
+            let (mx, mz) = sel
+                .iter()
+                .fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
+            let (sxz, sxx) = sel.iter().fold((0.0, 0.0), |a, p| {
+                (a.0 + (p.0 - mx) * (p.1 - mz), a.1 + (p.0 - mx) * (p.0 - mx))
+            });
+            (sxz / sxx).atan().to_degrees().abs()
+        };
+        (fit(&mut (0..apex)), fit(&mut (apex + 1..g.nx)))
+    }
+
+    /// The rest angle of an NC flank in Cartesian terms, from the hold test of C = 1:
+    /// |S| ≤ μ with S = m |J|, J = 1/(cos²θ + m sinθ cosθ) for a surface of Cartesian slope
+    /// m = dz/dx (README, "How exact rest is obtained"); the front (m > 0 here: the surface
+    /// rises towards +X) rests at tan α = μ cos²θ / (1 − μ sinθ cosθ), the rear (m < 0) at
+    /// tan α = μ cos²θ / (1 + μ sinθ cosθ).
+    fn nc_rest_angles(theta: f64, delta0: f64) -> (f64, f64) {
+        let (t, mu) = (theta.to_radians(), delta0.to_radians().tan());
+        let (c2, sc) = (t.cos().powi(2), t.sin() * t.cos());
+        (
+            (mu * c2 / (1.0 - mu * sc)).atan().to_degrees(),
+            (mu * c2 / (1.0 + mu * sc)).atan().to_degrees(),
+        )
+    }
+
+    #[test]
+    fn poured_volume_is_rate_times_time_and_mass_balance_holds() {
+        let text = pour_scene(
+            "Line(x: (-1.0, 1.0), cells: 400)",
+            20.0,
+            30.0,
+            "J",
+            0.01,
+            1.0,
+        );
+        let mut s = solver_from(&text);
+        assert_eq!(s.mass(), 0.0);
+        for t in [0.25, 0.5, 1.0, 1.5] {
+            s.advance_to(t).unwrap();
+            let poured = 0.01 * t.min(1.0);
+            assert_eq!(s.poured(), poured);
+            // The split step adds rate × Δt per step: the sum equals rate × t to round-off.
+            let rel = (s.mass() + s.outflow - poured).abs() / poured;
+            assert!(
+                rel < 1e-12,
+                "t = {t}: mass {} poured {poured}: {rel:e}",
+                s.mass()
+            );
+            assert!(s.state.h.iter().all(|&h| h >= 0.0));
+        }
+    }
+
+    #[test]
+    fn a_source_far_away_leaves_a_resting_pile_bit_for_bit() {
+        // A mound below its threshold at X = −0.5 and a pour at X = 0.6 on a 2 m line: until
+        // the poured material reaches the mound, the mound's cells do not change by a bit.
+        let text = "Scene(name: \"far\", model: ReferencePlane(theta: 0.0), domain: Line(x: (-1.0, 1.0), cells: 400),
+            mass: Paraboloid(center: (-0.5, 0.0), amplitude: 0.5, radius: 0.2),
+            friction: Coulomb(delta0: 30.0), correction: J, cfl: 0.5, t_end: 1.0,
+            sources: [(center: (0.6, 0.0), radius: 0.02, rate: 0.002)])";
+        let mut s = solver_from(text);
+        let h0 = s.state.h.clone();
+        s.advance_to(1.0).unwrap();
+        let left: Vec<usize> = (0..200).collect();
+        assert!(
+            left.iter()
+                .all(|&k| s.state.h[k].to_bits() == h0[k].to_bits())
+        );
+        assert!(s.mass() > 0.002 * 0.99 + h0.iter().sum::<f64>() * s.cell_area());
+    }
+
+    #[test]
+    fn a_poured_ridge_rests_at_the_repose_angle_with_j_and_not_with_nc() {
+        // 1D (a ridge per unit width): horizontal bed, reference plane θ = 20°, δ0 = 30°,
+        // second order, 2.5 mm cells (about 40 points a flank in the fit). J: the hold test
+        // is the Cartesian chord within δ0 (eq. 12), so a flank can rest at δ0 at most, and
+        // a slow pour steepens it until it holds there. NC: C = 1 holds the flanks at the
+        // angles of `nc_rest_angles` (front 32.05°, rear 23.27°), the rear's error being the
+        // paper's rear threshold (section 5.1, Fig. 3).
+        //
+        // A fast pour rests below those angles: with one friction coefficient a layer
+        // avalanching down a flank at δ0 does not decelerate, so what arrives with speed runs
+        // on and lowers the flank. Measured (1280 cells, order 2), J front 27.3°, 29.3°,
+        // 29.8° for rates 0.01, 0.0025, 0.000625 m²/s (the deficit 2.7°, 0.7°, 0.17°, a
+        // quarter for each quarter of the rate), NC's front 29.6°, 31.3°, 31.9°; the cells
+        // change nothing (640 to 2560: within 0.2°). So the angles are measured at the
+        // slowest rate (same volume, poured over 32 s) and allowed 0.3° (the inertial deficit
+        // left there, 0.2° at most over the resolutions); the fast pour must be lower by more
+        // than 1° (the explanation itself, asserted).
+        let (theta, delta0) = (20.0, 30.0);
+        let domain = "Line(x: (-0.8, 0.8), cells: 640)";
+        let mut measured = Vec::new();
+        for c in ["J", "NC"] {
+            for (rate, pour) in [(0.000625, 32.0), (0.01, 2.0)] {
+                let text = pour_scene_order(domain, theta, delta0, c, rate, pour, 2);
+                let mut s = solver_from(&text);
+                assert!(
+                    settle(&mut s, 100.0),
+                    "{c}: still moving at t = {}",
+                    s.time()
+                );
+                let rel = (s.mass() + s.outflow - s.poured()).abs() / s.poured();
+                assert!(rel < 1e-12, "{c}: mass − poured off by {rel:e}");
+                let (front, rear) = flank_angles(&s, 0);
+                println!(
+                    "ridge RP{theta}-{c}, δ0 = {delta0}°, rate {rate} m²/s: front {front:.3}°, \
+                     rear {rear:.3}° (at rest, t = {:.2} s)",
+                    s.time()
+                );
+                measured.push((front, rear));
+            }
+        }
+        let (jf, jr) = measured[0];
+        assert!(
+            (jf - delta0).abs() < 0.3 && (jr - delta0).abs() < 0.3,
+            "J: {jf}, {jr}"
+        );
+        assert!(
+            measured[1].0 < jf - 1.0,
+            "J: the fast pour should rest lower"
+        );
+        let (nf, nr) = nc_rest_angles(theta, delta0);
+        println!("NC theory: front {nf:.3}°, rear {nr:.3}°");
+        let (mf, mr) = measured[2];
+        assert!(
+            (mf - nf).abs() < 0.3 && (mr - nr).abs() < 0.3,
+            "NC: {mf}, {mr}"
+        );
+        assert!(
+            measured[3].0 < mf - 1.0,
+            "NC: the fast pour should rest lower"
+        );
+    }
+
+    #[test]
+    fn a_poured_cone_rests_near_the_repose_angle_with_j_on_every_side() {
+        // 2D cone on a horizontal bed under a plane of θ = 10° (gently inclined), δ0 = 30°,
+        // 1 cm cells, order 2; flanks measured along the centre line Y = 0. Measured: J front
+        // 28.1°, rear 28.0° (rates 0.004 to 0.00025 m³/s within 0.8°: not inertia), and on
+        // 0.5 cm cells 28.6°, 29.4°: the 2D deficit is a discretisation error of the 2D hold
+        // test on the cone's curved surface, about halved with the cell. Asserted: J within
+        // 3° of δ0 and its two flanks within 1° of each other (J is the same on every side);
+        // NC lopsided as its threshold predicts (1D theory on θ = 10°: front 31.85°, rear
+        // 27.00°, 4.85° apart; measured 30.0°, 25.9°): its flanks more than 3° apart.
+        let (theta, delta0) = (10.0, 30.0);
+        let mut measured = Vec::new();
+        for c in ["J", "NC"] {
+            let text = pour_scene_order(
+                "Plane(x: (-0.5, 0.5), y: (-0.5, 0.5), cells: (100, 100))",
+                theta,
+                delta0,
+                c,
+                0.004,
+                2.0,
+                2,
+            );
+            let mut s = solver_from(&text);
+            assert!(
+                settle(&mut s, 40.0),
+                "{c}: still moving at t = {}",
+                s.time()
+            );
+            let rel = (s.mass() + s.outflow - s.poured()).abs() / s.poured();
+            assert!(rel < 1e-12, "{c}: mass − poured off by {rel:e}");
+            let (front, rear) = flank_angles(&s, 50);
+            println!(
+                "cone RP{theta}-{c}, δ0 = {delta0}°: front {front:.3}°, rear {rear:.3}° \
+                 (at rest, t = {:.2} s)",
+                s.time()
+            );
+            measured.push((front, rear));
+        }
+        let (jf, jr) = measured[0];
+        assert!(
+            (jf - delta0).abs() < 3.0 && (jr - delta0).abs() < 3.0,
+            "J: {jf}, {jr}"
+        );
+        assert!((jf - jr).abs() < 1.0, "J: flanks {jf}, {jr}");
+        let (nf, nr) = nc_rest_angles(theta, delta0);
+        println!("NC theory (1D): front {nf:.3}°, rear {nr:.3}°");
+        let (mf, mr) = measured[1];
+        assert!(mf - mr > 3.0, "NC: flanks {mf}, {mr}");
+    }
+
+    #[test]
+    fn tilting_keeps_a_pile_below_threshold_and_moves_it_past() {
+        // A low mound, H = 0.05 (1 − X²) (|∂X H| ≤ 0.1, 5.7° to the plane) on RP10, δ0 = 30°:
+        // its steepest Cartesian slope is about 16°. Tilted to 18° it stays below 30° (24°)
+        // and rests bit for bit (the tilt keeps B̃, H and U); at 34° it passes 30° and moves.
+        let text = "Scene(name: \"tilt\", model: ReferencePlane(theta: 10.0), domain: Line(x: (-2.0, 2.0), cells: 400),
+            mass: Paraboloid(center: (0.0, 0.0), amplitude: 0.05, radius: 1.0),
+            friction: Coulomb(delta0: 30.0), correction: J, cfl: 0.5, t_end: 1.0)";
+        let mut s = solver_from(text);
+        let h0 = s.state.h.clone();
+        let m0 = s.mass();
+        let steepest = |s: &Solver| {
+            (0..s.grid.nx)
+                .filter(|&i| s.state.h[i] > 0.0)
+                .map(|i| s.cartesian_slope(i, 0).atan().to_degrees())
+                .fold(0.0f64, f64::max)
+        };
+        // Raise the plane in steps of 2° to 18°, stepping 50 steps at each: at rest, bit for bit.
+        for deg in (12..=18).step_by(2) {
+            s.tilt((deg as f64).to_radians()).unwrap();
+            assert!(steepest(&s) < 30.0, "θ = {deg}: steepest {}", steepest(&s));
+            for _ in 0..50 {
+                s.step(f64::INFINITY).unwrap();
+            }
+            assert!(s.state.qx.iter().all(|&q| q == 0.0), "moved at θ = {deg}°");
+            assert!(
+                s.state
+                    .h
+                    .iter()
+                    .zip(&h0)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
+        }
+        // The cell area ΔX̂ ΔY = ΔX/cosθ: kept to round-off through the tilts.
+        assert!(
+            (s.mass() - m0).abs() / m0 < 1e-14,
+            "mass {} vs {m0}",
+            s.mass()
+        );
+        // Past the threshold (θ = 30° + the mound's own slope): it moves.
+        s.tilt(34f64.to_radians()).unwrap();
+        assert!(steepest(&s) > 30.0);
+        for _ in 0..50 {
+            s.step(f64::INFINITY).unwrap();
+        }
+        assert!(
+            s.state.qx.iter().any(|&q| q != 0.0),
+            "did not move at θ = 34°"
+        );
+    }
+
+    #[test]
+    fn sculpting_changes_the_bed_only_under_the_brush() {
+        // General model (its geometry is derived from the bed) and RPθ, 2D: a pile resting at
+        // one side, a brush on the other: the bed changes only within the brush, the pile's
+        // cells stay bit for bit over 100 steps.
+        for model in ["ReferencePlane(theta: 10.0)", "Topography(curvature: true)"] {
+            let text = format!(
+                "Scene(name: \"sculpt\", model: {model}, domain: Plane(x: (-1.0, 1.0), y: (-1.0, 1.0), cells: (60, 60)),
+                 bed: Cartesian(\"0.1 * x\"),
+                 mass: Thickness(\"max(0.02 * (1 - ((X + 0.5)^2 + Y^2) / 0.09), 0)\"),
+                 friction: Coulomb(delta0: 30.0), correction: J, cfl: 0.5, t_end: 1.0)"
+            );
+            let mut s = solver_from(&text);
+            let (b0, h0) = (s.bed().to_vec(), s.state.h.clone());
+            let changed = s.sculpt_bed((0.5, 0.0), 0.2, 0.05);
+            assert!(changed > 20, "{model}: {changed} cells under the brush");
+            for j in 0..60 {
+                for i in 0..60 {
+                    let k = s.grid.idx(i, j);
+                    let d = ((s.grid.x(i) - 0.5).powi(2) + s.grid.y(j).powi(2)).sqrt();
+                    let same = s.bed()[k].to_bits() == b0[k].to_bits();
+                    assert_eq!(same, d >= 0.2, "{model}: cell ({i}, {j}) at {d}");
+                }
+            }
+            for _ in 0..100 {
+                s.step(f64::INFINITY).unwrap();
+            }
+            assert!(
+                s.state
+                    .h
+                    .iter()
+                    .zip(&h0)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "{model}"
+            );
+            assert!(
+                s.state.qx.iter().all(|&q| q == 0.0),
+                "{model}: the pile moved"
+            );
+            let removed = s.remove_material((-0.5, 0.0), 0.1, 1.0);
+            assert!(removed > 0.0 && s.state.h.iter().all(|&h| h >= 0.0));
+        }
+    }
+}

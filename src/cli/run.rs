@@ -640,10 +640,11 @@ fn run_from(
             Err(e) => message.push_str(&format!("; {e}")),
         }
         let path = out.join("diagnostics.csv");
+        let sources = solver.sources.clone();
         let _ = write_atomic(&path, |w| {
-            writeln!(w, "{}", Diagnostics::CSV_HEADER)?;
+            writeln!(w, "{}{}", Diagnostics::CSV_HEADER, poured_header(&sources))?;
             for d in diagnostics {
-                writeln!(w, "{}", d.csv_row())?;
+                writeln!(w, "{}{}", d.csv_row(), poured_cell(&sources, d.t))?;
             }
             Ok(())
         });
@@ -781,22 +782,25 @@ fn run_from(
     }
     let path = out.join("diagnostics.csv");
     let with_reason = !rules.is_empty();
+    let sources = &solver.sources;
     write_atomic(&path, |w| {
+        let poured = poured_header(sources);
         if with_reason {
-            writeln!(w, "{},stop", Diagnostics::CSV_HEADER)?;
+            writeln!(w, "{}{poured},stop", Diagnostics::CSV_HEADER)?;
         } else {
-            writeln!(w, "{}", Diagnostics::CSV_HEADER)?;
+            writeln!(w, "{}{poured}", Diagnostics::CSV_HEADER)?;
         }
         for (n, d) in diagnostics.iter().enumerate() {
+            let poured = poured_cell(sources, d.t);
             if with_reason {
                 let label = if n + 1 == diagnostics.len() {
                     reason.label()
                 } else {
                     ""
                 };
-                writeln!(w, "{},{label}", d.csv_row())?;
+                writeln!(w, "{}{poured},{label}", d.csv_row())?;
             } else {
-                writeln!(w, "{}", d.csv_row())?;
+                writeln!(w, "{}{poured}", d.csv_row())?;
             }
         }
         Ok(())
@@ -854,6 +858,9 @@ fn run_from(
                 1
             }
         );
+        if last.is_some() && !solver.sources.is_empty() {
+            println!("poured {:.6e}", solver.poured());
+        }
         if let Some(d) = last {
             println!(
                 "mass {:.6e} (outflow {:.3e}), max speed {:.4} m/s, wet X in [{}, {}], {} moving cells",
@@ -910,5 +917,20 @@ fn not_finite(s: &Solver) -> String {
             )
         }
         None => format!("the kinetic energy is not finite at t = {t} s"),
+    }
+}
+
+/// The `poured` column of `diagnostics.csv`, only for runs with sources (without them the
+/// file is as before).
+fn poured_header(sources: &[crate::solver::Source]) -> &'static str {
+    if sources.is_empty() { "" } else { ",poured" }
+}
+
+/// The volume poured up to `t` (`solver::source::poured_until`), as a CSV cell.
+fn poured_cell(sources: &[crate::solver::Source], t: f64) -> String {
+    if sources.is_empty() {
+        String::new()
+    } else {
+        format!(",{:.17e}", crate::solver::source::poured_until(sources, t))
     }
 }

@@ -77,6 +77,45 @@ pub struct Scene {
     /// Ends the run before `t_end` when one of these holds (default none: the end time).
     #[serde(default)]
     pub stop: Vec<Stop>,
+    /// Material poured during the run (the sandbox's sources; default none).
+    #[serde(default)]
+    pub sources: Vec<Source>,
+    /// A short text for a student, shown in the visualiser's panel: what to do and what to
+    /// look for (lesson scenes, `scenes/lessons/`).
+    #[serde(default)]
+    pub lesson: String,
+}
+
+/// Material poured onto the bed during the run (`solver::source`): `rate` m³/s (m²/s in
+/// 1D) spread over the cells within `radius` of `center` (model coordinates X, Y; Y is
+/// ignored in 1D), from `start` to `stop` (s; default from 0 until the end).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Source {
+    pub center: (f64, f64),
+    pub radius: f64,
+    pub rate: f64,
+    #[serde(default)]
+    pub start: f64,
+    #[serde(default = "default_stop")]
+    pub stop: f64,
+}
+
+fn default_stop() -> f64 {
+    f64::INFINITY
+}
+
+impl Source {
+    /// The solver's source.
+    pub fn solver(&self) -> crate::solver::Source {
+        crate::solver::Source {
+            centre: self.center,
+            radius: self.radius,
+            rate: self.rate,
+            start: self.start,
+            stop: self.stop,
+        }
+    }
 }
 
 /// An output format.
@@ -621,6 +660,7 @@ impl LoadedScene {
                 ));
             }
         }
+        self.check_sources()?;
         let (u, v) = s.initial_velocity;
         if !(u.is_finite() && v.is_finite()) {
             return Err(self.error_at("initial_velocity", "expected finite velocities"));
@@ -672,6 +712,59 @@ impl LoadedScene {
                 if !(*radius > 0.0 && *height > 0.0) {
                     return Err(self.error_at("Cap", "expected radius > 0 and height > 0"));
                 }
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks the sources: a centre inside the domain, radius and rate > 0, 0 ≤ start < stop.
+    /// An error names the source's line (its n-th `center:` in the file).
+    fn check_sources(&self) -> Result<(), SceneError> {
+        let s = &self.scene;
+        let grid = self.grid();
+        for (n, src) in s.sources.iter().enumerate() {
+            let at = |message: String| {
+                let (line, column) = locate_nth(&self.text, "sources", "center", n)
+                    .or_else(|| locate(&self.text, "sources"))
+                    .unwrap_or((0, 0));
+                SceneError {
+                    file: self.file.clone(),
+                    line,
+                    column,
+                    message: format!("source {}: {message}", n + 1),
+                }
+            };
+            let (x, y) = src.center;
+            let inside_y = !grid.is_2d() || (y >= grid.y_min && y <= grid.y_max);
+            if !(x >= grid.x_min && x <= grid.x_max && inside_y) {
+                return Err(at(format!(
+                    "expected a center inside the domain X in [{}, {}]{}, found ({x}, {y})",
+                    grid.x_min,
+                    grid.x_max,
+                    if grid.is_2d() {
+                        format!(", Y in [{}, {}]", grid.y_min, grid.y_max)
+                    } else {
+                        String::new()
+                    }
+                )));
+            }
+            if !(src.radius > 0.0 && src.radius.is_finite()) {
+                return Err(at(format!(
+                    "expected a radius > 0 (m), found {}",
+                    src.radius
+                )));
+            }
+            if !(src.rate > 0.0 && src.rate.is_finite()) {
+                return Err(at(format!(
+                    "expected a rate > 0 (m³/s, m²/s in 1D), found {}",
+                    src.rate
+                )));
+            }
+            if !(src.start >= 0.0 && src.start.is_finite() && src.stop > src.start) {
+                return Err(at(format!(
+                    "expected 0 ≤ start < stop (s), found start {}, stop {}",
+                    src.start, src.stop
+                )));
             }
         }
         Ok(())
@@ -1066,7 +1159,7 @@ impl LoadedScene {
             return Err(self.error_at("bed", format!("the bed is not finite at cell {k}")));
         }
         let h = self.thickness(&grid, plane, &bed, topo.as_ref())?;
-        if h.iter().all(|&v| v == 0.0) {
+        if h.iter().all(|&v| v == 0.0) && s.sources.is_empty() {
             return Err(self.error_at(
                 "mass",
                 format!(
@@ -1091,12 +1184,14 @@ impl LoadedScene {
             None => Solver::new(grid, s.boundaries, physics, numerics, bed, state),
             Some(t) => Solver::on_topography(grid, s.boundaries, physics, numerics, t, state),
         };
-        built.map_err(|e| SceneError {
+        let mut solver = built.map_err(|e| SceneError {
             file: self.file.clone(),
             line: 0,
             column: 0,
             message: e.to_string(),
-        })
+        })?;
+        solver.sources = s.sources.iter().map(Source::solver).collect();
+        Ok(solver)
     }
 }
 
@@ -1121,6 +1216,26 @@ pub fn locate(text: &str, needle: &str) -> Option<(usize, usize)> {
         };
         if let Some(c) = code.find(needle) {
             return Some((n + 1, line[..c].chars().count() + 1));
+        }
+    }
+    None
+}
+
+/// 1-based (line, column) of the `n`-th (0-based) occurrence of `needle` outside `//`
+/// comments, from the line of the first `after` on.
+fn locate_nth(text: &str, after: &str, needle: &str, n: usize) -> Option<(usize, usize)> {
+    let (first, _) = locate(text, after)?;
+    let mut seen = 0;
+    for (l, line) in text.lines().enumerate().skip(first - 1) {
+        let code = match line.find("//") {
+            Some(c) if !line[..c].contains('"') => &line[..c],
+            _ => line,
+        };
+        for (c, _) in code.match_indices(needle) {
+            if seen == n {
+                return Some((l + 1, line[..c].chars().count() + 1));
+            }
+            seen += 1;
         }
     }
     None

@@ -34,6 +34,7 @@ mod heun;
 pub mod model;
 pub mod params;
 pub mod rp;
+pub mod source;
 pub(crate) mod stage;
 pub mod state;
 mod stepper;
@@ -42,8 +43,9 @@ pub(crate) mod sweep;
 pub use grid::{Boundaries, Boundary, Grid};
 pub use model::Model;
 pub use params::{Numerics, Order, Physics};
+pub use source::Source;
 pub use state::State;
-pub use stepper::{Solver, SolverError};
+pub use stepper::{Solver, SolverError, brush_cells, brush_weight};
 
 /// Thickness below which a cell is dry: its velocity is taken as zero.
 pub const H_DRY: f64 = 1e-12;

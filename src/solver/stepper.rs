@@ -5,14 +5,18 @@
 //! through [`Model`]: each stage is the model's, and so are the wave bound, volumes,
 //! speeds and positions.
 
+mod edit;
+
 use super::grid::{Boundaries, Boundary, Grid};
 use super::model::Model;
 use super::params::{Numerics, Order, Physics};
+use super::source::{self, Source};
 use super::stage::{Needs, Out, Stage, Stats};
 use super::state::State;
 use crate::physics::topography::Topography;
 use crate::solver::general::GeneralModel;
 use crate::solver::rp::ReferencePlaneModel;
+pub use edit::{brush_cells, brush_weight};
 
 /// Why a run cannot go on.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -69,6 +73,9 @@ pub struct Solver {
     /// A step whose CFL time step falls below this many seconds is refused with
     /// [`SolverError::TimeStepCollapse`] (default 0: no floor).
     pub dt_floor: f64,
+    /// Material poured onto the bed (`solver::source`): a split step after each flow step.
+    /// Empty (the default), the solver steps exactly as without sources.
+    pub sources: Vec<Source>,
     stage1: State,
     stage2: State,
     amax: f64,
@@ -169,6 +176,7 @@ impl Solver {
             steps: 0,
             last_dt: 0.0,
             dt_floor: 0.0,
+            sources: Vec::new(),
             amax,
             speed_max,
         };
@@ -371,8 +379,67 @@ impl Solver {
             .map(|k| (k % self.grid.nx, k / self.grid.nx))
     }
 
-    /// Advances by one time step of at most `dt_cap`; returns the step taken.
+    /// Volume poured by the sources from t = 0 to now ([`source::poured_until`]); the mass
+    /// balance is mass + outflow − poured = the initial mass.
+    pub fn poured(&self) -> f64 {
+        source::poured_until(&self.sources, self.state.t)
+    }
+
+    /// Advances by one time step of at most `dt_cap`; returns the step taken. With sources,
+    /// the flow step is followed by the pour over the same interval (`solver::source`).
     pub fn step(&mut self, dt_cap: f64) -> Result<f64, SolverError> {
+        if self.sources.is_empty() {
+            return self.flow_step(dt_cap);
+        }
+        let t0 = self.state.t;
+        let mut cap = dt_cap;
+        if !self.stable_dt().is_finite() {
+            // A dry bed has no CFL bound: pour in the CFL step of the layer being poured, and
+            // otherwise step no further than the next source's start.
+            let area = self.cell_area();
+            let active = self.sources.iter().filter(|s| s.active(t0));
+            let pour = active
+                .map(|s| s.dry_step(&self.grid, area, self.numerics.cfl, self.physics.g))
+                .fold(f64::INFINITY, f64::min);
+            let next = self
+                .sources
+                .iter()
+                .filter(|s| s.start > t0 && s.rate > 0.0)
+                .map(|s| s.start - t0)
+                .fold(f64::INFINITY, f64::min);
+            cap = cap.min(pour).min(next);
+        }
+        let dt = self.flow_step(cap)?;
+        self.pour(t0, self.state.t);
+        Ok(dt)
+    }
+
+    /// Adds the volume the sources pour over [t0, t1] (`solver::source`) and recomputes the
+    /// wave bound of the next step if anything was poured.
+    fn pour(&mut self, t0: f64, t1: f64) {
+        let area = self.cell_area();
+        let mut poured = false;
+        for s in &self.sources {
+            let v = s.rate * s.overlap(t0, t1);
+            if !(v > 0.0) {
+                continue;
+            }
+            let cells = s.cells(&self.grid);
+            let per = v / cells.len().max(1) as f64;
+            for k in cells {
+                self.state.h[k] += per / self.model.volume(k, 1.0, area);
+                poured = true;
+            }
+        }
+        if poured {
+            (self.amax, self.speed_max) =
+                self.model
+                    .wave_bound(&self.grid, &self.physics, &self.state);
+        }
+    }
+
+    /// One step of the flow alone (no sources).
+    fn flow_step(&mut self, dt_cap: f64) -> Result<f64, SolverError> {
         let stable = self.stable_dt();
         if stable < self.dt_floor || stable.is_nan() {
             let (i, j, h, speed) = self.fastest_cell();
