@@ -319,3 +319,159 @@ fn slow_frames_are_caught_up_in_full() {
     // tick (1/64 s of real time); with the 250 ms cap it would be 0.01 s.
     assert!(t > 0.026 && t <= 0.028 + 1e-9, "t = {t}");
 }
+
+/// The teaching sandbox (issue 15): pour, sculpt, tilt, protractor, through the simulation
+/// the panels and the mouse drive.
+mod sandbox {
+    use super::*;
+    use repose::app::sandbox::{Tool, protractor};
+    use repose::scene::LoadedScene;
+
+    fn scene(text: &str) -> Simulation {
+        Simulation::new(LoadedScene::parse(text, "sandbox-test").unwrap(), None).unwrap()
+    }
+
+    /// A 2D pile resting at X = −0.5 on RP10 over a flat plane, room to the right.
+    const PILE: &str = "Scene(name: \"pile\", model: ReferencePlane(theta: 10.0),
+        domain: Plane(x: (-1.0, 1.0), y: (-0.5, 0.5), cells: (80, 40)),
+        mass: Paraboloid(center: (-0.5, 0.0), amplitude: 0.3, radius: 0.25),
+        friction: Coulomb(delta0: 30.0), correction: J, cfl: 0.5, t_end: 100.0)";
+
+    #[test]
+    fn pouring_adds_rate_times_time() {
+        let mut app = app_with(scene(PILE), 50);
+        let m0 = sim(&mut app).runs[0].solver.mass();
+        sim(&mut app).sandbox.pour_rate = 0.002;
+        sim(&mut app).start_pour((0.5, 0.0));
+        assert!(sim(&mut app).playing, "pouring plays");
+        let t0 = sim(&mut app).time();
+        updates(&mut app, 10);
+        sim(&mut app).stop_pour();
+        let t1 = sim(&mut app).time();
+        updates(&mut app, 5);
+        let s = sim(&mut app);
+        let poured = 0.002 * (t1 - t0);
+        assert!(t1 - t0 > 0.1, "poured for {} s", t1 - t0);
+        assert!(
+            (s.poured(0) - poured).abs() <= 1e-15,
+            "{} vs {poured}",
+            s.poured(0)
+        );
+        // mass − poured is the initial mass, to round-off (the walls keep everything in).
+        let m = s.runs[0].solver.mass() + s.runs[0].solver.outflow;
+        assert!(
+            (m - m0 - poured).abs() / (m0 + poured) < 1e-12,
+            "mass {m}, {m0} + {poured}"
+        );
+    }
+
+    #[test]
+    fn sculpting_changes_the_bed_only_under_the_brush_and_undo_reverts_it() {
+        let mut app = app_with(scene(PILE), 50);
+        let (b0, h0) = {
+            let s = &sim(&mut app).runs[0].solver;
+            (s.bed().to_vec(), s.state.h.clone())
+        };
+        {
+            let mut s = sim(&mut app);
+            s.sandbox.tool = Tool::Raise;
+            s.sandbox.brush_radius = 0.2;
+            s.sandbox.brush_strength = 0.1;
+            s.begin_stroke();
+            for _ in 0..5 {
+                s.brush((0.5, 0.0), 0.1);
+            }
+            s.playing = true;
+        }
+        updates(&mut app, 10);
+        let s = sim(&mut app);
+        let r = &s.runs[0].solver;
+        let g = &r.grid;
+        for j in 0..g.ny {
+            for i in 0..g.nx {
+                let k = g.idx(i, j);
+                let d = (g.x(i) - 0.5).hypot(g.y(j));
+                assert_eq!(
+                    r.bed()[k] != b0[k],
+                    d < 0.2,
+                    "cell ({i}, {j}), {d} from the brush"
+                );
+            }
+        }
+        // The peak of the raised bump: 5 × 0.1 × 0.1 m at the weight of the nearest centre.
+        let top = r
+            .bed()
+            .iter()
+            .zip(&b0)
+            .map(|(a, b)| a - b)
+            .fold(0.0, f64::max);
+        assert!(top > 0.04 && top <= 0.05, "bump {top}");
+        // The pile at X = −0.5 was at rest and stays bit for bit.
+        assert!(r.time() > 0.1);
+        assert!(
+            r.state
+                .h
+                .iter()
+                .zip(&h0)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+        drop(s);
+        sim(&mut app).undo();
+        let s = &sim(&mut app).runs[0].solver;
+        assert!(
+            s.bed()
+                .iter()
+                .zip(&b0)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+    }
+
+    #[test]
+    fn tilting_below_the_threshold_keeps_the_pile_and_past_it_moves_it() {
+        // The pile's flanks: 2 · 0.3 · 0.25 = 0.15 (8.5°) relative to the plane; on RP10 its
+        // steepest Cartesian slope is below 20°, δ0 = 30°.
+        let mut app = app_with(scene(PILE), 50);
+        let h0 = sim(&mut app).runs[0].solver.state.h.clone();
+        sim(&mut app).playing = true;
+        for theta in [12.0, 15.0, 18.0] {
+            sim(&mut app).tilt(theta);
+            updates(&mut app, 4);
+            let s = &sim(&mut app).runs[0].solver;
+            assert_eq!(s.physics.plane.theta, f64::to_radians(theta));
+            assert!(
+                s.state
+                    .h
+                    .iter()
+                    .zip(&h0)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
+            assert!(
+                s.state.qx.iter().all(|&q| q == 0.0),
+                "moved at θ = {theta}°"
+            );
+        }
+        sim(&mut app).tilt(35.0);
+        updates(&mut app, 4);
+        let s = &sim(&mut app).runs[0].solver;
+        assert!(
+            s.state.qx.iter().any(|&q| q != 0.0),
+            "did not move at θ = 35°"
+        );
+    }
+
+    #[test]
+    fn the_protractor_reads_the_slope_of_a_known_surface() {
+        // A plane free surface of Cartesian slope 25° over a horizontal bed, seen from RP20:
+        // the conversion along the normals puts every surface point on it, so the chord
+        // between any two of them is at 25°.
+        let text = "Scene(name: \"ramp\", model: ReferencePlane(theta: 20.0), domain: Line(x: (0.0, 1.0), cells: 200),
+            bed: Cartesian(\"0\"), mass: Surface(\"0.1 + tan(rad(25)) * x\"),
+            friction: Coulomb(delta0: 30.0), correction: J, cfl: 0.5, t_end: 1.0)";
+        let app = app_with(scene(text), 50);
+        let s = app.world().resource::<Simulation>();
+        let r = protractor(&s.runs[0].solver, (0.2, 0.0), (0.8, 0.0), 1e-6).unwrap();
+        assert!((r.angle - 25.0).abs() < 1e-6, "{}", r.angle);
+        assert!((r.delta0 - 30.0).abs() < 1e-12);
+        assert_eq!(r.verdict(), "below the repose angle: should rest");
+    }
+}

@@ -193,17 +193,36 @@ fn scene_errors_name_file_line_column_and_expectation() {
 fn every_shipped_scene_loads_and_builds() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     let mut n = 0;
-    for e in std::fs::read_dir(&dir).unwrap() {
-        let p = e.unwrap().path();
+    let (mut lessons, mut files) = (0, Vec::new());
+    for d in [dir.clone(), dir.join("lessons")] {
+        for e in std::fs::read_dir(&d).unwrap() {
+            files.push(e.unwrap().path());
+        }
+    }
+    for p in files {
         if p.extension().is_some_and(|x| x == "ron") {
             let l = LoadedScene::load(&p).unwrap_or_else(|e| panic!("{e}"));
             let s = l.build().unwrap_or_else(|e| panic!("{e}"));
-            assert!(s.mass() > 0.0, "{}: no mass", p.display());
+            // A pour starts from an empty bed.
+            assert!(
+                s.mass() > 0.0 || !s.sources.is_empty(),
+                "{}: no mass",
+                p.display()
+            );
+            if p.parent().is_some_and(|d| d.ends_with("lessons")) {
+                assert!(
+                    !l.scene.lesson.trim().is_empty(),
+                    "{}: no lesson",
+                    p.display()
+                );
+                lessons += 1;
+            }
             assert!(s.state.h.iter().all(|&h| h >= 0.0 && h.is_finite()));
             n += 1;
         }
     }
     assert!(n >= 7, "expected the paper's scenes, found {n}");
+    assert!(lessons >= 3, "expected the lessons, found {lessons}");
 }
 
 #[test]

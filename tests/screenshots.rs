@@ -105,6 +105,20 @@ const CASES: &[(&str, &str, &[&str])] = &[
         &["--at", "0.5", "--field", "speed", "--size", "480x320"],
     ),
     (
+        "rp2d-poured-cone-side",
+        "lessons/pour-cone.ron",
+        &[
+            "--at",
+            "6.0",
+            "--field",
+            "thickness",
+            "--view",
+            "side",
+            "--size",
+            "480x320",
+        ],
+    ),
+    (
         "compare-teaching-threshold",
         "teaching-rear-threshold.ron",
         &[
@@ -273,4 +287,83 @@ fn the_comparison_catches_a_moved_mass_and_a_changed_colour_map() {
             100.0 * f
         );
     }
+}
+
+/// Screenshots of the sandbox's tools in use, for the README (not compared: run with
+/// `cargo test --release --test screenshots -- --ignored sandbox_tools`): the whole app with
+/// its panels after a live pour, a raised and a lowered bed, a scoop removed, a tilt, and
+/// the protractor's reading, written to `docs/screenshots/`.
+#[test]
+#[ignore]
+fn sandbox_tools() {
+    use repose::app::camera::View;
+    use repose::app::capture::{CaptureOptions, capture};
+    use repose::app::meshes::Field;
+    use repose::app::sandbox::Tool;
+    use repose::app::sim::Simulation;
+    if !can_render() {
+        return;
+    }
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/screenshots");
+    let shot = |sim: Simulation, name: &str, field: Field, view: View| {
+        let opts = CaptureOptions {
+            out: dir.join(format!("{name}.png")),
+            field,
+            size: (1200, 1000),
+            view,
+            ui: true,
+            reduced_mesh: false,
+        };
+        capture(sim, &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
+    };
+    let load = |name: &str, compare: Option<&[String]>| {
+        let l = repose::scene::LoadedScene::load(&scene_path(name)).unwrap();
+        Simulation::new(l, compare).unwrap()
+    };
+    // Pour: the lesson's own source, J beside NC, at t = 6 s (the pour ended at 4 s).
+    let nc = ["correction=NC".to_string()];
+    let mut sim = load("lessons/pour-cone.ron", Some(&nc));
+    sim.sandbox.tool = Tool::Pour;
+    sim.run_to(6.0).unwrap();
+    shot(sim, "sandbox-pour-compare", Field::Threshold, View::Closeup);
+    // Pour live with the tool, off centre, on the tilt lesson's plane.
+    let mut sim = load("lessons/tilt-pile.ron", None);
+    sim.sandbox.tool = Tool::Pour;
+    sim.sandbox.pour_rate = 0.002;
+    sim.start_pour((-0.8, 0.2));
+    sim.run_to(2.0).unwrap();
+    sim.stop_pour();
+    sim.run_to(3.0).unwrap();
+    shot(sim, "sandbox-pour-live", Field::Thickness, View::Overview);
+    // Sculpt: a bump raised and a trench lowered beside the mound, then a scoop removed.
+    let mut sim = load("lessons/tilt-pile.ron", None);
+    sim.sandbox.tool = Tool::Raise;
+    sim.sandbox.brush_radius = 0.25;
+    sim.sandbox.brush_strength = 0.1;
+    sim.begin_stroke();
+    sim.brush((-0.6, 0.0), 1.0);
+    sim.sandbox.tool = Tool::Lower;
+    sim.begin_stroke();
+    for y in [-0.3, -0.15, 0.0, 0.15, 0.3] {
+        sim.brush((-1.1, y), 0.5);
+    }
+    sim.sandbox.tool = Tool::Remove;
+    sim.sandbox.brush_radius = 0.1;
+    sim.begin_stroke();
+    sim.brush((0.5, 0.0), 1.0);
+    shot(sim, "sandbox-sculpt", Field::Thickness, View::Overview);
+    // Tilt: the mound's plane raised from 10° to 18° (below its threshold: grey, at rest)
+    // and to 24° (past it: green, sliding).
+    for (theta, name) in [(18.0, "sandbox-tilt-18"), (24.0, "sandbox-tilt-24")] {
+        let mut sim = load("lessons/tilt-pile.ron", None);
+        sim.tilt(theta);
+        sim.run_to(0.3).unwrap();
+        shot(sim, name, Field::Threshold, View::Overview);
+    }
+    // Protractor: the flank of the poured cone, apex to toe along the centre line.
+    let mut sim = load("lessons/pour-cone.ron", None);
+    sim.run_to(6.0).unwrap();
+    sim.sandbox.tool = Tool::Protractor;
+    sim.sandbox.points = vec![(0.02, 0.0), (0.2, 0.0)];
+    shot(sim, "sandbox-protractor", Field::Threshold, View::Closeup);
 }

@@ -108,13 +108,16 @@ fn orbit_input(
     motion: Res<AccumulatedMouseMotion>,
     scroll: Res<AccumulatedMouseScroll>,
     egui: Option<Res<EguiWantsInput>>,
+    sim: Res<Simulation>,
     mut orbit: ResMut<Orbit>,
 ) {
     if egui.is_some_and(|e| e.wants_any_pointer_input()) {
         return;
     }
     let d = motion.delta;
-    if buttons.pressed(MouseButton::Left) {
+    // With a sandbox tool in hand the left button is the tool's (`super::tools`).
+    let tool = sim.sandbox.tool != super::sandbox::Tool::Orbit;
+    if buttons.pressed(MouseButton::Left) && !tool {
         orbit.yaw -= d.x * 0.005;
         orbit.pitch = (orbit.pitch + d.y * 0.005).clamp(-1.5, 1.5);
     } else if buttons.pressed(MouseButton::Right) || buttons.pressed(MouseButton::Middle) {

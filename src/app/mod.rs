@@ -8,6 +8,7 @@
 //!   view.rs            ViewPlugin         camera, lights, mesh entities (ViewSync);
 //!                                         Controls, Orbit, Drawn, CaptureTarget
 //!   interaction.rs     InteractionPlugin  mouse and keys; carries out PendingRequests
+//!   tools.rs           ToolsPlugin        the sandbox's tools under the mouse; its panel
 //!   ui.rs              UiPlugin           the egui panels and their camera; FrameTime
 //! stats.rs             StatsPlugin        the --stats lines and --quit-after
 //! window.rs            run_gui            repose gui: the window around ReposePlugin
@@ -17,13 +18,14 @@
 //!
 //! Beside them, plain data and functions: [`controls`] (what the user chose and asked
 //! for), [`camera`] (the orbit and the named views), [`meshes`] and [`colormap`] (mesh data
-//! and colours, tested on their own). Files use each other one way only, downwards:
+//! and colours, tested on their own), [`sandbox`] (the sandbox's tools, picking and the
+//! protractor, held by the simulation). Files use each other one way only, downwards:
 //!
 //! ```text
 //! window → ReposePlugin (this file), stats      capture → ui, view
-//! ui → view       interaction → view            view → sim       stats → sim
+//! ui → view, tools   interaction → view      tools → view, sim   view → sim   stats → sim
 //! any of them → controls, camera, meshes, colormap (which use no plugin's file)
-//! sim → no other file of the app
+//! sim → sandbox (plain data), no other file of the app
 //! ```
 //!
 //! The parameters that the panels change live (correction, friction, 𝓗, CFL) belong to each
@@ -37,8 +39,10 @@ pub mod colormap;
 pub mod controls;
 pub mod interaction;
 pub mod meshes;
+pub mod sandbox;
 pub mod sim;
 pub mod stats;
+pub mod tools;
 pub mod ui;
 pub mod view;
 pub mod window;
@@ -47,6 +51,7 @@ use bevy::prelude::*;
 
 use interaction::InteractionPlugin;
 use sim::SimulationPlugin;
+use tools::ToolsPlugin;
 use ui::UiPlugin;
 use view::ViewPlugin;
 
@@ -56,6 +61,12 @@ pub struct ReposePlugin;
 
 impl Plugin for ReposePlugin {
     fn build(&self, app: &mut App) {
-        app.add_plugins((SimulationPlugin, ViewPlugin, InteractionPlugin, UiPlugin));
+        app.add_plugins((
+            SimulationPlugin,
+            ViewPlugin,
+            InteractionPlugin,
+            ToolsPlugin,
+            UiPlugin,
+        ));
     }
 }

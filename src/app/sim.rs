@@ -28,10 +28,11 @@ use std::time::{Duration, Instant};
 
 use bevy::prelude::*;
 
+use super::sandbox::{Before, Sandbox, Tool};
 use crate::physics::correction::Correction;
 use crate::scene::{Friction, LoadedScene, Model, Scene, SceneError, overrides};
-use crate::solver::Solver;
 use crate::solver::diagnostics::Diagnostics;
+use crate::solver::{Solver, Source};
 
 /// One simulation of a scene.
 #[derive(Clone)]
@@ -90,6 +91,8 @@ pub struct Simulation {
     pub error: Option<String>,
     /// Step on a background thread while playing (the GUI); otherwise inline (tests).
     pub background: bool,
+    /// The teaching sandbox's tools and the undo of the last stroke (`super::sandbox`).
+    pub sandbox: Sandbox,
     /// The stepping thread, while playing in background mode.
     worker: Option<Worker>,
     window: (Instant, u64, f64),
@@ -254,6 +257,7 @@ impl Default for Simulation {
             real_time_factor: 0.0,
             error: None,
             background: false,
+            sandbox: Sandbox::default(),
             worker: None,
             window: (Instant::now(), 0, 0.0),
         }
@@ -290,6 +294,11 @@ impl Simulation {
             let label = format!("{} ({})", other.scene.correction.label(), set.join(", "));
             runs.push(Run::new(other, label)?);
         }
+        let tool = self.sandbox.tool;
+        self.sandbox = Sandbox {
+            tool,
+            ..Sandbox::for_solver(&runs[0].solver)
+        };
         self.runs = runs;
         self.version += 1;
         self.generation += 1;
@@ -490,6 +499,143 @@ impl Simulation {
             }
         }
         self.runs = runs;
+        self.version += 1;
+        self.generation += 1;
+        self.sandbox.undo = None;
+        self.sandbox.pouring = false;
+        self.sandbox.points.clear();
+        self.sandbox.removed = vec![0.0; self.runs.len()];
+    }
+
+    /// Starts pouring at model point `at` (X, Y) in every run, at the sandbox's rate and
+    /// radius, from now until [`Self::stop_pour`]; starts playing (time must pass to pour).
+    pub fn start_pour(&mut self, at: (f64, f64)) {
+        self.settle();
+        let t = self.time();
+        let (rate, radius) = (self.sandbox.pour_rate, self.sandbox.pour_radius);
+        if !(rate > 0.0 && radius > 0.0) {
+            return;
+        }
+        for r in &mut self.runs {
+            r.solver.sources.push(Source {
+                centre: at,
+                radius,
+                rate,
+                start: t,
+                stop: f64::INFINITY,
+            });
+        }
+        self.sandbox.pouring = true;
+        self.playing = true;
+    }
+
+    /// Stops the live pours (the scene's own sources go on as declared).
+    pub fn stop_pour(&mut self) {
+        if !self.sandbox.pouring {
+            return;
+        }
+        self.settle();
+        let t = self.time();
+        for r in &mut self.runs {
+            let own = r.loaded.scene.sources.len();
+            for s in r.solver.sources.iter_mut().skip(own) {
+                if s.stop > t {
+                    s.stop = t.max(s.start);
+                }
+            }
+        }
+        self.sandbox.pouring = false;
+    }
+
+    /// Volume poured so far in run `k` (the scene's sources and the live pours).
+    pub fn poured(&self, k: usize) -> f64 {
+        self.runs.get(k).map_or(0.0, |r| r.solver.poured())
+    }
+
+    /// Begins a brush stroke: keeps every run's bed and material for [`Self::undo`].
+    pub fn begin_stroke(&mut self) {
+        self.settle();
+        let removed = &self.sandbox.removed;
+        self.sandbox.undo = Some(
+            self.runs
+                .iter()
+                .enumerate()
+                .map(|(k, r)| Before {
+                    bed: r.solver.bed().to_vec(),
+                    state: r.solver.state.clone(),
+                    removed: removed.get(k).copied().unwrap_or(0.0),
+                })
+                .collect(),
+        );
+    }
+
+    /// Applies the brush in hand at model point `at` for `dt` seconds of brushing, in every
+    /// run: raises or lowers the bed, or removes material.
+    pub fn brush(&mut self, at: (f64, f64), dt: f64) {
+        self.settle();
+        let (tool, radius) = (self.sandbox.tool, self.sandbox.brush_radius);
+        let amount = self.sandbox.brush_strength * dt;
+        self.sandbox.removed.resize(self.runs.len(), 0.0);
+        for (k, r) in self.runs.iter_mut().enumerate() {
+            match tool {
+                Tool::Raise => {
+                    r.solver.sculpt_bed(at, radius, amount);
+                }
+                Tool::Lower => {
+                    r.solver.sculpt_bed(at, radius, -amount);
+                }
+                Tool::Remove => {
+                    self.sandbox.removed[k] += r.solver.remove_material(at, radius, amount);
+                }
+                _ => {}
+            }
+        }
+        if tool.is_brush() {
+            self.record_edit();
+        }
+    }
+
+    /// Undoes the last stroke: every run's bed and material as they were before it (the
+    /// time goes on from now).
+    pub fn undo(&mut self) {
+        self.settle();
+        let Some(snaps) = self.sandbox.undo.take() else {
+            return;
+        };
+        for (k, (r, snap)) in self.runs.iter_mut().zip(snaps).enumerate() {
+            let t = r.solver.time();
+            let mut state = snap.state;
+            state.t = t;
+            if let Err(e) = r.solver.set_bed(snap.bed) {
+                self.error = Some(e);
+            }
+            r.solver.set_state(state);
+            if let Some(v) = self.sandbox.removed.get_mut(k) {
+                *v = snap.removed;
+            }
+        }
+        self.record_edit();
+    }
+
+    /// Tilts the reference plane of every run to `theta` degrees (RPθ: the bed and the
+    /// material turn with it, `Solver::tilt`); the scene keeps its own θ for a reset.
+    pub fn tilt(&mut self, theta: f64) {
+        self.settle();
+        for r in &mut self.runs {
+            if let Err(e) = r.solver.tilt(theta.to_radians()) {
+                self.error = Some(e);
+                return;
+            }
+        }
+        self.record_edit();
+    }
+
+    /// After an edit of the bed or the material: a diagnostics sample, and the bed redrawn.
+    fn record_edit(&mut self) {
+        for r in &mut self.runs {
+            r.history
+                .push(Diagnostics::of(&r.solver, r.loaded.scene.wet_threshold));
+        }
         self.version += 1;
         self.generation += 1;
     }

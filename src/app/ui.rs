@@ -140,6 +140,7 @@ pub fn ui_system(
         .show(&mut root, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 ui.heading("Repose");
+                super::tools::lesson_ui(ui, &sim);
                 ui.collapsing("Scene", |ui| scene_ui(ui, &mut controls, &sim, requests));
                 ui.separator();
                 playback_ui(ui, &mut sim, frame.ms);
@@ -155,6 +156,10 @@ pub fn ui_system(
                             physics_ui(ui, &mut sim, 1, &mut controls);
                         });
                 }
+                ui.separator();
+                egui::CollapsingHeader::new("Sandbox")
+                    .default_open(true)
+                    .show(ui, |ui| super::tools::sandbox_ui(ui, &mut sim));
                 ui.separator();
                 egui::CollapsingHeader::new("View")
                     .default_open(true)
@@ -521,7 +526,9 @@ pub fn scene_ui(
         requests.open_scene |= ui.button("Open").clicked();
     });
     if let Ok(dir) = std::fs::read_dir("scenes") {
+        let lessons = std::fs::read_dir("scenes/lessons").into_iter().flatten();
         let mut names: Vec<String> = dir
+            .chain(lessons)
             .filter_map(|e| e.ok())
             .map(|e| e.path().display().to_string())
             .filter(|p| p.ends_with(".ron"))
@@ -643,11 +650,15 @@ pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, controls: &mut Controls) {
                     p.line(series(format!("max speed {}", r.label), &r.history, |d| {
                         d.max_speed
                     }));
-                    p.line(series(
-                        format!("mass / initial {}", r.label),
-                        &r.history,
-                        |d| d.mass / m0,
-                    ));
+                    // A pour starts from nothing: its mass is shown as it is.
+                    let (name, m0) = if m0 > 0.0 {
+                        ("mass / initial", m0)
+                    } else {
+                        ("mass [m³]", 1.0)
+                    };
+                    p.line(series(format!("{name} {}", r.label), &r.history, |d| {
+                        d.mass / m0
+                    }));
                 }
             });
     });

@@ -129,8 +129,15 @@ pub fn fit(sim: &Simulation, orbit: &mut Orbit) {
     fit_with(sim, orbit, |r| meshes::bounds(&r.solver));
 }
 
-/// Frames the material of every run.
+/// Frames the material of every run (the domain where there is none yet, as before a pour).
 pub fn fit_mass(sim: &Simulation, orbit: &mut Orbit) {
+    let none = sim.runs.iter().all(|r| {
+        let wet = r.loaded.scene.wet_threshold;
+        r.solver.state.h.iter().all(|&h| h <= wet)
+    });
+    if none {
+        return fit(sim, orbit);
+    }
     fit_with(sim, orbit, |r| {
         meshes::mass_bounds(&r.solver, r.loaded.scene.wet_threshold)
     });
