@@ -537,6 +537,31 @@ mod sandbox {
     }
 
     #[test]
+    fn a_bad_source_is_refused_with_its_line() {
+        let text = "Scene(name: \"bad\", model: ReferencePlane(theta: 0.0), domain: Line(x: (-1.0, 1.0), cells: 40),
+            mass: Thickness(\"0\"), friction: Coulomb(delta0: 30.0), correction: J, cfl: 0.5, t_end: 1.0,
+            sources: [
+                (center: (0.0, 0.0), radius: 0.1, rate: 0.01),
+                (center: (0.5, 0.0), radius: 0.1, rate: -2.0),
+                (center: (5.0, 0.0), radius: 0.1, rate: 0.01),
+            ])";
+        let e = repose::scene::LoadedScene::parse(text, "bad.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("bad.ron:5:"), "{e}");
+        assert!(e.contains("source 2: expected a rate > 0"), "{e}");
+        let text = text.replace("rate: -2.0", "rate: 2.0");
+        let e = repose::scene::LoadedScene::parse(&text, "bad.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("bad.ron:6:")
+                && e.contains("source 3: expected a center inside the domain"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn poured_volume_is_rate_times_time_and_mass_balance_holds() {
         let text = pour_scene(
             "Line(x: (-1.0, 1.0), cells: 400)",
