@@ -154,7 +154,7 @@ pub fn capture(sim: Simulation, opts: &CaptureOptions) -> Result<(), String> {
             result: None,
             outcome: outcome.clone(),
         })
-        .add_plugins((SimulationPlugin, ViewPlugin))
+        .add_plugins((SimulationPlugin, ViewPlugin, super::tools::ToolsPlugin))
         .add_systems(Update, capture_frame.after(ViewSync));
     if opts.ui {
         app.add_plugins(EguiPlugin::default()).add_plugins(UiPlugin);

@@ -3,7 +3,8 @@
 //! lowers the bed, removes material (a stroke while held; `Ctrl+Z` or the panel's Undo
 //! reverts the last one) or places the protractor's points; `Esc` puts the tool down (the
 //! left button orbits again). The ray from the cursor meets the free surface in
-//! [`sandbox::pick`]; in compare mode the point is taken in whichever run it falls on and
+//! [`sandbox::pick`] (the protractor's points are drawn as red beads on the surface); in
+//! compare mode the point is taken in whichever run it falls on and
 //! the edit applies to both runs, at the same model point. Also the panel
 //! ([`sandbox_ui`]): the lesson's text, the tools with their sizes, the tilt of the
 //! reference plane, the protractor's reading, the poured and removed volumes.
@@ -22,7 +23,66 @@ pub struct ToolsPlugin;
 
 impl Plugin for ToolsPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Update, tool_input);
+        app.add_systems(Update, (tool_input, draw_protractor));
+    }
+}
+
+/// A marker of a protractor point.
+#[derive(Component)]
+struct ProtractorMark;
+
+/// The protractor's points as red beads on the free surface of every run (redrawn when the
+/// points or the state change).
+#[allow(clippy::too_many_arguments)]
+fn draw_protractor(
+    mut commands: Commands,
+    sim: Res<Simulation>,
+    mut drawn: Local<Option<(Vec<(f64, f64)>, u64)>>,
+    marks: Query<Entity, With<ProtractorMark>>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    let now = (sim.sandbox.points.clone(), sim.version);
+    if drawn.as_ref() == Some(&now) {
+        return;
+    }
+    for e in &marks {
+        commands.entity(e).despawn();
+    }
+    *drawn = Some(now);
+    if sim.sandbox.points.is_empty() {
+        return;
+    }
+    let material = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.85, 0.1, 0.1),
+        unlit: true,
+        ..default()
+    });
+    for (k, r) in sim.runs.iter().enumerate() {
+        let s = &r.solver;
+        let g = &s.grid;
+        let o = run_offset(&sim, k);
+        let size = 0.008 * (g.x_max - g.x_min) as f32;
+        let bead = meshes.add(Sphere::new(size).mesh().uv(12, 8));
+        for &(x, y) in &sim.sandbox.points {
+            let i = ((x - g.x_min) / g.dx).floor();
+            let j = if g.is_2d() {
+                ((y - g.y_min) / g.dy).floor()
+            } else {
+                0.0
+            };
+            if !(i >= 0.0 && j >= 0.0 && (i as usize) < g.nx && (j as usize) < g.ny) {
+                continue;
+            }
+            let (i, j) = (i as usize, j as usize);
+            let (px, pz, py) = s.point(i, j, s.state.h[g.idx(i, j)]);
+            commands.spawn((
+                Mesh3d(bead.clone()),
+                MeshMaterial3d(material.clone()),
+                Transform::from_translation(Vec3::new(px as f32, pz as f32, py as f32) + o),
+                ProtractorMark,
+            ));
+        }
     }
 }
 
