@@ -364,6 +364,6 @@ fn sandbox_tools() {
     let mut sim = load("lessons/pour-cone.ron", None);
     sim.run_to(6.0).unwrap();
     sim.sandbox.tool = Tool::Protractor;
-    sim.sandbox.points = vec![(0.02, 0.0), (0.2, 0.0)];
+    sim.sandbox.points = vec![(0.12, 0.0), (0.02, 0.0)];
     shot(sim, "sandbox-protractor", Field::Threshold, View::Closeup);
 }

@@ -605,6 +605,13 @@ pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, controls: &mut Controls) {
                         }),
                     ));
                 }
+                // The paper's Fig. 3 at the protractor's first point: the free surface's
+                // slope ∂x η and the friction's μ there, as lines through the surface point.
+                if let (Some(r), Some(&(px, py))) = (sim.runs.first(), sim.sandbox.points.first()) {
+                    for (name, pts) in fig3_lines(&r.solver, (px, py)) {
+                        p.line(Line::new(name, pts));
+                    }
+                }
             });
         Plot::new("h-and-j")
             .legend(Legend::default())
@@ -662,6 +669,42 @@ pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, controls: &mut Controls) {
                 }
             });
     });
+}
+
+/// The lines of the paper's Fig. 3 at model point `at`: through the free-surface point of
+/// its cell, the surface's Cartesian slope ∂x η (centred, along X) and the static friction's
+/// μ (= tan δ0 for Coulomb) falling the same way, over a twentieth of the domain each side.
+fn fig3_lines(s: &crate::solver::Solver, at: (f64, f64)) -> Vec<(String, PlotPoints<'static>)> {
+    let g = &s.grid;
+    let fi = (at.0 - g.x_min) / g.dx;
+    let fj = if g.is_2d() {
+        (at.1 - g.y_min) / g.dy
+    } else {
+        0.0
+    };
+    if !(fi >= 0.0 && fj >= 0.0 && (fi as usize) < g.nx && (fj as usize) < g.ny) {
+        return Vec::new();
+    }
+    let (i, j) = (fi as usize, fj as usize);
+    let surface = |i: usize| {
+        let (x, z, _) = s.point(i, j, s.state.h[g.idx(i, j)]);
+        (x, z)
+    };
+    let (x0, z0) = surface(i);
+    let (a, b) = (surface(i.saturating_sub(1)), surface((i + 1).min(g.nx - 1)));
+    if !(b.0 > a.0) {
+        return Vec::new();
+    }
+    let slope = (b.1 - a.1) / (b.0 - a.0);
+    let mu = s.physics.friction.mu_start(s.state.h[g.idx(i, j)]);
+    let half = 0.05 * (g.x_max - g.x_min);
+    let line = |m: f64| -> PlotPoints<'static> {
+        vec![[x0 - half, z0 - m * half], [x0 + half, z0 + m * half]].into()
+    };
+    vec![
+        (format!("∂x η = {slope:.3}"), line(slope)),
+        (format!("μ = {mu:.3}"), line(mu.copysign(slope))),
+    ]
 }
 
 #[cfg(test)]
