@@ -9,6 +9,7 @@
 //!   view.rs            ViewPlugin         camera, lights, mesh entities (ViewSync);
 //!                                         Controls, Orbit, Drawn, CaptureTarget
 //!   interaction.rs     InteractionPlugin  mouse and keys; carries out PendingRequests
+//!   tools.rs           ToolsPlugin        the sandbox's tools under the mouse; its panel
 //!   ui.rs              UiPlugin           the egui panels and their camera; FrameTime
 //!   record.rs          RecordPlugin       the Record button: the window into a clip
 //! stats.rs             StatsPlugin        the --stats lines and --quit-after
@@ -19,13 +20,14 @@
 //!
 //! Beside them, plain data and functions: [`controls`] (what the user chose and asked
 //! for), [`camera`] (the orbit and the named views), [`meshes`] and [`colormap`] (mesh data
-//! and colours, tested on their own). Files use each other one way only, downwards:
+//! and colours, tested on their own), [`sandbox`] (the sandbox's tools, picking and the
+//! protractor, held by the simulation). Files use each other one way only, downwards:
 //!
 //! ```text
 //! window → ReposePlugin (this file), stats      capture → ui, view
-//! ui → view, record   interaction → view        view → sim       stats, record → sim
+//! ui → view, record, tools   interaction → view   tools → view, sim   view → sim   stats, record → sim
 //! any of them → controls, camera, meshes, colormap (which use no plugin's file)
-//! sim → no other file of the app
+//! sim → sandbox (plain data), no other file of the app
 //! ```
 //!
 //! The parameters that the panels change live (correction, friction, 𝓗, CFL) belong to each
@@ -40,8 +42,10 @@ pub mod controls;
 pub mod interaction;
 pub mod meshes;
 pub mod record;
+pub mod sandbox;
 pub mod sim;
 pub mod stats;
+pub mod tools;
 pub mod ui;
 pub mod view;
 pub mod window;
@@ -51,6 +55,7 @@ use bevy::prelude::*;
 use interaction::InteractionPlugin;
 use record::RecordPlugin;
 use sim::SimulationPlugin;
+use tools::ToolsPlugin;
 use ui::UiPlugin;
 use view::ViewPlugin;
 
@@ -65,6 +70,7 @@ impl Plugin for ReposePlugin {
             SimulationPlugin,
             ViewPlugin,
             InteractionPlugin,
+            ToolsPlugin,
             UiPlugin,
             RecordPlugin,
         ));

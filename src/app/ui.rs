@@ -144,6 +144,7 @@ pub fn ui_system(
         .show(&mut root, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 ui.heading("Repose");
+                super::tools::lesson_ui(ui, &sim);
                 ui.collapsing("Scene", |ui| scene_ui(ui, &mut controls, &sim, requests));
                 ui.separator();
                 playback_ui(ui, &mut sim, frame.ms);
@@ -159,6 +160,10 @@ pub fn ui_system(
                             physics_ui(ui, &mut sim, 1, &mut controls);
                         });
                 }
+                ui.separator();
+                egui::CollapsingHeader::new("Sandbox")
+                    .default_open(true)
+                    .show(ui, |ui| super::tools::sandbox_ui(ui, &mut sim));
                 ui.separator();
                 egui::CollapsingHeader::new("View")
                     .default_open(true)
@@ -585,7 +590,9 @@ pub fn scene_ui(
         requests.open_scene |= ui.button("Open").clicked();
     });
     if let Ok(dir) = std::fs::read_dir("scenes") {
+        let lessons = std::fs::read_dir("scenes/lessons").into_iter().flatten();
         let mut names: Vec<String> = dir
+            .chain(lessons)
             .filter_map(|e| e.ok())
             .map(|e| e.path().display().to_string())
             .filter(|p| p.ends_with(".ron"))
@@ -662,6 +669,13 @@ pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, controls: &mut Controls) {
                         }),
                     ));
                 }
+                // The paper's Fig. 3 at the protractor's first point: the free surface's
+                // slope ∂x η and the friction's μ there, as lines through the surface point.
+                if let (Some(r), Some(&(px, py))) = (sim.runs.first(), sim.sandbox.points.first()) {
+                    for (name, pts) in fig3_lines(&r.solver, (px, py)) {
+                        p.line(Line::new(name, pts));
+                    }
+                }
             });
         Plot::new("h-and-j")
             .legend(Legend::default())
@@ -707,14 +721,54 @@ pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, controls: &mut Controls) {
                     p.line(series(format!("max speed {}", r.label), &r.history, |d| {
                         d.max_speed
                     }));
-                    p.line(series(
-                        format!("mass / initial {}", r.label),
-                        &r.history,
-                        |d| d.mass / m0,
-                    ));
+                    // A pour starts from nothing: its mass is shown as it is.
+                    let (name, m0) = if m0 > 0.0 {
+                        ("mass / initial", m0)
+                    } else {
+                        ("mass [m³]", 1.0)
+                    };
+                    p.line(series(format!("{name} {}", r.label), &r.history, |d| {
+                        d.mass / m0
+                    }));
                 }
             });
     });
+}
+
+/// The lines of the paper's Fig. 3 at model point `at`: through the free-surface point of
+/// its cell, the surface's Cartesian slope ∂x η (centred, along X) and the static friction's
+/// μ (= tan δ0 for Coulomb) falling the same way, over a twentieth of the domain each side.
+fn fig3_lines(s: &crate::solver::Solver, at: (f64, f64)) -> Vec<(String, PlotPoints<'static>)> {
+    let g = &s.grid;
+    let fi = (at.0 - g.x_min) / g.dx;
+    let fj = if g.is_2d() {
+        (at.1 - g.y_min) / g.dy
+    } else {
+        0.0
+    };
+    if !(fi >= 0.0 && fj >= 0.0 && (fi as usize) < g.nx && (fj as usize) < g.ny) {
+        return Vec::new();
+    }
+    let (i, j) = (fi as usize, fj as usize);
+    let surface = |i: usize| {
+        let (x, z, _) = s.point(i, j, s.state.h[g.idx(i, j)]);
+        (x, z)
+    };
+    let (x0, z0) = surface(i);
+    let (a, b) = (surface(i.saturating_sub(1)), surface((i + 1).min(g.nx - 1)));
+    if !(b.0 > a.0) {
+        return Vec::new();
+    }
+    let slope = (b.1 - a.1) / (b.0 - a.0);
+    let mu = s.physics.friction.mu_start(s.state.h[g.idx(i, j)]);
+    let half = 0.05 * (g.x_max - g.x_min);
+    let line = |m: f64| -> PlotPoints<'static> {
+        vec![[x0 - half, z0 - m * half], [x0 + half, z0 + m * half]].into()
+    };
+    vec![
+        (format!("∂x η = {slope:.3}"), line(slope)),
+        (format!("μ = {mu:.3}"), line(mu.copysign(slope))),
+    ]
 }
 
 #[cfg(test)]
