@@ -289,8 +289,14 @@ fn the_comparison_catches_a_moved_mass_and_a_changed_colour_map() {
     }
 }
 
-/// The scene of the recorded clips: the pour lesson (issue 15: "a recorded clip of a pour").
-const CLIP_SCENE: &str = "lessons/pour-cone.ron";
+/// The scene of the recorded clips whose last frame is checked against a screenshot (Test 5:
+/// its material frames the overview alike at 0 and 0.2 s).
+const CLIP_SCENE: &str = "test5-parabola-45-2d.ron";
+
+/// The pour lesson, recorded too (issue 15: "a recorded clip of a pour"): a clip frames its
+/// camera once, on the state at its first time (here an empty table), so its last frame is
+/// not a screenshot's at 0.2 s, framed on the pile then; its frames and size are checked.
+const POUR_SCENE: &str = "lessons/pour-cone.ron";
 
 /// `repose record SCENE ARGS --out OUT` with `path` as the PATH (None: this one's).
 fn record(scene: &Path, args: &[&str], out: &Path, path: Option<&str>) -> std::process::Output {
@@ -327,7 +333,7 @@ fn listing(dir: &Path) -> Vec<String> {
 /// the state at its time (the last one matches `repose screenshot --at 0.2` within the
 /// golden images' tolerance; a frame late or early would be the mass 0.1 s away, which the
 /// comparison catches at 20 ms), as PNG frames, as a GIF and, where ffmpeg is, as an MP4.
-fn check_clip(scene: &Path) {
+fn check_clip(scene: &Path, against_screenshot: bool) {
     let tmp = tempfile::tempdir().unwrap();
     let args = [
         "--from", "0", "--to", "0.2", "--fps", "10", "--size", "160x120",
@@ -350,12 +356,25 @@ fn check_clip(scene: &Path) {
     let last = image::open(frames.join("frame-00002.png"))
         .unwrap()
         .to_rgb8();
+    assert_eq!(last.dimensions(), (160, 120));
+    let first = image::open(frames.join("frame-00000.png"))
+        .unwrap()
+        .to_rgb8();
+    assert!(!matches(compare(&first, &last).0), "the frames do not move");
+    if against_screenshot {
+        check_last_frame(scene, &last, tmp.path());
+    }
+    check_encoded(scene, &args, tmp.path());
+}
+
+/// The last frame of a clip to 0.2 s against `repose screenshot --at 0.2`.
+fn check_last_frame(scene: &Path, last: &image::RgbImage, tmp: &Path) {
     let shot = render(
         scene.to_str().unwrap(),
         &["--at", "0.2", "--size", "160x120"],
-        &tmp.path().join("shot.png"),
+        &tmp.join("shot.png"),
     );
-    let (f, max, _) = compare(&shot, &last);
+    let (f, max, _) = compare(&shot, last);
     eprintln!(
         "last frame vs screenshot: {:.4} % pixels differ, max {max}",
         100.0 * f
@@ -365,13 +384,13 @@ fn check_clip(scene: &Path) {
         "the last frame is not the state at 0.2 s: {:.3} % differ",
         100.0 * f
     );
-    let first = image::open(frames.join("frame-00000.png"))
-        .unwrap()
-        .to_rgb8();
-    assert!(!matches(compare(&first, &last).0), "the frames do not move");
+}
 
-    let gif_path = tmp.path().join("clip.gif");
-    let o = record(scene, &args, &gif_path, None);
+/// The same clip as a GIF (decoded: its size and three frames of 1/10 s) and, where ffmpeg
+/// and ffprobe are, as an MP4.
+fn check_encoded(scene: &Path, args: &[&str], tmp: &Path) {
+    let gif_path = tmp.join("clip.gif");
+    let o = record(scene, args, &gif_path, None);
     assert!(
         o.status.success(),
         "record failed: {}",
@@ -386,8 +405,8 @@ fn check_clip(scene: &Path) {
     assert_eq!(delays, [10, 10, 10], "three frames of 1/10 s");
 
     if on_path("ffmpeg") && on_path("ffprobe") {
-        let mp4 = tmp.path().join("clip.mp4");
-        let o = record(scene, &args, &mp4, None);
+        let mp4 = tmp.join("clip.mp4");
+        let o = record(scene, args, &mp4, None);
         assert!(
             o.status.success(),
             "record failed: {}",
@@ -410,7 +429,7 @@ fn check_clip(scene: &Path) {
     } else {
         eprintln!("no ffmpeg/ffprobe on the PATH: the MP4 is not checked");
     }
-    let left = listing(tmp.path());
+    let left = listing(tmp);
     assert!(left.iter().all(|n| !n.contains("partial")), "{left:?}");
 }
 
@@ -419,7 +438,15 @@ fn a_recorded_clip_has_its_frames_at_their_times() {
     if !can_render() {
         return;
     }
-    check_clip(&scene_path(CLIP_SCENE));
+    check_clip(&scene_path(CLIP_SCENE), true);
+}
+
+#[test]
+fn a_recorded_pour_has_its_frames_and_size() {
+    if !can_render() {
+        return;
+    }
+    check_clip(&scene_path(POUR_SCENE), false);
 }
 
 #[test]

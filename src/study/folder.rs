@@ -80,19 +80,37 @@ impl Cells {
     }
 }
 
-/// Reads `diagnostics.csv`.
-pub fn read_diagnostics(path: &Path) -> Result<Vec<Diagnostics>, String> {
+/// Reads `diagnostics.csv`: its seven columns of numbers, and the volume poured by the last
+/// row (its `poured` column, written when the scene has sources; 0 without). The `stop`
+/// column, if any, is not read.
+pub fn read_diagnostics(path: &Path) -> Result<(Vec<Diagnostics>, f64), String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let poured_at = text
+        .lines()
+        .next()
+        .and_then(|h| h.split(',').position(|c| c.trim() == "poured"));
     let mut out = Vec::new();
+    let mut poured = 0.0;
     for (n, line) in text.lines().enumerate().skip(1) {
-        let f: Vec<f64> = line
-            .split(',')
+        let cols: Vec<&str> = line.split(',').collect();
+        let bad = || format!("{}:{}: expected 7 numbers", path.display(), n + 1);
+        let f: Vec<f64> = cols
+            .iter()
+            .take(7)
             .map(|s| s.parse::<f64>())
             .collect::<Result<_, _>>()
             .ok()
             .filter(|f: &Vec<f64>| f.len() == 7)
-            .ok_or_else(|| format!("{}:{}: expected 7 numbers", path.display(), n + 1))?;
+            .ok_or_else(bad)?;
+        if let Some(i) = poured_at {
+            poured = cols
+                .get(i)
+                .and_then(|s| s.parse::<f64>().ok())
+                .ok_or_else(|| {
+                    format!("{}:{}: expected the poured volume", path.display(), n + 1)
+                })?;
+        }
         out.push(Diagnostics {
             t: f[0],
             mass: f[1],
@@ -106,7 +124,7 @@ pub fn read_diagnostics(path: &Path) -> Result<Vec<Diagnostics>, String> {
     if out.is_empty() {
         return Err(format!("{}: no rows", path.display()));
     }
-    Ok(out)
+    Ok((out, poured))
 }
 
 /// A finished run's folder.
@@ -115,6 +133,8 @@ pub struct RunFolder {
     pub dir: PathBuf,
     pub record: RunRecord,
     pub diagnostics: Vec<Diagnostics>,
+    /// The volume poured by the run's sources by its end (0 without sources).
+    pub poured: f64,
 }
 
 impl RunFolder {
@@ -123,10 +143,12 @@ impl RunFolder {
         if !record::is_done(dir) {
             return Err(format!("{}: not a finished run (no 'done')", dir.display()));
         }
+        let (diagnostics, poured) = read_diagnostics(&dir.join("diagnostics.csv"))?;
         Ok(RunFolder {
             dir: dir.to_path_buf(),
             record: RunRecord::read(dir)?,
-            diagnostics: read_diagnostics(&dir.join("diagnostics.csv"))?,
+            diagnostics,
+            poured,
         })
     }
 

@@ -83,7 +83,8 @@ pub fn of_cells(run: &RunFolder, cells: &Cells) -> Metrics {
         deposit_area: wet as f64 * dx * dy,
         deposit_volume: d1.mass,
         max_speed,
-        mass_error: (d1.mass + run.record.outflow - d0.mass) / d0.mass,
+        // Poured material is accounted (a run with sources may start with none).
+        mass_error: (d1.mass + run.record.outflow - d0.mass - run.poured) / (d0.mass + run.poured),
         stop_time_rest: run.record.stop_time_rest,
         stop_time_front: run.record.stop_time_front,
     }
