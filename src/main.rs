@@ -335,6 +335,43 @@ impl RenderArgs {
     }
 }
 
+/// `repose reproduce`'s 3D views: the headless capture (the thickness, the material framed),
+/// where a renderer is found.
+#[cfg(feature = "gui")]
+fn reproduce_views() -> Option<cli::reproduce::ViewRenderer> {
+    fn render(
+        scene: &std::path::Path,
+        set: &[String],
+        at: f64,
+        out: &std::path::Path,
+    ) -> Result<(), String> {
+        use repose::app::capture;
+        let loaded = cli::run::load_with_overrides(scene, set).map_err(|e| e.to_string())?;
+        let mut sim = repose::app::sim::Simulation::new(loaded, None).map_err(|e| e.to_string())?;
+        sim.run_to(at)?;
+        let opts = capture::CaptureOptions {
+            field: repose::app::meshes::Field::Thickness,
+            size: (800, 600),
+            view: repose::app::camera::View::Closeup,
+            ui: false,
+            reduced_mesh: false,
+        };
+        capture::capture(sim, &opts, out)
+    }
+    match repose::app::capture::check_adapter() {
+        Ok(()) => Some(render),
+        Err(e) => {
+            eprintln!("reproduce: no 3D views ({e})");
+            None
+        }
+    }
+}
+
+#[cfg(not(feature = "gui"))]
+fn reproduce_views() -> Option<cli::reproduce::ViewRenderer> {
+    None
+}
+
 #[cfg(feature = "gui")]
 fn screenshot(a: ShotArgs) -> Result<(), CliError> {
     use repose::app::capture;
@@ -508,6 +545,7 @@ fn main() -> ExitCode {
             out,
             jobs,
             quiet: false,
+            views: reproduce_views(),
         })
         .map(|_| ()),
         Some(Command::Collect { dir, quiet }) => cli::collect::collect(&dir, quiet).map(|_| ()),

@@ -2,6 +2,8 @@
 //! paper's section 5 and the exact solutions as one sweep (`study::paper` says which runs and
 //! how each claim is judged), prints the claims table, draws the figures (PNG and SVG) and
 //! writes `DIR/report.md`. Runs already finished with the same overrides are not run again.
+//! Where the paper shows a 3D picture (Tests 5–8) and a renderer is given (the `gui` build:
+//! `ReproduceOptions::views`), it also renders the run's state at its end time in 3D.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -24,7 +26,23 @@ pub struct ReproduceOptions {
     pub out: Option<PathBuf>,
     pub jobs: Option<usize>,
     pub quiet: bool,
+    /// Renders a 3D view of `scene` with overrides `set` at time `at` into the PNG `out`
+    /// (the headless capture of the `gui` build); None: no 3D views.
+    pub views: Option<ViewRenderer>,
 }
+
+/// A headless 3D renderer: (scene, overrides, time, PNG out).
+pub type ViewRenderer = fn(&Path, &[String], f64, &Path) -> Result<(), String>;
+
+/// The runs rendered in 3D, where the paper shows 3D pictures: (test, run, what it shows).
+const VIEWS: [(&str, &str); 6] = [
+    ("test5", "J"),
+    ("test5", "NC"),
+    ("test6", "J"),
+    ("test6", "NC"),
+    ("test7", "J"),
+    ("test8", "J"),
+];
 
 /// What it measured.
 #[derive(Clone, Debug)]
@@ -128,6 +146,26 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<ReproduceReport, CliError> {
             Ok(f) => figures.extend(f),
             Err(e) if !opts.quiet => eprintln!("{}: figures: {e}", t.id),
             Err(_) => {}
+        }
+    }
+    if let Some(render) = opts.views {
+        let fig = out.join("figures");
+        for t in &tests {
+            for s in t
+                .specs
+                .iter()
+                .filter(|s| VIEWS.contains(&(t.id, s.name.as_str())))
+            {
+                let png = fig.join(format!("{}-{}-3d.png", t.id, s.name));
+                let done = std::fs::create_dir_all(&fig)
+                    .map_err(|e| e.to_string())
+                    .and_then(|_| render(&scenes.join(&s.scene), &s.set, s.until, &png));
+                match done {
+                    Ok(()) => figures.push(png),
+                    Err(e) if !opts.quiet => eprintln!("{}/{}: 3D view: {e}", t.id, s.name),
+                    Err(_) => {}
+                }
+            }
         }
     }
     let wall_s = start.elapsed().as_secs_f64();

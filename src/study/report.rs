@@ -441,10 +441,13 @@ pub fn markdown(
             .map(|r| r.display().to_string())
             .unwrap_or_else(|_| f.display().to_string());
         let name = f.file_stem().and_then(|s| s.to_str()).unwrap_or("");
-        s.push_str(&format!(
-            "### {name}\n\n![{name}]({rel}) ([SVG]({}))\n\n",
-            rel.replace(".png", ".svg")
-        ));
+        // The charts come as SVG too; the 3D views are PNG only.
+        let svg = if f.with_extension("svg").is_file() {
+            format!(" ([SVG]({}))", rel.replace(".png", ".svg"))
+        } else {
+            String::new()
+        };
+        s.push_str(&format!("### {name}\n\n![{name}]({rel}){svg}\n\n"));
     }
     s
 }
