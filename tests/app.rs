@@ -103,6 +103,17 @@ fn live_changes_go_to_the_scene_and_the_solver_takes_them_from_it() {
     s.set_cfl(0.3);
     s.set_correction(1, Correction::MixedStar);
     s.set_friction(0, Friction::glass_beads());
+    let abs = repose::physics::readings::Readings {
+        j_factor: repose::physics::readings::JFactor::Abs,
+        ..Default::default()
+    };
+    s.set_readings(1, abs);
+    s.set_rest_criterion(0, repose::solver::RestCriterion::Centred);
+    assert_eq!(s.runs[1].solver.physics.readings, abs);
+    assert_eq!(
+        s.runs[0].solver.numerics.rest,
+        repose::solver::RestCriterion::Centred
+    );
     assert_eq!(s.runs[0].loaded.scene.friction, Friction::glass_beads());
     assert_eq!(s.runs[1].loaded.scene.correction, Correction::MixedStar);
     for r in &s.runs {

@@ -437,6 +437,146 @@ mod lakes {
     }
 }
 
+mod rest_criterion {
+    //! The discrete rest criterion beside a held face (`solver::RestCriterion`, issue 16
+    //! item 2). The centred one keeps every state whose faces are all held exactly at rest,
+    //! as the one-sided one does, and differs where a cell at rest has one held face and one
+    //! open face.
+    use super::*;
+    use repose::solver::RestCriterion;
+
+    fn with_rest(text: &str, rest: &str) -> Solver {
+        let s = text.trim_end().strip_suffix(')').unwrap();
+        solver_from(&format!("{s}, rest_criterion: {rest})"))
+    }
+
+    #[test]
+    fn centred_keeps_piles_and_lakes_exactly_at_rest() {
+        // The mounds of `exact_rest` (1D on 30°, 2D on 10°) and the lakes in a bowl of B̃.
+        let mound_1d = "Paraboloid(center: (5.0, 0.0), amplitude: 0.1, radius: 1.0)";
+        let mound_2d = "Paraboloid(center: (5.0, 0.0), amplitude: 0.075, radius: 1.0)";
+        let plane = "Plane(x: (3.5, 6.5), y: (-1.2, 1.2), cells: (60, 48))";
+        for order in [1, 2] {
+            let line = "Line(x: (2.0, 8.0), cells: 600)";
+            let s = with_rest(
+                &mound_scene(line, 30.0, mound_1d, "Coulomb(delta0: 40.5)", order),
+                "Centred",
+            );
+            assert_eq!(s.numerics.rest, RestCriterion::Centred);
+            assert_exact_rest(s, 3000);
+            let s = with_rest(
+                &mound_scene(plane, 10.0, mound_2d, "Coulomb(delta0: 22.0)", order),
+                "Centred",
+            );
+            assert_exact_rest(s, 1000);
+            for (domain, bed, n) in [
+                (
+                    "Line(x: (0.0, 4.0), cells: 400)",
+                    "Offset(\"0.5*(X-2)^2\")",
+                    3000,
+                ),
+                (
+                    "Plane(x: (0.0, 4.0), y: (-2.0, 2.0), cells: (60, 60))",
+                    "Offset(\"0.5*((X-2)^2 + Y^2)\")",
+                    500,
+                ),
+            ] {
+                for delta0 in [0.0, 1.0] {
+                    let lake = format!(
+                        "Scene(name: \"lake\", model: ReferencePlane(theta: 20.0), domain: {domain},
+                          bed: {bed}, mass: Surface(\"1.0\"), friction: Coulomb(delta0: {delta0}),
+                          correction: J, cfl: 0.5, order: {order}, t_end: 1.0)"
+                    );
+                    assert_exact_rest(with_rest(&lake, "Centred"), n);
+                }
+            }
+        }
+    }
+
+    /// A layer at rest on a horizontal plane (C = 1 for NC) whose free surface has slope
+    /// s1 = 0.8 μ left of a cell centre and s2 = 1.5 μ right of it (μ = tan 30°): the faces on
+    /// the gentle side are held, those on the steep side are not. The cell at the kink has one
+    /// held and one open face, its centred driving slope is ½(s1 + s2) = 1.15 μ, above the
+    /// friction, and the open face's half alone is ½ s2 = 0.75 μ, below it.
+    fn kink(rest: &str, order: u8) -> Solver {
+        let mu = 30f64.to_radians().tan();
+        let (s1, s2) = (0.8 * mu, 1.5 * mu);
+        with_rest(
+            &format!(
+                "Scene(name: \"kink\", model: ReferencePlane(theta: 0.0),
+                  domain: Line(x: (-1.0, 1.0), cells: 200),
+                  mass: Thickness(\"1 - if(X < 0.005, {s1}, {s2}) * (X - 0.005)\"),
+                  friction: Coulomb(delta0: 30.0), correction: NC, cfl: 0.5, order: {order},
+                  t_end: 1.0)"
+            ),
+            rest,
+        )
+    }
+
+    #[test]
+    fn the_cell_beside_a_held_face_moves_when_its_centred_slope_exceeds_the_friction() {
+        let k = 100; // the cell whose centre is the kink, X = 0.005
+        for order in [1, 2] {
+            let mut one_sided = kink("OneSided", order);
+            let mut centred = kink("Centred", order);
+            assert!((one_sided.grid.x(k) - 0.005).abs() < 1e-12);
+            let h0 = centred.state.h.clone();
+            one_sided.step(f64::INFINITY).unwrap();
+            centred.step(f64::INFINITY).unwrap();
+            // Both: the steep side moves, the gentle side (every face held) stays exactly.
+            for s in [&one_sided, &centred] {
+                assert!(
+                    s.moving[k + 1] == 1 && s.moving[k + 5] == 1,
+                    "order {order}"
+                );
+                for (i, h) in h0.iter().enumerate().take(k - 2) {
+                    assert_eq!(s.state.h[i].to_bits(), h.to_bits(), "cell {i}");
+                    assert_eq!(s.state.qx[i], 0.0, "cell {i}");
+                }
+            }
+            // The kink cell: held by the one-sided criterion, set moving by the centred one,
+            // downslope (towards +X), as the continuum's criterion says.
+            assert_eq!(
+                one_sided.moving[k], 0,
+                "order {order}: one-sided holds the kink"
+            );
+            assert_eq!(
+                centred.moving[k], 1,
+                "order {order}: centred moves the kink"
+            );
+            assert!(centred.state.qx[k] > 0.0);
+        }
+    }
+
+    #[test]
+    fn the_general_model_refuses_the_centred_criterion() {
+        let text = "Scene(name: \"g\", model: Topography(curvature: true),
+            domain: Line(x: (-2.0, 2.0), cells: 40), bed: Cartesian(\"0.3 * x * x\"),
+            mass: Thickness(\"0.05\"), friction: Coulomb(delta0: 30.0), correction: J,
+            cfl: 0.5, t_end: 1.0,
+            rest_criterion: Centred)";
+        let e = repose::scene::LoadedScene::parse(text, "g.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("g.ron:5") && e.contains("RPθ"), "{e}");
+        let mut l =
+            repose::scene::LoadedScene::parse(&text.replace("Centred", "OneSided"), "g.ron")
+                .unwrap();
+        let e =
+            repose::scene::overrides::apply(&mut l.scene, "rest_criterion=centred").unwrap_err();
+        assert!(
+            e.contains("--set rest_criterion") && e.contains("RPθ"),
+            "{e}"
+        );
+        assert_eq!(l.scene.rest_criterion, RestCriterion::OneSided);
+        let e = repose::scene::overrides::apply(&mut l.scene, "rest_criterion=middle").unwrap_err();
+        assert!(
+            e.contains("onesided, centred") && e.contains("'middle'"),
+            "{e}"
+        );
+    }
+}
+
 mod walls {
     //! A wall supplies a normal reaction: it can hold material that presses against it, but
     //! it cannot pull. A layer against an upslope wall feels its whole downslope weight and,

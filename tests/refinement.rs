@@ -9,7 +9,9 @@
 //! log2(e_h / e_{h/2}). `docs/refinement.md` holds the tables and what they show.
 //!
 //! The runs take minutes: `cargo test --release --no-default-features --test refinement --
-//! --ignored --nocapture` prints the tables (`REFINE=collapse`, `pile` or `test2` runs one).
+//! --ignored --nocapture` prints the tables (`REFINE=collapse`, `pile` or `test2` runs one;
+//! `REST=onesided` or `REST=centred` one rest criterion, `solver::RestCriterion`; both by
+//! default).
 
 mod common;
 
@@ -50,7 +52,7 @@ fn kinetic_energy(s: &Solver) -> f64 {
         .sum()
 }
 
-fn run(case: &Case, (nx, ny): (usize, usize), order: u8) -> Outcome {
+fn run(case: &Case, (nx, ny): (usize, usize), order: u8, rest: &str) -> Outcome {
     let cells = if ny > 1 {
         format!("cells={nx}x{ny}")
     } else {
@@ -58,7 +60,8 @@ fn run(case: &Case, (nx, ny): (usize, usize), order: u8) -> Outcome {
     };
     let t_end = format!("t_end={}", case.t_end);
     let order_set = format!("order={order}");
-    let mut s = load(case.scene, &[&cells, &order_set, &t_end])
+    let rest_set = format!("rest_criterion={rest}");
+    let mut s = load(case.scene, &[&cells, &order_set, &t_end, &rest_set])
         .build()
         .unwrap();
     let h0 = s.state.h.iter().fold(0.0f64, |m, &h| m.max(h));
@@ -126,8 +129,12 @@ fn t(o: Option<f64>) -> String {
 
 /// Runs `case` at `order` on its grids and prints the table; returns the deposit distances
 /// and the front offsets to the reference.
-fn study(case: &Case, order: u8) -> (Vec<f64>, Vec<f64>) {
-    let runs: Vec<Outcome> = case.grids.iter().map(|&g| run(case, g, order)).collect();
+fn study(case: &Case, order: u8, rest: &str) -> (Vec<f64>, Vec<f64>) {
+    let runs: Vec<Outcome> = case
+        .grids
+        .iter()
+        .map(|&g| run(case, g, order, rest))
+        .collect();
     let reference = &runs[4];
     let e: Vec<f64> = runs[..4]
         .iter()
@@ -138,7 +145,7 @@ fn study(case: &Case, order: u8) -> (Vec<f64>, Vec<f64>) {
         .map(|r| (r.front - reference.front).abs())
         .collect();
     println!(
-        "\n{} — order {order} (reference {}×{})",
+        "\n{} — order {order}, rest criterion {rest} (reference {}×{})",
         case.name, reference.nx, reference.ny
     );
     println!(
@@ -171,6 +178,16 @@ fn study(case: &Case, order: u8) -> (Vec<f64>, Vec<f64>) {
         );
     }
     (e, df)
+}
+
+/// The rest criteria to study: `REST=onesided`, `centred` or both comma-separated
+/// (default both).
+fn criteria() -> Vec<String> {
+    std::env::var("REST")
+        .unwrap_or_else(|_| "onesided,centred".into())
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .collect()
 }
 
 fn wanted(name: &str) -> bool {
@@ -216,9 +233,11 @@ fn refinement_of_releases_that_stop() {
         if !wanted(case_key(case)) {
             continue;
         }
-        for order in [1, 2] {
-            let (e, _) = study(case, order);
-            converges(&e, case.name);
+        for rest in criteria() {
+            for order in [1, 2] {
+                let (e, _) = study(case, order, &rest);
+                converges(&e, case.name);
+            }
         }
     }
 }

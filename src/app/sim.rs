@@ -33,7 +33,7 @@ use crate::physics::correction::Correction;
 use crate::physics::readings::Readings;
 use crate::scene::{Friction, LoadedScene, Model, Scene, SceneError, overrides};
 use crate::solver::diagnostics::Diagnostics;
-use crate::solver::{Solver, Source};
+use crate::solver::{RestCriterion, Solver, Source};
 
 /// One simulation of a scene.
 #[derive(Clone)]
@@ -58,7 +58,8 @@ impl Run {
         })
     }
 
-    /// Takes the parameters that change live (correction, friction, 𝓗, CFL) from the scene,
+    /// Takes the parameters that change live (correction, friction, 𝓗, the readings, CFL,
+    /// the rest criterion) from the scene,
     /// through the scene's own `physics()` and `numerics()`; the others (the model, gravity,
     /// the order, the cells) wait for a reset, which rebuilds the solver from the scene.
     fn take_live_parameters(&mut self) {
@@ -67,7 +68,9 @@ impl Run {
         p.correction = physics.correction;
         p.friction = physics.friction;
         p.curvature = physics.curvature;
+        p.readings = physics.readings;
         self.solver.numerics.cfl = numerics.cfl;
+        self.solver.numerics.rest = numerics.rest;
     }
 }
 
@@ -677,6 +680,12 @@ impl Simulation {
     /// effective on its next step.
     pub fn set_readings(&mut self, k: usize, r: Readings) {
         self.edit_live(Some(k), |s| s.readings = r);
+    }
+
+    /// Sets the rest criterion of run `k` (RPθ runs; `solver::RestCriterion`), effective on
+    /// its next step.
+    pub fn set_rest_criterion(&mut self, k: usize, r: RestCriterion) {
+        self.edit_live(Some(k), |s| s.rest_criterion = r);
     }
 
     /// Sets the CFL number of every run, effective on the next step.

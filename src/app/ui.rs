@@ -26,6 +26,7 @@ use super::view::CaptureTarget;
 use crate::physics::correction::Correction;
 use crate::physics::readings::{JFactor, Jacobian, Readings, SpeedMax};
 use crate::scene::Friction;
+use crate::solver::RestCriterion;
 use crate::solver::diagnostics::{Diagnostics, ThresholdClass};
 
 /// The egui panels.
@@ -277,6 +278,22 @@ pub fn readings_ui(ui: &mut egui::Ui, r: &mut Readings, general: bool) -> bool {
     *r != before
 }
 
+/// The discrete rest criterion beside a held face (RPθ); returns whether it changed.
+pub fn rest_criterion_ui(ui: &mut egui::Ui, r: &mut RestCriterion) -> bool {
+    let before = *r;
+    ui.horizontal(|ui| {
+        ui.label("rest beside a held face").on_hover_text(
+            "onesided: a held face gives its cells nothing, so a cell with one held and one open \
+             face weighs its friction against the open face alone (default); centred: that cell \
+             also feels what its held faces carry at rest, as the continuum's criterion says",
+        );
+        for &(x, n) in &RestCriterion::ALL {
+            ui.selectable_value(r, x, n);
+        }
+    });
+    *r != before
+}
+
 /// The friction law and its parameters (angles in degrees); returns whether anything changed.
 pub fn friction_ui(ui: &mut egui::Ui, f: &mut Friction) -> bool {
     let before = f.clone();
@@ -444,6 +461,12 @@ pub fn physics_ui(ui: &mut egui::Ui, sim: &mut Simulation, k: usize, controls: &
     let mut r = sim.runs[k].loaded.scene.readings;
     if readings_ui(ui, &mut r, general) {
         sim.set_readings(k, r);
+    }
+    if !general {
+        let mut rest = sim.runs[k].loaded.scene.rest_criterion;
+        if rest_criterion_ui(ui, &mut rest) {
+            sim.set_rest_criterion(k, rest);
+        }
     }
     ui.label("friction");
     let mut f = sim.runs[k].loaded.scene.friction.clone();

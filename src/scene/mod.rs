@@ -28,7 +28,7 @@ use crate::physics::friction::{FrictionLaw, Pouliquen};
 use crate::physics::readings::{JFactor, Jacobian, Readings};
 use crate::physics::reference_plane::ReferencePlane;
 use crate::physics::topography::{self, Topography};
-use crate::solver::{Boundaries, Grid, Numerics, Order, Physics, Solver, State};
+use crate::solver::{Boundaries, Grid, Numerics, Order, Physics, RestCriterion, Solver, State};
 use expr::Expr;
 use raster::Raster;
 use shapes::{Bend, Chute};
@@ -59,6 +59,10 @@ pub struct Scene {
     /// 1 or 2.
     #[serde(default = "default_order")]
     pub order: u8,
+    /// The discrete rest criterion beside a held face: `OneSided` (default) or `Centred`
+    /// (RPθ; `solver::RestCriterion`).
+    #[serde(default)]
+    pub rest_criterion: RestCriterion,
     /// End time, s.
     pub t_end: f64,
     /// Times at which snapshots are written, s.
@@ -140,6 +144,18 @@ pub enum Format {
 }
 
 impl Scene {
+    /// Why this scene's rest criterion does not apply to its model, if it does not.
+    pub fn rest_conflict(&self) -> Option<String> {
+        match self.model {
+            Model::Topography { .. } if self.rest_criterion == RestCriterion::Centred => Some(
+                "expected OneSided: the centred rest criterion is implemented for the RPθ \
+                 scheme only (the general-topography model holds faces one-sidedly)"
+                    .into(),
+            ),
+            _ => None,
+        }
+    }
+
     /// Why this scene's readings do not apply to its model, if they do not.
     pub fn readings_conflict(&self) -> Option<String> {
         let r = self.readings;
@@ -572,6 +588,9 @@ impl LoadedScene {
         if let Some(e) = s.readings_conflict() {
             return Err(self.error_at("readings", e));
         }
+        if let Some(e) = s.rest_conflict() {
+            return Err(self.error_at("rest_criterion", e));
+        }
         let interval = |(a, b): (f64, f64), name: &str| {
             if a.is_finite() && b.is_finite() && a < b {
                 Ok(())
@@ -840,6 +859,7 @@ impl LoadedScene {
             } else {
                 Order::First
             },
+            rest: s.rest_criterion,
         }
     }
 

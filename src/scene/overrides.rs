@@ -17,12 +17,14 @@
 //! | `jacobian` | `divergence` (default) or `paper`: J of the general-topography model (`physics::readings`) |
 //! | `speed_max` | `current` (default) or `uncorrected`: \|U\|max of Table 1 |
 //! | `j_factor` | `positive` (default), `abs` or `wetside` (RPθ): how J enters C |
+//! | `rest_criterion` | `onesided` (default) or `centred` (RPθ): the discrete rest criterion beside a held face (`solver::RestCriterion`) |
 //! | `gravity`, `wet_threshold` | m/s², m |
 //! | `output_every` | DT: output times DT, 2 DT, … before the scene's end time, instead of its `outputs` (set `t_end` first) |
 
 use super::{Domain, Friction, Model, Scene};
 use crate::physics::correction::Correction;
 use crate::physics::readings::{self, JFactor, Jacobian, SpeedMax};
+use crate::solver::RestCriterion;
 
 /// The keys `--set` understands.
 pub const KEYS: &[&str] = &[
@@ -45,6 +47,7 @@ pub const KEYS: &[&str] = &[
     "jacobian",
     "speed_max",
     "j_factor",
+    "rest_criterion",
     "gravity",
     "wet_threshold",
     "output_every",
@@ -174,6 +177,14 @@ pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
                 return Err("--set curvature applies to general-topography scenes (RPθ has no curvature terms)".into());
             }
         },
+        "rest_criterion" => {
+            let r = readings::parse(&RestCriterion::ALL, key, value)?;
+            let before = std::mem::replace(&mut scene.rest_criterion, r);
+            if let Some(e) = scene.rest_conflict() {
+                scene.rest_criterion = before;
+                return Err(format!("--set {key}: {e}"));
+            }
+        }
         "jacobian" | "speed_max" | "j_factor" => {
             // Checked on a copy, so that a refused value leaves the scene as it was.
             let mut r = scene.readings;

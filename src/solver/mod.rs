@@ -18,7 +18,7 @@
 //!   │
 //! stage          what one stage reads (Stage), writes (Out) and reports (Stats, Needs)
 //! flux           minmod and hydrostatic reconstruction + HLL
-//! params         Physics, Numerics, Order
+//! params         Physics, Numerics, Order, RestCriterion
 //! grid, state    the grid and its boundaries, the conserved variables
 //! ```
 //!
@@ -42,7 +42,7 @@ pub(crate) mod sweep;
 
 pub use grid::{Boundaries, Boundary, Grid};
 pub use model::Model;
-pub use params::{Numerics, Order, Physics};
+pub use params::{Numerics, Order, Physics, RestCriterion};
 pub use source::Source;
 pub use state::State;
 pub use stepper::{Solver, SolverError, brush_cells, brush_weight};

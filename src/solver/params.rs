@@ -1,6 +1,6 @@
 //! The parameters of a run that both models read: the physics (gravity, reference plane,
 //! friction law, correction of Table 1, curvature switch) and the numerics (CFL number,
-//! spatial order). The solver holds one of each; the visualiser may change them between
+//! spatial order, rest criterion). The solver holds one of each; the visualiser may change them between
 //! steps.
 
 use crate::physics::correction::Correction;
@@ -8,6 +8,7 @@ use crate::physics::correction::Rule;
 use crate::physics::friction::FrictionLaw;
 use crate::physics::readings::{JFactor, Readings};
 use crate::physics::reference_plane::ReferencePlane;
+use serde::{Deserialize, Serialize};
 
 /// The physics of a run: gravity, plane, friction and correction. May change between steps.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,9 +40,31 @@ pub enum Order {
     Second,
 }
 
+/// The discrete rest criterion of a cell at rest beside a held face (`solver::rp`, issue
+/// 16 item 2). Both keep a cell whose faces are all held exactly at rest, bit for bit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum RestCriterion {
+    /// A held face gives its cells nothing: a cell with one held and one open face weighs
+    /// its whole friction against the open face's terms only (the default).
+    #[default]
+    OneSided,
+    /// A cell at rest with at least one open face also receives what its held faces carry
+    /// at rest (their pressure, bed and gravity terms; no mass), so that its friction is
+    /// weighed against the whole driving force of its cell, as in the continuum. RPθ only.
+    Centred,
+}
+
+impl RestCriterion {
+    pub const ALL: [(RestCriterion, &'static str); 2] = [
+        (RestCriterion::OneSided, "onesided"),
+        (RestCriterion::Centred, "centred"),
+    ];
+}
+
 /// Numerical parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Numerics {
     pub cfl: f64,
     pub order: Order,
+    pub rest: RestCriterion,
 }

@@ -23,6 +23,8 @@ pub(crate) struct Stage<'a> {
     pub ph: Physics,
     /// Second-order reconstruction (`Order::Second`).
     pub second: bool,
+    /// The centred rest criterion (`RestCriterion::Centred`; RPθ).
+    pub centred: bool,
     pub input: &'a State,
     /// The largest speed at the start of the stage (|U|max of the Velocity corrections).
     pub speed_max: f64,

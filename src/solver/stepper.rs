@@ -9,7 +9,7 @@ mod edit;
 
 use super::grid::{Boundaries, Boundary, Grid};
 use super::model::Model;
-use super::params::{Numerics, Order, Physics};
+use super::params::{Numerics, Order, Physics, RestCriterion};
 use super::source::{self, Source};
 use super::stage::{Needs, Out, Stage, Stats};
 use super::state::State;
@@ -29,6 +29,8 @@ pub enum SolverError {
     Periodic(&'static str),
     #[error("CFL number {0} is outside (0, 1]")]
     Cfl(f64),
+    #[error("the centred rest criterion is implemented for the RPθ scheme only")]
+    CentredGeneral,
     #[error("the thickness would become negative even with a time step of {dt:e} s at t = {t} s")]
     Positivity { t: f64, dt: f64 },
     #[error("the state is no longer finite at t = {t} s")]
@@ -159,6 +161,9 @@ impl Solver {
         }
         if !(numerics.cfl > 0.0 && numerics.cfl <= 1.0) {
             return Err(SolverError::Cfl(numerics.cfl));
+        }
+        if numerics.rest == RestCriterion::Centred && model.is_general() {
+            return Err(SolverError::CentredGeneral);
         }
         let mut state = state;
         if !grid.is_2d() {
@@ -344,6 +349,7 @@ impl Solver {
             bc: self.boundaries,
             ph: self.physics,
             second,
+            centred: self.numerics.rest == RestCriterion::Centred,
             input,
             speed_max,
             dt,

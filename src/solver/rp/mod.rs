@@ -71,7 +71,24 @@
 //!    centred, |g_n ∂X̂ζ + g sinθ| ≤ μ C g_n: the discrete one keeps the cell's whole
 //!    friction against half of the pressure and gravity terms, and acts one step late when
 //!    the neighbour beyond the open face starts to push (that neighbour's state enters the
-//!    face only once it moves). In 2D the same holds face by face. What this does to
+//!    face only once it moves). In 2D the same holds face by face.
+//!
+//!    **The centred criterion** (`RestCriterion::Centred`, an option; the default stays
+//!    one-sided). A cell k at rest with at least one held face *and* at least one open face
+//!    also receives, from each held face f, half of the continuum's driving force at its
+//!    own thickness, −½ g_n H_k S_f, with S_f the face's driving slope of the hold test
+//!    (tanθ + (ζ_R − ζ_L)/ΔX̂ on an X face, (ζ_R − ζ_L)/ΔY on a Y face; the free surface
+//!    continued level across a dry shore above it, so that a shore gives nothing), and
+//!    still no mass. With an open face on the other side, its momentum residual is then the
+//!    open face's terms plus the held face's half: the discrete form of the centred
+//!    |g_n ∂X̂ζ + g sinθ| ≤ μ C g_n, and the friction projection decides. A cell whose faces
+//!    are all held still receives nothing (exact rest bit for bit), and a cell with no held
+//!    face is unaffected, so the two criteria differ only at the edges of a static region.
+//!    A held wall face counts as held (S_f = tanθ: the gravity half). The held face's own
+//!    hydrostatic-reconstruction momentum flux would be the wrong term here: it is
+//!    −g_n(h_R² − h_L²)/(4d) on a flat bed, a pressure difference that, with no mass
+//!    crossing, gives a thin cell beside a thick one an acceleration ~ g_n h_R²/(h_L d)
+//!    (tried first: 41 m/s in a pile that moves at 0.25 m/s). What the two criteria do to
 //!    releases that stop, by grid refinement: `docs/refinement.md`.
 //! 2. **Moving faces** (not held) exchange the hydrostatic-reconstruction HLL flux
 //!    (`solver::flux`) on the potential z = B̃: mass flux F_H, and normal momentum

@@ -300,6 +300,12 @@ pub(crate) struct Faces {
     pub to_low: Vec<f64>,
     pub to_high: Vec<f64>,
     pub tang: Vec<f64>,
+    /// The centred rest criterion only (`RestCriterion::Centred`): whether each face is
+    /// held, and the half of the driving force that a held face gives its low and high
+    /// cells at rest, −½ g_n H_k S_f (`rest_terms`).
+    pub held: Vec<bool>,
+    pub rest_low: Vec<f64>,
+    pub rest_high: Vec<f64>,
 }
 
 impl Faces {
@@ -320,6 +326,25 @@ impl Faces {
             to_high: &mut self.to_high[from..],
             tang: &mut self.tang[from..],
         }
+    }
+
+    /// Starts the held flags of faces `from..to` of a row of `n` (centred rest criterion):
+    /// none held.
+    #[inline(always)]
+    pub(crate) fn start_held(&mut self, n: usize, from: usize, to: usize) {
+        self.held.resize(n, false);
+        self.rest_low.resize(n, 0.0);
+        self.rest_high.resize(n, 0.0);
+        self.held[from..to].fill(false);
+    }
+
+    /// Face `f` is held (centred rest criterion): what it gives its low and high cells at
+    /// rest when one of their other faces is open.
+    #[inline(always)]
+    pub(crate) fn keep_held(&mut self, f: usize, low: f64, high: f64) {
+        self.held[f] = true;
+        self.rest_low[f] = low;
+        self.rest_high[f] = high;
     }
 
     /// Face `f` exchanges nothing (held by friction or a wall).
@@ -344,9 +369,94 @@ pub(crate) fn surface_seen(z: f64, h: f64, zc: f64, drop: f64) -> f64 {
     if h <= H_DRY && z >= level { level } else { z }
 }
 
-/// The update's buffers of a row: per cell, the wave-speed bound and the speed after the
-/// update.
-pub(crate) type Work = [Vec<f64>; 2];
+/// What a held face between cells of thickness `hl`, `hr` and relative surfaces `zl`, `zr`
+/// gives each at rest under the centred criterion: half of the driving force of the
+/// continuum at the cell's own thickness, −½ g_n H_k S_f, with the face's driving slope
+/// S_f = `tan` + (ζ_R − ζ_L)/d (`tan` = tanθ for X faces, 0 for Y faces; `inv_d` = 1/d) of
+/// the free surface as each cell sees it (`surface_seen`: continued level across a dry
+/// shore above it, `drop` the level surface's fall over one cell towards R), so that a
+/// lake's shore gives its cell nothing. The force is the cell's own H times a slope, not
+/// a pressure difference, so a thin cell beside a thick one gets an acceleration of the
+/// size of g_n S_f, as in the continuum.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn rest_terms(
+    hl: f64,
+    hr: f64,
+    zl: f64,
+    zr: f64,
+    tan: f64,
+    drop: f64,
+    inv_d: f64,
+    half_gn: f64,
+) -> (f64, f64) {
+    let zl_seen = surface_seen(zl, hl, zr, -drop);
+    let zr_seen = surface_seen(zr, hr, zl, drop);
+    let s_f = tan + (zr_seen - zl_seen) * inv_d;
+    (-half_gn * hl * s_f, -half_gn * hr * s_f)
+}
+
+/// The update's buffers of a row.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Work {
+    /// Per cell, the wave-speed bound and the speed after the update.
+    wave: [Vec<f64>; 2],
+    /// The centred rest criterion's face contributions (`centred_terms`).
+    centred: [Vec<f64>; 4],
+}
+
+/// The centred rest criterion (`RestCriterion::Centred`, module docs of `solver::rp`): the
+/// momentum contributions the cells lo..hi of a row receive from their X faces (`xl`: the
+/// low-side contribution of faces lo..=hi, `xh` the high-side one) and, in 2D, from the Y
+/// faces below (`lh`) and above (`hl`), face-indexed from lo as the face arrays are. A cell
+/// with at least one held and at least one open face receives, from each held face, what
+/// that face carries at rest; a cell whose faces are all held, or none, receives exactly
+/// what the one-sided criterion gives it (exact rest bit for bit).
+#[inline(always)]
+fn centred_terms<const TWO_D: bool>(
+    lo: usize,
+    hi: usize,
+    xf: &Faces,
+    yf: &[Faces; 2],
+    [xl, xh, lh, hl]: &mut [Vec<f64>; 4],
+) {
+    xl.clear();
+    xl.extend_from_slice(&xf.to_low[lo..=hi]);
+    xh.clear();
+    xh.extend_from_slice(&xf.to_high[lo..=hi]);
+    lh.clear();
+    hl.clear();
+    if TWO_D {
+        lh.extend_from_slice(&yf[0].to_high[lo..hi]);
+        hl.extend_from_slice(&yf[1].to_low[lo..hi]);
+    }
+    for i in lo..hi {
+        let (below, above) = if TWO_D {
+            (yf[0].held[i], yf[1].held[i])
+        } else {
+            (false, false)
+        };
+        let (left, right) = (xf.held[i], xf.held[i + 1]);
+        let any = left || right || below || above;
+        let all = left && right && (!TWO_D || (below && above));
+        if !any || all {
+            continue;
+        }
+        let q = i - lo;
+        if left {
+            xh[q] = xf.rest_high[i];
+        }
+        if right {
+            xl[q + 1] = xf.rest_low[i + 1];
+        }
+        if below {
+            lh[q] = yf[0].rest_high[i];
+        }
+        if above {
+            hl[q] = yf[1].rest_low[i];
+        }
+    }
+}
 
 impl Kernel<'_> {
     /// Row `r` of the input (any integer: mapped through the Y boundary).
@@ -446,6 +556,10 @@ impl Rows for Kernel<'_> {
             0.0,
             out.out(nx, cols.lo),
         );
+        let centred = self.stage.centred;
+        if centred {
+            out.start_held(nx, cols.lo, cols.hi);
+        }
         // Faces between two cells at rest: held by a wall, or by friction (module docs).
         let wall = (fj == 0 && self.stage.bc.y_min == Boundary::Wall)
             || (fj == ny && self.stage.bc.y_max == Boundary::Wall);
@@ -499,6 +613,19 @@ impl Rows for Kernel<'_> {
                 )
             };
             if held {
+                if centred {
+                    let (lo, hi) = rest_terms(
+                        rl.h[p],
+                        rr.h[p],
+                        rl.z[p],
+                        rr.z[p],
+                        0.0,
+                        0.0,
+                        k.inv_dy,
+                        0.5 * k.gn,
+                    );
+                    out.keep_held(i, lo, hi);
+                }
                 out.clear(i);
             }
         }
@@ -556,6 +683,10 @@ impl Rows for Kernel<'_> {
             k.half_g_sin,
             out.out(nx + 1, f0),
         );
+        let centred = self.stage.centred;
+        if centred {
+            out.start_held(nx + 1, f0, f0 + n);
+        }
         // ∂Yζ at padded column p of this row, centred, of the free surface as the cell sees
         // it (`surface_seen`).
         let dyz = |p: usize| {
@@ -622,6 +753,19 @@ impl Rows for Kernel<'_> {
                 )
             };
             if held {
+                if centred {
+                    let (lo, hi) = rest_terms(
+                        row.h[pl],
+                        row.h[pr],
+                        row.z[pl],
+                        row.z[pr],
+                        k.tan,
+                        -k.tan_dxh,
+                        k.inv_dxh,
+                        0.5 * k.gn,
+                    );
+                    out.keep_held(f, lo, hi);
+                }
                 out.clear(f);
                 // A wall holds what presses against it but cannot pull: the cell beside it
                 // keeps the half of its tangential gravity that this face carries when that
@@ -658,7 +802,7 @@ impl Rows for Kernel<'_> {
         xf: &Faces,
         yf: &[Faces; 2],
         out: RowOut,
-        wave: &mut Work,
+        work: &mut Work,
         mu_of: M,
         st: &mut Stats,
     ) {
@@ -680,6 +824,7 @@ impl Rows for Kernel<'_> {
         } else {
             (&row.z, &row.z)
         };
+        let Work { wave, centred } = work;
         for w in wave.iter_mut() {
             w.resize(nx, 0.0);
         }
@@ -690,15 +835,27 @@ impl Rows for Kernel<'_> {
         fn y<const TWO_D: bool>(a: &[f64], lo: usize) -> &[f64] {
             if TWO_D { &a[lo..] } else { &[] }
         }
+        let (xl, xh, lh, hl) = if self.stage.centred {
+            centred_terms::<TWO_D>(lo, hi, xf, yf, centred);
+            let [xl, xh, lh, hl] = &*centred;
+            (&xl[..], &xh[..], &lh[..], &hl[..])
+        } else {
+            (
+                &xf.to_low[lo..],
+                &xf.to_high[lo..],
+                y::<TWO_D>(&low.to_high, lo),
+                y::<TWO_D>(&high.to_low, lo),
+            )
+        };
         let inp = CellsIn {
             xm: &xf.mass[lo..],
-            xl: &xf.to_low[lo..],
-            xh: &xf.to_high[lo..],
+            xl,
+            xh,
             xt: &xf.tang[lo..],
             lm: y::<TWO_D>(&low.mass, lo),
-            lh: y::<TWO_D>(&low.to_high, lo),
+            lh,
             hm: y::<TWO_D>(&high.mass, lo),
-            hl: y::<TWO_D>(&high.to_low, lo),
+            hl,
             lt: y::<TWO_D>(&low.tang, lo),
             ht: y::<TWO_D>(&high.tang, lo),
             h0: &row.h[lo..],
