@@ -52,6 +52,39 @@ mod exact_rest {
         assert!(s.moving.contains(&1));
     }
 
+    /// A release that stops comes to rest exactly at second order too, and then stays at
+    /// rest bit for bit: the cells that friction holds at both of Heun's stages are at rest
+    /// (`solver::heun::hold_stopped`; before, Heun's average kept half of their momentum,
+    /// which halved every step, so the column kept 20 cells creeping at up to 9e-5 m/s at
+    /// t = 3 s and the pile most of its deposit below 1 mm/s).
+    #[test]
+    fn releases_that_stop_come_to_rest_exactly_at_second_order() {
+        for (scene, cells) in [
+            ("column-collapse-1d.ron", "cells=400"),
+            ("pile-gentle-slope-2d.ron", "cells=60x48"),
+        ] {
+            let mut s = common::load(scene, &[cells, "order=2"]).build().unwrap();
+            s.advance_to(3.0).unwrap();
+            let moving = s.moving.iter().filter(|&&m| m != 0).count();
+            assert_eq!(moving, 0, "{scene}: {moving} cells still moving at t = 3 s");
+            let h = s.state.h.clone();
+            assert!(h.iter().filter(|&&x| x > 0.0).count() > 50);
+            for _ in 0..2000 {
+                s.step(f64::INFINITY).unwrap();
+            }
+            assert!(s.state.qx.iter().chain(&s.state.qy).all(|&q| q == 0.0));
+            let changed = h
+                .iter()
+                .zip(&s.state.h)
+                .filter(|(a, b)| a.to_bits() != b.to_bits());
+            assert_eq!(
+                changed.count(),
+                0,
+                "{scene}: H changed after coming to rest"
+            );
+        }
+    }
+
     #[test]
     fn pouliquen_1d() {
         // On 10°, |∂X H| ≤ 0.15: steepest Cartesian slope 18.4°, below μ_start ≥ tan 22.2°.
@@ -1055,28 +1088,27 @@ mod sandbox {
     #[test]
     fn a_poured_cone_rests_near_the_repose_angle_with_j_on_every_side() {
         // 2D cone on a horizontal bed under a plane of θ = 10° (gently inclined), δ0 = 30°,
-        // 1 cm cells, order 2; flanks measured along the centre line Y = 0. Measured: J front
-        // 28.1°, rear 28.0° (rates 0.004 to 0.00025 m³/s within 0.8°: not inertia), and on
-        // 0.5 cm cells 28.6°, 29.4°: the 2D deficit is a discretisation error of the 2D hold
-        // test on the cone's curved surface, about halved with the cell. Asserted: J within
-        // 3° of δ0 and its two flanks within 1° of each other (J is the same on every side);
-        // NC lopsided as its threshold predicts (1D theory on θ = 10°: front 31.85°, rear
-        // 27.00°, 4.85° apart; measured 30.0°, 25.9°): its flanks more than 3° apart.
+        // 1 cm cells, order 2; flanks measured along the centre line Y = 0. A slow pour
+        // (0.00025 m³/s for 32 s): J front 29.54°, rear 29.65°; NC front 31.26°, rear 26.58°
+        // (its 1D theory on θ = 10°: 31.85°, 27.00°). The same volume poured 16 times faster
+        // (0.004 m³/s for 2 s) rests lower, J at 25.8° / 27.1°: the inertia of the pour, as
+        // on the ridge (4 times faster: 28.7° / 29.0°). Asserted: the slow J cone within 1°
+        // of δ0 on both flanks and its flanks within 0.5° of each other; NC within 1° of its
+        // theory and its flanks more than 3° apart; the fast J pour lower by more than 1°.
         let (theta, delta0) = (10.0, 30.0);
-        let mut measured = Vec::new();
-        for c in ["J", "NC"] {
+        let cone = |c: &str, rate: f64, pour: f64| {
             let text = pour_scene_order(
                 "Plane(x: (-0.5, 0.5), y: (-0.5, 0.5), cells: (100, 100))",
                 theta,
                 delta0,
                 c,
-                0.004,
-                2.0,
+                rate,
+                pour,
                 2,
             );
             let mut s = solver_from(&text);
             assert!(
-                settle(&mut s, 40.0),
+                settle(&mut s, pour + 20.0),
                 "{c}: still moving at t = {}",
                 s.time()
             );
@@ -1084,22 +1116,28 @@ mod sandbox {
             assert!(rel < 1e-12, "{c}: mass − poured off by {rel:e}");
             let (front, rear) = flank_angles(&s, 50);
             println!(
-                "cone RP{theta}-{c}, δ0 = {delta0}°: front {front:.3}°, rear {rear:.3}° \
+                "cone RP{theta}-{c}, {rate} m³/s: front {front:.3}°, rear {rear:.3}° \
                  (at rest, t = {:.2} s)",
                 s.time()
             );
-            measured.push((front, rear));
-        }
-        let (jf, jr) = measured[0];
+            (front, rear)
+        };
+        let (jf, jr) = cone("J", 0.00025, 32.0);
         assert!(
-            (jf - delta0).abs() < 3.0 && (jr - delta0).abs() < 3.0,
+            (jf - delta0).abs() < 1.0 && (jr - delta0).abs() < 1.0,
             "J: {jf}, {jr}"
         );
-        assert!((jf - jr).abs() < 1.0, "J: flanks {jf}, {jr}");
+        assert!((jf - jr).abs() < 0.5, "J: flanks {jf}, {jr}");
         let (nf, nr) = nc_rest_angles(theta, delta0);
         println!("NC theory (1D): front {nf:.3}°, rear {nr:.3}°");
-        let (mf, mr) = measured[1];
+        let (mf, mr) = cone("NC", 0.00025, 32.0);
+        assert!(
+            (mf - nf).abs() < 1.0 && (mr - nr).abs() < 1.0,
+            "NC: flanks {mf}, {mr} against {nf}, {nr}"
+        );
         assert!(mf - mr > 3.0, "NC: flanks {mf}, {mr}");
+        let (ff, fr) = cone("J", 0.004, 2.0);
+        assert!(ff < jf - 1.0 && fr < jr - 1.0, "J fast pour: {ff}, {fr}");
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! Heun's scheme (SSP-RK2) closes a step with the average of the initial state and the
 //! second stage, U^{n+1} = (U^n + U^(2))/2, and the wave-speed bound and largest speed of
 //! the result, which give the next time step and |U|max. The average is the same for every
-//! model; the bound is each model's ([`CellBound`]), computed in the same loop.
+//! model; the bound is each model's ([`CellBound`]), computed in the same loop. Before it,
+//! cells that friction held at both stages are set to rest ([`hold_stopped`]).
 
 use rayon::prelude::*;
 
@@ -10,6 +11,28 @@ use super::grid::Grid;
 use super::params::Physics;
 use super::stage::max_of;
 use super::state::State;
+
+/// Cells that friction held at both stages of the step (wet after the second, with zero
+/// momentum after each) are at rest at its end: their initial momentum is set to zero, so
+/// that the average is exactly zero. Without this, Heun's average keeps half the initial
+/// momentum of a cell that the friction projection stopped; it then halves step after step
+/// and never reaches zero, and a cell not exactly at rest has no held faces, so a deposit
+/// would never come to rest and its numerical diffusion would make it creep. A cell the
+/// second stage stops after a moving first stage keeps the average (it stops at the next
+/// step, when its first stage stops it).
+pub(crate) fn hold_stopped(state: &mut State, stage1: &State, stage2: &State) {
+    let two_d = !state.qy.is_empty();
+    for k in 0..state.h.len() {
+        let rest1 = stage1.qx[k] == 0.0 && (!two_d || stage1.qy[k] == 0.0);
+        let rest2 = stage2.qx[k] == 0.0 && (!two_d || stage2.qy[k] == 0.0);
+        if rest1 && rest2 && stage2.h[k] > H_DRY {
+            state.qx[k] = 0.0;
+            if two_d {
+                state.qy[k] = 0.0;
+            }
+        }
+    }
+}
 
 /// A model's part of Heun's average: the average of a chunk of a row with the model's
 /// wave-speed bound, through [`average_cells`].

@@ -8,6 +8,7 @@
 mod edit;
 
 use super::grid::{Boundaries, Boundary, Grid};
+use super::heun;
 use super::model::Model;
 use super::params::{Numerics, Order, Physics, RestCriterion};
 use super::source::{self, Source};
@@ -496,7 +497,9 @@ impl Solver {
                         dt *= 0.5;
                         continue;
                     }
-                    // Heun: average of the initial state and the second stage.
+                    // Heun: average of the initial state and the second stage, cells that
+                    // friction held at both stages at rest.
+                    heun::hold_stopped(&mut self.state, &self.stage1, &self.stage2);
                     let (a, s) = self.model.heun_average(
                         &self.grid,
                         &self.physics,

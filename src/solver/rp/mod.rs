@@ -129,7 +129,11 @@
 //! flux, and each cell adds the in-cell part of the well-balanced source,
 //! −g_n H_k σ_ζ / d (σ_ζ the limited difference of ζ), half through each of its two faces in
 //! that direction, so that a held face again removes everything it carries. Time stepping is
-//! Heun's SSP-RK2: two such stages, then the average of the initial and final states.
+//! Heun's SSP-RK2: two such stages, then the average of the initial and final states,
+//! except that a wet cell whose momentum is zero after both stages (friction held it at
+//! each) ends the step at rest (`heun::hold_stopped`): the average would keep half its
+//! initial momentum, which halves every step and never reaches zero, so the faces of a
+//! deposit would never be held again and it would creep.
 //!
 //! # Time step and positivity
 //!
