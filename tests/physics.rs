@@ -54,7 +54,7 @@ mod exact_rest {
 
     /// A release that stops comes to rest exactly at second order too, and then stays at
     /// rest bit for bit: the cells that friction holds at both of Heun's stages are at rest
-    /// (`solver::heun::hold_stopped`; before, Heun's average kept half of their momentum,
+    /// (`solver::heun`, "cells at rest"; before, Heun's average kept half of their momentum,
     /// which halved every step, so the column kept 20 cells creeping at up to 9e-5 m/s at
     /// t = 3 s and the pile most of its deposit below 1 mm/s).
     #[test]

@@ -1,8 +1,16 @@
 //! Heun's scheme (SSP-RK2) closes a step with the average of the initial state and the
 //! second stage, U^{n+1} = (U^n + U^(2))/2, and the wave-speed bound and largest speed of
 //! the result, which give the next time step and |U|max. The average is the same for every
-//! model; the bound is each model's ([`CellBound`]), computed in the same loop. Before it,
-//! cells that friction held at both stages are set to rest ([`hold_stopped`]).
+//! model; the bound is each model's ([`CellBound`]), computed in the same loop.
+//!
+//! **Cells at rest.** A wet cell whose momentum is zero after both stages (friction held it
+//! at each) ends the step at rest: its average momentum is zero, not half its initial
+//! one. Without this, Heun's average keeps half the initial momentum of a cell that the
+//! friction projection stopped; it then halves step after step and never reaches zero, and
+//! a cell not exactly at rest has no held faces, so a deposit would never come to rest and
+//! its numerical diffusion would make it creep. A cell the second stage stops after a
+//! moving first stage keeps the average (it stops at the next step, when its first stage
+//! stops it). The stages' momenta come as [`Stages`].
 
 use rayon::prelude::*;
 
@@ -12,33 +20,12 @@ use super::params::Physics;
 use super::stage::max_of;
 use super::state::State;
 
-/// Cells that friction held at both stages of the step (wet after the second, with zero
-/// momentum after each) are at rest at its end: their initial momentum is set to zero, so
-/// that the average is exactly zero. Without this, Heun's average keeps half the initial
-/// momentum of a cell that the friction projection stopped; it then halves step after step
-/// and never reaches zero, and a cell not exactly at rest has no held faces, so a deposit
-/// would never come to rest and its numerical diffusion would make it creep. A cell the
-/// second stage stops after a moving first stage keeps the average (it stops at the next
-/// step, when its first stage stops it).
-pub(crate) fn hold_stopped(state: &mut State, stage1: &State, stage2: &State) {
-    let two_d = !state.qy.is_empty();
-    for k in 0..state.h.len() {
-        let rest1 = stage1.qx[k] == 0.0 && (!two_d || stage1.qy[k] == 0.0);
-        let rest2 = stage2.qx[k] == 0.0 && (!two_d || stage2.qy[k] == 0.0);
-        if rest1 && rest2 && stage2.h[k] > H_DRY {
-            state.qx[k] = 0.0;
-            if two_d {
-                state.qy[k] = 0.0;
-            }
-        }
-    }
-}
-
 /// A model's part of Heun's average: the average of a chunk of a row with the model's
 /// wave-speed bound, through [`average_cells`].
 pub(crate) trait CellBound: Sync {
-    /// Averages `n` cells of a row from linear index `k0` (`out = (out + stage2)/2`), sets
-    /// their moving flags `m`, and writes their wave bound and speed (0 when dry) to `w`.
+    /// Averages `n` cells of a row from linear index `k0` (`out = (out + stage2)/2`, cells
+    /// at rest after both stages at rest), sets their moving flags `m`, and writes their
+    /// wave bound and speed (0 when dry) to `w`.
     #[allow(clippy::too_many_arguments)]
     fn average_chunk<const TWO_D: bool>(
         &self,
@@ -46,19 +33,25 @@ pub(crate) trait CellBound: Sync {
         ph: &Physics,
         k0: usize,
         out: [&mut [f64]; 3],
-        stage2: [&[f64]; 3],
+        stages: Stages<'_>,
         m: &mut [u8],
         w: [&mut [f64]; 2],
     );
 }
 
-/// Heun's average `state = (state + stage2) / 2`, with the moving flags and the wave-speed
-/// bound of the result (rows in parallel in 2D): (amax, max speed).
+/// What the average reads of the two stages: H, qx, qy of the second, qx, qy of the first
+/// (qy empty in 1D).
+pub(crate) type Stages<'a> = [&'a [f64]; 5];
+
+/// Heun's average `state = (state + stage2) / 2` (cells that friction held at both stages at
+/// rest, module docs), with the moving flags and the wave-speed bound of the result (rows in
+/// parallel in 2D): (amax, max speed).
 pub(crate) fn average<B: CellBound>(
     grid: &Grid,
     ph: &Physics,
     model: &B,
     state: &mut State,
+    stage1: &State,
     stage2: &State,
     moving: &mut [u8],
 ) -> (f64, f64) {
@@ -71,23 +64,29 @@ pub(crate) fn average<B: CellBound>(
             model,
             0,
             [&mut state.h, &mut state.qx, &mut []],
-            [&stage2.h, &stage2.qx, &[]],
+            [&stage2.h, &stage2.qx, &[], &stage1.qx, &[]],
             moving,
         );
     }
     (
-        state.h.par_chunks_mut(nx),
-        state.qx.par_chunks_mut(nx),
-        state.qy.par_chunks_mut(nx),
-        stage2.h.par_chunks(nx),
-        stage2.qx.par_chunks(nx),
-        stage2.qy.par_chunks(nx),
+        (
+            state.h.par_chunks_mut(nx),
+            state.qx.par_chunks_mut(nx),
+            state.qy.par_chunks_mut(nx),
+        ),
+        (
+            stage2.h.par_chunks(nx),
+            stage2.qx.par_chunks(nx),
+            stage2.qy.par_chunks(nx),
+            stage1.qx.par_chunks(nx),
+            stage1.qy.par_chunks(nx),
+        ),
         moving.par_chunks_mut(nx),
     )
         .into_par_iter()
         .enumerate()
-        .map(|(j, (h, qx, qy, h2, qx2, qy2, m))| {
-            row_any(grid, ph, model, j, [h, qx, qy], [h2, qx2, qy2], m)
+        .map(|(j, ((h, qx, qy), (h2, qx2, qy2, qx1, qy1), m))| {
+            row_any(grid, ph, model, j, [h, qx, qy], [h2, qx2, qy2, qx1, qy1], m)
         })
         .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
 }
@@ -99,7 +98,7 @@ fn row_any<B: CellBound>(
     model: &B,
     j: usize,
     out: [&mut [f64]; 3],
-    stage2: [&[f64]; 3],
+    stage2: Stages<'_>,
     m: &mut [u8],
 ) -> (f64, f64) {
     #[cfg(target_arch = "x86_64")]
@@ -118,7 +117,7 @@ fn row_avx2<B: CellBound>(
     model: &B,
     j: usize,
     out: [&mut [f64]; 3],
-    stage2: [&[f64]; 3],
+    stage2: Stages<'_>,
     m: &mut [u8],
 ) -> (f64, f64) {
     row(grid, ph, model, j, out, stage2, m)
@@ -132,7 +131,7 @@ fn row<B: CellBound>(
     model: &B,
     j: usize,
     [h, qx, qy]: [&mut [f64]; 3],
-    [h2, qx2, qy2]: [&[f64]; 3],
+    [h2, qx2, qy2, qx1, qy1]: Stages<'_>,
     m: &mut [u8],
 ) -> (f64, f64) {
     const CHUNK: usize = 256;
@@ -144,17 +143,18 @@ fn row<B: CellBound>(
     while lo < nx {
         let n = CHUNK.min(nx - lo);
         let hi = lo + n;
-        let (h, qx, h2, qx2, m) = (
+        let (h, qx, h2, qx2, qx1, m) = (
             &mut h[lo..hi],
             &mut qx[lo..hi],
             &h2[lo..hi],
             &qx2[lo..hi],
+            &qx1[lo..hi],
             &mut m[lo..hi],
         );
-        let (qy, qy2) = if two_d {
-            (&mut qy[lo..hi], &qy2[lo..hi])
+        let (qy, qy2, qy1) = if two_d {
+            (&mut qy[lo..hi], &qy2[lo..hi], &qy1[lo..hi])
         } else {
-            (&mut [][..], &[][..])
+            (&mut [][..], &[][..], &[][..])
         };
         let (wa, ws) = (&mut wa[..n], &mut ws[..n]);
         let k0 = j * grid.nx + lo;
@@ -164,7 +164,7 @@ fn row<B: CellBound>(
                 ph,
                 k0,
                 [h, qx, qy],
-                [h2, qx2, qy2],
+                [h2, qx2, qy2, qx1, qy1],
                 m,
                 [&mut *wa, &mut *ws],
             );
@@ -174,7 +174,7 @@ fn row<B: CellBound>(
                 ph,
                 k0,
                 [h, qx, qy],
-                [h2, qx2, qy2],
+                [h2, qx2, qy2, qx1, qy1],
                 m,
                 [&mut *wa, &mut *ws],
             );
@@ -190,30 +190,41 @@ fn row<B: CellBound>(
 #[inline(always)]
 pub(crate) fn average_cells<const TWO_D: bool, B: Fn(usize, f64, f64, f64) -> (f64, f64)>(
     [h, qx, qy]: [&mut [f64]; 3],
-    [h2, qx2, qy2]: [&[f64]; 3],
+    [h2, qx2, qy2, qx1, qy1]: Stages<'_>,
     m: &mut [u8],
     [wa, ws]: [&mut [f64]; 2],
     bound: B,
 ) {
     let n = h.len();
-    let (qx, h2, qx2, m, wa, ws) = (
+    let (qx, h2, qx2, qx1, m, wa, ws) = (
         &mut qx[..n],
         &h2[..n],
         &qx2[..n],
+        &qx1[..n],
         &mut m[..n],
         &mut wa[..n],
         &mut ws[..n],
     );
-    let (qy, qy2) = if TWO_D {
-        (&mut qy[..n], &qy2[..n])
+    let (qy, qy2, qy1) = if TWO_D {
+        (&mut qy[..n], &qy2[..n], &qy1[..n])
     } else {
-        (qy, qy2)
+        (qy, qy2, qy1)
     };
     for i in 0..n {
+        // Held by friction at both stages: at rest (module docs). A select, not a branch.
+        let rest_x = (qx1[i] == 0.0) & (qx2[i] == 0.0);
+        let rest = if TWO_D {
+            rest_x & (qy1[i] == 0.0) & (qy2[i] == 0.0)
+        } else {
+            rest_x
+        };
+        let rest = rest & (h2[i] > H_DRY);
         h[i] = 0.5 * (h[i] + h2[i]);
-        qx[i] = 0.5 * (qx[i] + qx2[i]);
+        let ax = 0.5 * (qx[i] + qx2[i]);
+        qx[i] = if rest { 0.0 } else { ax };
         let y = if TWO_D {
-            qy[i] = 0.5 * (qy[i] + qy2[i]);
+            let ay = 0.5 * (qy[i] + qy2[i]);
+            qy[i] = if rest { 0.0 } else { ay };
             qy[i]
         } else {
             0.0

@@ -58,19 +58,20 @@ impl Model {
         each!(self, m => m.stage(stage, out))
     }
 
-    /// Heun's average `state = (state + stage2)/2` with its moving flags, and the wave
+    /// Heun's average `state = (state + stage2)/2` (cells held at both stages at rest) with its moving flags, and the wave
     /// bound and largest speed of the result, with the model's bound (`heun::CellBound`).
     pub(crate) fn heun_average(
         &self,
         grid: &Grid,
         ph: &Physics,
         state: &mut State,
+        stage1: &State,
         stage2: &State,
         moving: &mut [u8],
     ) -> (f64, f64) {
         match self {
-            Model::ReferencePlane(m) => heun::average(grid, ph, m, state, stage2, moving),
-            Model::General(m) => heun::average(grid, ph, m.as_ref(), state, stage2, moving),
+            Model::ReferencePlane(m) => heun::average(grid, ph, m, state, stage1, stage2, moving),
+            Model::General(m) => heun::average(grid, ph, m.as_ref(), state, stage1, stage2, moving),
         }
     }
 

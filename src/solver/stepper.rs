@@ -8,7 +8,6 @@
 mod edit;
 
 use super::grid::{Boundaries, Boundary, Grid};
-use super::heun;
 use super::model::Model;
 use super::params::{Numerics, Order, Physics, RestCriterion};
 use super::source::{self, Source};
@@ -499,11 +498,11 @@ impl Solver {
                     }
                     // Heun: average of the initial state and the second stage, cells that
                     // friction held at both stages at rest.
-                    heun::hold_stopped(&mut self.state, &self.stage1, &self.stage2);
                     let (a, s) = self.model.heun_average(
                         &self.grid,
                         &self.physics,
                         &mut self.state,
+                        &self.stage1,
                         &self.stage2,
                         &mut self.moving,
                     );

@@ -281,7 +281,7 @@ impl CellBound for GeneralModel {
         ph: &Physics,
         k0: usize,
         out: [&mut [f64]; 3],
-        stage2: [&[f64]; 3],
+        stage2: heun::Stages<'_>,
         m: &mut [u8],
         w: [&mut [f64]; 2],
     ) {

@@ -131,7 +131,7 @@
 //! that direction, so that a held face again removes everything it carries. Time stepping is
 //! Heun's SSP-RK2: two such stages, then the average of the initial and final states,
 //! except that a wet cell whose momentum is zero after both stages (friction held it at
-//! each) ends the step at rest (`heun::hold_stopped`): the average would keep half its
+//! each) ends the step at rest (`solver::heun`, "cells at rest"): the average would keep half its
 //! initial momentum, which halves every step and never reaches zero, so the faces of a
 //! deposit would never be held again and it would creep.
 //!
@@ -256,7 +256,7 @@ impl CellBound for ReferencePlaneModel {
         ph: &Physics,
         _k0: usize,
         out: [&mut [f64]; 3],
-        stage2: [&[f64]; 3],
+        stage2: heun::Stages<'_>,
         m: &mut [u8],
         w: [&mut [f64]; 2],
     ) {
