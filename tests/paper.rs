@@ -315,7 +315,7 @@ fn test2_rp45_j_deposit_is_close_to_the_reference_and_nc_is_not() {
         nc.mass() + nc.outflow
     );
     // Margins from this code's output (Fig. 13 shows the deposits, no numbers): measured
-    // RP45-J 0.27 m from the reference, RP45-NC 6.5 m beyond it (README).
+    // RP45-J 0.35 m from the reference, RP45-NC 6.5 m beyond it (README).
     assert!((fj - fr).abs() < 0.5, "RP45-J {fj} vs reference {fr}");
     assert!(fr - fnc > 5.0, "RP45-NC {fnc} vs reference {fr}");
     // The reference leaves nothing on the 45° face (δ0 = 30° < 45°).
@@ -356,7 +356,7 @@ fn test3_rear_stays_with_j_climbs_with_nc_and_j_front_is_ahead() {
          (initial 60.995); front at 6 s CURV-J {fj:.3}, CURV-NC {fnc:.3}"
     );
     // Margins from this code's output (Figs. 18, 19 give the ordering, no numbers): measured
-    // rears 61.33 (J) and 63.21 (NC), fronts at 6 s 19.01 and 25.35 (README).
+    // rears 61.31 (J) and 63.21 (NC), fronts at 6 s 18.17 and 25.35 (README).
     assert!(rj - 61.0 < 0.5, "CURV-J rear climbed to {rj}");
     assert!(rnc - 61.0 > 1.5, "CURV-NC rear only at {rnc}");
     assert!(fj < fnc - 2.0, "fronts J {fj} NC {fnc}");
