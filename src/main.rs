@@ -197,6 +197,10 @@ fn gui(a: GuiArgs) -> Result<(), CliError> {
             scene.display()
         )));
     }
+    // A clip of an unknown kind is refused before the window opens, as `repose record` does.
+    if let Some(path) = &a.record {
+        repose::output::clip::ClipKind::of(path).map_err(CliError::input)?;
+    }
     let opts = repose::app::window::GuiOptions {
         compare: (!a.compare.is_empty()).then_some(a.compare),
         set: a.set,

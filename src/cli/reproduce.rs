@@ -34,14 +34,14 @@ pub struct ReproduceOptions {
 /// A headless 3D renderer: (scene, overrides, time, PNG out).
 pub type ViewRenderer = fn(&Path, &[String], f64, &Path) -> Result<(), String>;
 
-/// The runs rendered in 3D, where the paper shows 3D pictures: (test, run, what it shows).
+/// The runs rendered in 3D, where the paper shows 3D pictures: (test, run).
 const VIEWS: [(&str, &str); 6] = [
     ("test5", "J"),
     ("test5", "NC"),
     ("test6", "J"),
     ("test6", "NC"),
     ("test7", "J"),
-    ("test8", "J"),
+    ("test8", "coulomb-J"),
 ];
 
 /// What it measured.
@@ -233,4 +233,24 @@ pub fn relative(p: &Path, base: &Path) -> String {
     p.strip_prefix(base)
         .map(|r| r.display().to_string())
         .unwrap_or_else(|_| p.display().to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::VIEWS;
+    use crate::study::paper;
+
+    #[test]
+    fn every_3d_view_names_a_run_of_its_test() {
+        for quick in [false, true] {
+            let tests = paper::tests(quick);
+            for (test, run) in VIEWS {
+                let t = tests.iter().find(|t| t.id == test).expect(test);
+                assert!(
+                    t.specs.iter().any(|s| s.name == run),
+                    "{test}/{run} is not a run of {test} (quick: {quick})"
+                );
+            }
+        }
+    }
 }

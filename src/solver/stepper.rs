@@ -534,12 +534,12 @@ impl Solver {
         ph.correction = Correction::NC;
         ph.readings.speed_max = SpeedMax::Current;
         if self.companion.is_none() {
-            let mut c = self.clone();
-            c.physics = ph;
-            self.companion = Some(Box::new(c));
+            self.companion = Some(Box::new(self.clone()));
         }
         let c = self.companion.as_mut().expect("just made");
         c.physics = ph;
+        // The same run without correction: a pour started since (the sandbox) pours there too.
+        c.sources.clone_from(&self.sources);
         c.numerics = self.numerics;
         c.boundaries = self.boundaries;
         c.dt_floor = self.dt_floor;
