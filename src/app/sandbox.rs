@@ -188,18 +188,8 @@ impl Reading {
 /// The protractor between the cells under model points `a` and `b` (X, Y) of `s`.
 pub fn protractor(s: &Solver, a: (f64, f64), b: (f64, f64), wet: f64) -> Option<Reading> {
     let g = &s.grid;
-    let cell = |p: (f64, f64)| -> Option<(usize, usize)> {
-        let fi = (p.0 - g.x_min) / g.dx;
-        let fj = if g.is_2d() {
-            (p.1 - g.y_min) / g.dy
-        } else {
-            0.0
-        };
-        (fi >= 0.0 && fi < g.nx as f64 && fj >= 0.0 && fj < g.ny as f64)
-            .then_some((fi as usize, fj as usize))
-    };
-    let (ia, ja) = cell(a)?;
-    let (ib, jb) = cell(b)?;
+    let (ia, ja) = g.cell_at(a.0, a.1)?;
+    let (ib, jb) = g.cell_at(b.0, b.1)?;
     let pa = s.point(ia, ja, s.state.h[g.idx(ia, ja)]);
     let pb = s.point(ib, jb, s.state.h[g.idx(ib, jb)]);
     let run = ((pb.0 - pa.0).powi(2) + (pb.2 - pa.2).powi(2)).sqrt();

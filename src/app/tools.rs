@@ -65,16 +65,9 @@ fn draw_protractor(
         let size = 0.008 * (g.x_max - g.x_min) as f32;
         let bead = meshes.add(Sphere::new(size).mesh().uv(12, 8));
         for &(x, y) in &sim.sandbox.points {
-            let i = ((x - g.x_min) / g.dx).floor();
-            let j = if g.is_2d() {
-                ((y - g.y_min) / g.dy).floor()
-            } else {
-                0.0
-            };
-            if !(i >= 0.0 && j >= 0.0 && (i as usize) < g.nx && (j as usize) < g.ny) {
+            let Some((i, j)) = g.cell_at(x, y) else {
                 continue;
-            }
-            let (i, j) = (i as usize, j as usize);
+            };
             let (px, pz, py) = s.point(i, j, s.state.h[g.idx(i, j)]);
             commands.spawn((
                 Mesh3d(bead.clone()),
@@ -86,7 +79,7 @@ fn draw_protractor(
     }
 }
 
-/// The model point (X, Y) under the cursor, and the run it falls on.
+/// The model point (X, Y) under the cursor, on the first run whose bed it falls on.
 fn cursor_point(
     sim: &Simulation,
     window: &Window,

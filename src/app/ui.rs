@@ -228,6 +228,22 @@ pub fn correction_ui(ui: &mut egui::Ui, c: &mut Correction) -> bool {
     *c != before
 }
 
+/// A labelled row of named choices (`all`: value and name), one selected in `v`.
+fn choice_row<T: Copy + PartialEq>(
+    ui: &mut egui::Ui,
+    label: &str,
+    hover: &str,
+    v: &mut T,
+    all: &[(T, &'static str)],
+) {
+    ui.horizontal(|ui| {
+        ui.label(label).on_hover_text(hover);
+        for &(x, n) in all {
+            ui.selectable_value(v, x, n);
+        }
+    });
+}
+
 /// The readings of the paper's open choices (`physics::readings`) that apply to the model
 /// (`general`: the general-topography model); returns whether one changed.
 pub fn readings_ui(ui: &mut egui::Ui, r: &mut Readings, general: bool) -> bool {
@@ -235,22 +251,8 @@ pub fn readings_ui(ui: &mut egui::Ui, r: &mut Readings, general: bool) -> bool {
     egui::CollapsingHeader::new("the paper's open choices")
         .id_salt(ui.next_auto_id())
         .show(ui, |ui| {
-            fn row<T: Copy + PartialEq>(
-                ui: &mut egui::Ui,
-                label: &str,
-                hover: &str,
-                v: &mut T,
-                all: &[(T, &'static str)],
-            ) {
-                ui.horizontal(|ui| {
-                    ui.label(label).on_hover_text(hover);
-                    for &(x, n) in all {
-                        ui.selectable_value(v, x, n);
-                    }
-                });
-            }
             if general {
-                row(
+                choice_row(
                     ui,
                     "J",
                     "divergence: 1 − ∇·(sH), the Jacobian of x = X − sH (default); paper: 1 − s·∇H (eq. 32)",
@@ -258,7 +260,7 @@ pub fn readings_ui(ui: &mut egui::Ui, r: &mut Readings, general: bool) -> bool {
                     &Jacobian::ALL,
                 );
             }
-            row(
+            choice_row(
                 ui,
                 "|U|max",
                 "of Table 1: current: this run's own maximum (default); uncorrected: that of the same run without correction, stepped alongside",
@@ -267,7 +269,7 @@ pub fn readings_ui(ui: &mut egui::Ui, r: &mut Readings, general: bool) -> bool {
             );
             let factors: &[(JFactor, &'static str)] =
                 if general { &JFactor::ALL[..2] } else { &JFactor::ALL };
-            row(
+            choice_row(
                 ui,
                 "C from J",
                 "positive: max(J, 0) (default, what the paper's Fig. 9 needs); abs: |J| (the paper's text); wetside: |J| with ∂X inside the material beside a dry cell (RPθ)",
@@ -281,16 +283,15 @@ pub fn readings_ui(ui: &mut egui::Ui, r: &mut Readings, general: bool) -> bool {
 /// The discrete rest criterion beside a held face (RPθ); returns whether it changed.
 pub fn rest_criterion_ui(ui: &mut egui::Ui, r: &mut RestCriterion) -> bool {
     let before = *r;
-    ui.horizontal(|ui| {
-        ui.label("rest beside a held face").on_hover_text(
-            "onesided: a held face gives its cells nothing, so a cell with one held and one open \
-             face weighs its friction against the open face alone (default); centred: that cell \
-             also feels what its held faces carry at rest, as the continuum's criterion says",
-        );
-        for &(x, n) in &RestCriterion::ALL {
-            ui.selectable_value(r, x, n);
-        }
-    });
+    choice_row(
+        ui,
+        "rest beside a held face",
+        "onesided: a held face gives its cells nothing, so a cell with one held and one open \
+         face weighs its friction against the open face alone (default); centred: that cell \
+         also feels what its held faces carry at rest, as the continuum's criterion says",
+        r,
+        &RestCriterion::ALL,
+    );
     *r != before
 }
 
@@ -763,16 +764,9 @@ pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, controls: &mut Controls) {
 /// μ (= tan δ0 for Coulomb) falling the same way, over a twentieth of the domain each side.
 fn fig3_lines(s: &crate::solver::Solver, at: (f64, f64)) -> Vec<(String, PlotPoints<'static>)> {
     let g = &s.grid;
-    let fi = (at.0 - g.x_min) / g.dx;
-    let fj = if g.is_2d() {
-        (at.1 - g.y_min) / g.dy
-    } else {
-        0.0
-    };
-    if !(fi >= 0.0 && fj >= 0.0 && (fi as usize) < g.nx && (fj as usize) < g.ny) {
+    let Some((i, j)) = g.cell_at(at.0, at.1) else {
         return Vec::new();
-    }
-    let (i, j) = (fi as usize, fj as usize);
+    };
     let surface = |i: usize| {
         let (x, z, _) = s.point(i, j, s.state.h[g.idx(i, j)]);
         (x, z)

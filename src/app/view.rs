@@ -133,13 +133,7 @@ pub fn fit(sim: &Simulation, orbit: &mut Orbit) {
 
 /// Frames the material of every run (the domain where there is none yet, as before a pour).
 pub fn fit_mass(sim: &Simulation, orbit: &mut Orbit) {
-    let none = sim.runs.iter().all(|r| {
-        let wet = r.loaded.scene.wet_threshold;
-        r.solver.state.h.iter().all(|&h| h <= wet)
-    });
-    if none {
-        return fit(sim, orbit);
-    }
+    // `mass_bounds` gives the domain's bounds for a run without material.
     fit_with(sim, orbit, |r| {
         meshes::mass_bounds(&r.solver, r.loaded.scene.wet_threshold)
     });

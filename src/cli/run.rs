@@ -108,8 +108,9 @@ pub struct RunSummary {
 pub use super::stopwatch::STOPPED;
 use super::stopwatch::StopWatch;
 
-/// Steps between two checks of the kinetic energy (a check costs a pass over the cells,
-/// 6 % of a 2D first-order step when done every step).
+/// Steps between two checks of the stop criteria (a check costs passes over the cells: the
+/// kinetic energy, then the stop watch's rest and front; the first alone was 6 % of a 2D
+/// first-order step when done every step).
 pub const STOP_CHECK_EVERY: u64 = 4;
 
 /// ∑ ½ volume · speed² over the domain.

@@ -115,14 +115,15 @@ impl Correction {
         })
     }
 
-    /// The factor C of Table 1.
-    /// The factor C at one place (Table 1).
+    /// The factor C at one place (Table 1), with J entering as |J| (the text's reading); a
+    /// run's factor comes from `Physics::rule`, which applies its readings (J₊ by default).
     #[inline]
     pub fn factor(self, l: &Local) -> f64 {
         self.rule().factor(l)
     }
 
-    /// Table 1 as flags: which conditions select |J|, and what applies otherwise.
+    /// Table 1 as flags: which conditions select |J|, and what applies otherwise (J as
+    /// |J|; `Physics::rule` sets the run's reading of it).
     #[inline]
     pub fn rule(self) -> Rule {
         let (always_j, conditional, need_slow, need_path, star) = match self {

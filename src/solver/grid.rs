@@ -95,6 +95,19 @@ impl Grid {
         }
     }
 
+    /// The cell (i, j) holding model point (X, Y) (Y ignored in 1D), or None outside the
+    /// domain (or for a point that is not a number).
+    pub fn cell_at(&self, x: f64, y: f64) -> Option<(usize, usize)> {
+        let fi = (x - self.x_min) / self.dx;
+        let fj = if self.is_2d() {
+            (y - self.y_min) / self.dy
+        } else {
+            0.0
+        };
+        (fi >= 0.0 && fi < self.nx as f64 && fj >= 0.0 && fj < self.ny as f64)
+            .then_some((fi as usize, fj as usize))
+    }
+
     /// Linear index of cell (i, j).
     #[inline]
     pub fn idx(&self, i: usize, j: usize) -> usize {

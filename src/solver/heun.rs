@@ -98,15 +98,15 @@ fn row_any<B: CellBound>(
     model: &B,
     j: usize,
     out: [&mut [f64]; 3],
-    stage2: Stages<'_>,
+    stages: Stages<'_>,
     m: &mut [u8],
 ) -> (f64, f64) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { row_avx2(grid, ph, model, j, out, stage2, m) };
+        return unsafe { row_avx2(grid, ph, model, j, out, stages, m) };
     }
-    row(grid, ph, model, j, out, stage2, m)
+    row(grid, ph, model, j, out, stages, m)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -117,10 +117,10 @@ fn row_avx2<B: CellBound>(
     model: &B,
     j: usize,
     out: [&mut [f64]; 3],
-    stage2: Stages<'_>,
+    stages: Stages<'_>,
     m: &mut [u8],
 ) -> (f64, f64) {
-    row(grid, ph, model, j, out, stage2, m)
+    row(grid, ph, model, j, out, stages, m)
 }
 
 /// Heun's average of row `j` and its bound, in chunks whose bounds are reduced after each.

@@ -58,8 +58,9 @@ impl Model {
         each!(self, m => m.stage(stage, out))
     }
 
-    /// Heun's average `state = (state + stage2)/2` (cells held at both stages at rest) with its moving flags, and the wave
-    /// bound and largest speed of the result, with the model's bound (`heun::CellBound`).
+    /// Heun's average `state = (state + stage2)/2` (cells held by friction at both stages at
+    /// rest) with its moving flags, and the wave bound and largest speed of the result, with
+    /// the model's bound (`heun::CellBound`).
     pub(crate) fn heun_average(
         &self,
         grid: &Grid,

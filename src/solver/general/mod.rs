@@ -44,8 +44,9 @@
 //!    the two cells' centred tangential differences, (−s_f, c_f) the unit normal of the mean
 //!    bed gradient of the two cells, and
 //!    J_f = 1 − ((s_n H)_R − (s_n H)_L)/d − mean ∂_t(s_t H) (the Jacobian of the map
-//!    x = X − sH of eq. 38; the paper's 1 − s·∇H to leading order), J_B̃ = 1 (the bed is its
-//!    own reference). In 1D, |G|/|J_f| is *exactly* the slope of the chord between the two
+//!    x = X − sH of eq. 38; the paper's 1 − s·∇H to leading order, which
+//!    `Jacobian::Paper` takes instead: differences of H times s, `j_part`), J_B̃ = 1 (the bed
+//!    is its own reference). In 1D, |G|/|J_f| is *exactly* the slope of the chord between the two
 //!    free-surface points (X − sH, B + cH) of eq. (30): with C = |J| a face is held iff that
 //!    chord is within the repose angle. A held face exchanges nothing. As in RPθ, the test
 //!    allows the round-off of its own slope (a lake level to round-off is held without
@@ -82,7 +83,8 @@
 //!
 //! with |q|²_topo = c²|q|² + (s·q)². The switch `Physics::curvature = false` sets 𝓗 = 0 in the
 //! friction factor (the paper's "SHALTOP (𝓗 = 0)", "CURV-J (𝓗 = 0)"). C_k is Table 1 at the
-//! cell with centred differences (J_k = 1 − ∇·(sH), J_B̃ = 1).
+//! cell with centred differences (J_k = 1 − ∇·(sH), or 1 − s·∇H under `Jacobian::Paper`;
+//! J_B̃ = 1).
 //!
 //! **Exact rest**, **positivity** (halve-and-redo), **mass** (Σ H_k/c_k ΔXΔY changes only by
 //! the boundary fluxes) and the **second order** (minmod on H, η and the velocities, in-cell
@@ -281,7 +283,7 @@ impl CellBound for GeneralModel {
         ph: &Physics,
         k0: usize,
         out: [&mut [f64]; 3],
-        stage2: heun::Stages<'_>,
+        stages: heun::Stages<'_>,
         m: &mut [u8],
         w: [&mut [f64]; 2],
     ) {
@@ -295,7 +297,7 @@ impl CellBound for GeneralModel {
             &t.by[k0..k0 + n],
         );
         let (g, inv_dx, inv_dy) = (ph.g, 1.0 / grid.dx, 1.0 / grid.dy);
-        heun::average_cells::<TWO_D, _>(out, stage2, m, w, |i, h, qx, qy| {
+        heun::average_cells::<TWO_D, _>(out, stages, m, w, |i, h, qx, qy| {
             let geo = if TWO_D {
                 [c[i], sx[i], sy[i], bx[i], by[i]]
             } else {

@@ -179,7 +179,8 @@ impl Kernel<'_> {
         }
     }
 
-    /// Centred tangential differences at (i, j): (∂_t η, ∂_t(s_t H)).
+    /// Centred tangential differences at (i, j): (∂_t η, J's tangential part ∂_t(s_t H), or
+    /// s_t ∂_t H under `Jacobian::Paper`).
     #[inline]
     fn tangential<const TWO_D: bool>(&self, along_x: bool, i: isize, j: isize) -> (f64, f64) {
         if !TWO_D {
@@ -456,7 +457,8 @@ impl Kernel<'_> {
                 qxs += dt * c.h * ax;
                 qys += dt * c.h * ay;
             }
-            // Centred J = 1 − ∇·(sH) and driving slope √(Gᵗ(𝓘 − ssᵗ)G)/c at the cell.
+            // Centred J = 1 − ∇·(sH) (1 − s·∇H under `Jacobian::Paper`) and driving slope
+            // √(Gᵗ(𝓘 − ssᵗ)G)/c at the cell.
             let paper = self.stage.ph.readings.jacobian == Jacobian::Paper;
             let mut jac = 1.0 - j_part(paper, c.sx, (xm.sx, xm.h), (xp.sx, xp.h)) * inv_2dx;
             let gx = (xp.eta() - xm.eta()) * inv_2dx;

@@ -256,14 +256,14 @@ impl CellBound for ReferencePlaneModel {
         ph: &Physics,
         _k0: usize,
         out: [&mut [f64]; 3],
-        stage2: heun::Stages<'_>,
+        stages: heun::Stages<'_>,
         m: &mut [u8],
         w: [&mut [f64]; 2],
     ) {
         let gn = ph.g * ph.plane.cos;
         let dxh = grid.dx / ph.plane.cos;
         let dy = grid.dy;
-        heun::average_cells::<TWO_D, _>(out, stage2, m, w, |_, h, qx, qy| {
+        heun::average_cells::<TWO_D, _>(out, stages, m, w, |_, h, qx, qy| {
             wet_bound::<TWO_D>(gn, dxh, dy, h, qx, qy)
         });
     }

@@ -1025,20 +1025,20 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
         let qys = if TWO_D { qy + dt * rqy } else { 0.0 };
         let dzx = z0[p + 1] - z0[p - 1];
         let dbx = b0[p + 1] - b0[p - 1];
-        let jac = if wet_side {
-            // One-sided within the material at a wet/dry neighbour (2 × the half-difference,
-            // so that inv_2dx applies), the bed's where both neighbours are dry.
-            let (dry_m, dry_p) = (h0[p - 1] <= H_DRY, h0[p + 1] <= H_DRY);
-            let d = match (dry_m, dry_p) {
+        // J's difference of ζ: centred, or with `wet_side` one-sided within the material at a
+        // wet/dry neighbour (2 × the half-difference, so that inv_2dx applies), the bed's
+        // where both neighbours are dry.
+        let dj = if wet_side {
+            match (h0[p - 1] <= H_DRY, h0[p + 1] <= H_DRY) {
                 (false, false) => dzx,
                 (false, true) => 2.0 * (z0[p] - z0[p - 1]),
                 (true, false) => 2.0 * (z0[p + 1] - z0[p]),
                 (true, true) => dbx,
-            };
-            1.0 - k.sin * d * k.inv_2dx
+            }
         } else {
-            1.0 - k.sin * dzx * k.inv_2dx
+            dzx
         };
+        let jac = 1.0 - k.sin * dj * k.inv_2dx;
         let wet = hn > H_DRY;
         let speed_old = if h > H_DRY {
             norm(qx, qy) * (1.0 / h)
