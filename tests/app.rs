@@ -368,7 +368,8 @@ mod sandbox {
             "{} vs {poured}",
             s.poured(0)
         );
-        // mass − poured is the initial mass, to round-off (the walls keep everything in).
+        // mass + outflow − poured is the initial mass, to round-off (open boundaries, the
+        // outflow counted; nothing reaches them).
         let m = s.runs[0].solver.mass() + s.runs[0].solver.outflow;
         assert!(
             (m - m0 - poured).abs() / (m0 + poured) < 1e-12,
@@ -419,22 +420,11 @@ mod sandbox {
         assert!(top > 0.04 && top <= 0.05, "bump {top}");
         // The pile at X = −0.5 was at rest and stays bit for bit.
         assert!(r.time() > 0.1);
-        assert!(
-            r.state
-                .h
-                .iter()
-                .zip(&h0)
-                .all(|(a, b)| a.to_bits() == b.to_bits())
-        );
+        assert!(common::changed_bits(&r.state.h, &h0) == 0);
         drop(s);
         sim(&mut app).undo();
         let s = &sim(&mut app).runs[0].solver;
-        assert!(
-            s.bed()
-                .iter()
-                .zip(&b0)
-                .all(|(a, b)| a.to_bits() == b.to_bits())
-        );
+        assert!(common::changed_bits(s.bed(), &b0) == 0);
     }
 
     #[test]
@@ -449,13 +439,7 @@ mod sandbox {
             updates(&mut app, 4);
             let s = &sim(&mut app).runs[0].solver;
             assert_eq!(s.physics.plane.theta, f64::to_radians(theta));
-            assert!(
-                s.state
-                    .h
-                    .iter()
-                    .zip(&h0)
-                    .all(|(a, b)| a.to_bits() == b.to_bits())
-            );
+            assert!(common::changed_bits(&s.state.h, &h0) == 0);
             assert!(
                 s.state.qx.iter().all(|&q| q == 0.0),
                 "moved at θ = {theta}°"

@@ -368,7 +368,8 @@ fn test3_rear_stays_with_j_climbs_with_nc_and_j_front_is_ahead() {
 /// stops at 1.79 s and so does the paper's RP40-J; this code does not reproduce it. The
 /// study of docs/test8-stop.md (scripts/test8-stop-study.sh: three grids, θ = −35°, −40°,
 /// −45°, z0 ± 0.1 m) measured, for RP40-J, the kinetic energy below 0.1 % of its peak from
-/// 2.50 s (2.48–2.53 over grids and placements), the front slower than 1 cm/s from 1.45 s
+/// 2.50 s (2.46–2.53 over grids and placements; 2.49 s since Heun's cells at rest), the
+/// front slower than 1 cm/s from 1.45 s
 /// (1.39–1.57), and never every wet cell at rest (a film drains down the 40°
 /// incline, which δ0 = 30° cannot hold); RP40-NC stops later by either definition and
 /// spreads further. The tolerances are the study's spreads, not the distance to 1.79 s.

@@ -1,5 +1,7 @@
 //! Physics tests of the solver: exact rest below the threshold, exact and analytic
-//! solutions, conservation and positivity. Each asserts a number from physics.
+//! solutions, conservation and positivity. Each asserts a number from physics, except the
+//! few that check a refusal of bad input (a bad source, the centred criterion on the general
+//! model).
 
 mod common;
 
@@ -73,12 +75,8 @@ mod exact_rest {
                 s.step(f64::INFINITY).unwrap();
             }
             assert!(s.state.qx.iter().chain(&s.state.qy).all(|&q| q == 0.0));
-            let changed = h
-                .iter()
-                .zip(&s.state.h)
-                .filter(|(a, b)| a.to_bits() != b.to_bits());
             assert_eq!(
-                changed.count(),
+                common::changed_bits(&h, &s.state.h),
                 0,
                 "{scene}: H changed after coming to rest"
             );
@@ -991,8 +989,10 @@ mod sandbox {
         for t in [0.25, 0.5, 1.0, 1.5] {
             s.advance_to(t).unwrap();
             let poured = 0.01 * t.min(1.0);
+            // `poured()` is the analytic rate × time (this checks the run lands on t); the
+            // mass balance below is what tests the pour: the split step adds rate × Δt per
+            // step, and the sum equals rate × t to round-off.
             assert_eq!(s.poured(), poured);
-            // The split step adds rate × Δt per step: the sum equals rate × t to round-off.
             let rel = (s.mass() + s.outflow - poured).abs() / poured;
             assert!(
                 rel < 1e-12,
@@ -1036,10 +1036,11 @@ mod sandbox {
         // on and lowers the flank. Measured (1280 cells, order 2), J front 27.3°, 29.3°,
         // 29.8° for rates 0.01, 0.0025, 0.000625 m²/s (the deficit 2.7°, 0.7°, 0.17°, a
         // quarter for each quarter of the rate), NC's front 29.6°, 31.3°, 31.9°; the cells
-        // change nothing (640 to 2560: within 0.2°). So the angles are measured at the
-        // slowest rate (same volume, poured over 32 s) and allowed 0.3° (the inertial deficit
-        // left there, 0.2° at most over the resolutions); the fast pour must be lower by more
-        // than 1° (the explanation itself, asserted).
+        // change nothing (640 to 2560: within 0.2°; these before Heun's cells at rest). So the
+        // angles are measured at the slowest rate (same volume, poured over 32 s) and allowed
+        // 0.3° (the inertial deficit left there; on these 640 cells now J 29.80° / 29.92°, NC
+        // 31.87° / 23.12°: 0.20° and 0.17° below, so about 0.1° to spare); the fast pour must
+        // be lower by more than 1° (the explanation itself, asserted).
         let (theta, delta0) = (20.0, 30.0);
         let domain = "Line(x: (-0.8, 0.8), cells: 640)";
         let mut measured = Vec::new();
@@ -1088,7 +1089,7 @@ mod sandbox {
     #[test]
     fn a_poured_cone_rests_near_the_repose_angle_with_j_on_every_side() {
         // 2D cone on a horizontal bed under a plane of θ = 10° (gently inclined), δ0 = 30°,
-        // 1 cm cells, order 2; flanks measured along the centre line Y = 0. A slow pour
+        // 1 cm cells, order 2; flanks measured along row 50 (Y = 0.005). A slow pour
         // (0.00025 m³/s for 32 s): J front 29.54°, rear 29.65°; NC front 31.26°, rear 26.58°
         // (its 1D theory on θ = 10°: 31.85°, 27.00°). The same volume poured 16 times faster
         // (0.004 m³/s for 2 s) rests lower, J at 25.8° / 27.1°: the inertia of the pour, as
@@ -1165,13 +1166,7 @@ mod sandbox {
                 s.step(f64::INFINITY).unwrap();
             }
             assert!(s.state.qx.iter().all(|&q| q == 0.0), "moved at θ = {deg}°");
-            assert!(
-                s.state
-                    .h
-                    .iter()
-                    .zip(&h0)
-                    .all(|(a, b)| a.to_bits() == b.to_bits())
-            );
+            assert!(common::changed_bits(&s.state.h, &h0) == 0);
         }
         // The cell area ΔX̂ ΔY = ΔX/cosθ: kept to round-off through the tilts.
         assert!(
@@ -1179,7 +1174,7 @@ mod sandbox {
             "mass {} vs {m0}",
             s.mass()
         );
-        // Past the threshold (θ = 30° + the mound's own slope): it moves.
+        // Past the threshold (θ + the mound's 5.7° > 30°, i.e. θ > about 24.3°): it moves.
         s.tilt(34f64.to_radians()).unwrap();
         assert!(steepest(&s) > 30.0);
         for _ in 0..50 {
@@ -1218,14 +1213,7 @@ mod sandbox {
             for _ in 0..100 {
                 s.step(f64::INFINITY).unwrap();
             }
-            assert!(
-                s.state
-                    .h
-                    .iter()
-                    .zip(&h0)
-                    .all(|(a, b)| a.to_bits() == b.to_bits()),
-                "{model}"
-            );
+            assert!(common::changed_bits(&s.state.h, &h0) == 0, "{model}");
             assert!(
                 s.state.qx.iter().all(|&q| q == 0.0),
                 "{model}: the pile moved"

@@ -683,7 +683,10 @@ mod readings {
         // 1 − s·∇H − (1 − ∇·(sH)) = H ∂x s for a uniform H; s = B'/√(1 + B'²), so on
         // B = a x², ∂x s = 2a/(1 + 4a²x²)^{3/2}. The centred differences are exact to
         // O(Δx²) (Δx = 0.01: relative 1e-4 of the curvature's scale), so 1e-3 of the largest
-        // value bounds the discretisation error with a factor ten to spare.
+        // value bounds the discretisation error with a factor ten to spare. With H uniform,
+        // J_paper is exactly 1 (∇H = 0): this checks J_div's H ∂x s and that the paper's form
+        // adds nothing there; the s·∇H term itself runs in `sweep_vs_reference` (Test 3 with
+        // `jacobian: Paper`, kernel against kernel).
         let (a, h) = (0.3, 0.05);
         let (s, div) = jacobians(&format!("{a} * x * x"), h, "Divergence");
         let (_, paper) = jacobians(&format!("{a} * x * x"), h, "Paper");

@@ -41,6 +41,15 @@ pub fn rear_of_row(s: &Solver, j: usize) -> f64 {
     repose::study::measure::wet_ends(&repose::study::folder::Cells::of(s), j, 1e-6).1
 }
 
+/// How many values of `a` differ from those of `b` in any bit.
+pub fn changed_bits(a: &[f64], b: &[f64]) -> usize {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .filter(|(x, y)| x.to_bits() != y.to_bits())
+        .count()
+}
+
 /// Takes `n` steps and asserts that nothing changed, bit for bit.
 pub fn assert_exact_rest(mut s: Solver, n: usize) {
     let h0 = s.state.h.clone();
@@ -54,13 +63,7 @@ pub fn assert_exact_rest(mut s: Solver, n: usize) {
                 s.state.qy.iter().all(|&q| q == 0.0),
                 "moved across at step {step}"
             );
-            let changed = s
-                .state
-                .h
-                .iter()
-                .zip(&h0)
-                .filter(|(a, b)| a.to_bits() != b.to_bits())
-                .count();
+            let changed = changed_bits(&s.state.h, &h0);
             assert_eq!(changed, 0, "H changed in {changed} cells at step {step}");
         }
     }
