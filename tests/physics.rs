@@ -1223,3 +1223,34 @@ mod sandbox {
         }
     }
 }
+
+mod not_finite {
+    //! A NaN or an infinity in the state is an error of `Solver::step` itself (issue 21, item
+    //! 6): `f64::max` drops a NaN from the wave bound and a NaN cell counts as dry, so
+    //! without the check a run would go on with a hole in it.
+    use super::*;
+
+    #[test]
+    fn a_nan_or_an_infinity_in_the_state_is_an_error_of_the_step() {
+        for (k, bad) in [(0usize, f64::NAN), (1, f64::INFINITY), (2, f64::NAN)] {
+            let mut s = solver_from(&mound_scene(
+                "Line(x: (2.0, 8.0), cells: 600)",
+                30.0,
+                "Paraboloid(center: (5.0, 0.0), amplitude: 0.1, radius: 1.0)",
+                "Coulomb(delta0: 20.0)",
+                1,
+            ));
+            s.step(f64::INFINITY).unwrap();
+            match k {
+                0 => s.state.h[300] = bad,
+                1 => s.state.qx[300] = bad,
+                _ => s.state.h[10] = bad, // a dry cell far from the mound
+            }
+            let e = s.step(f64::INFINITY);
+            assert!(
+                matches!(e, Err(repose::solver::SolverError::NotFinite { .. })),
+                "{k}: {e:?}"
+            );
+        }
+    }
+}

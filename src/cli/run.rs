@@ -639,13 +639,12 @@ fn run_from(
         while solver.time() < stop {
             if let Err(e) = solver.step(stop - solver.time()) {
                 let good = matches!(e, crate::solver::SolverError::TimeStepCollapse { .. });
-                return Err(fail(
-                    &mut solver,
-                    last_good,
-                    good,
-                    &diagnostics,
-                    e.to_string(),
-                ));
+                // A state that stopped being finite is named by its first such cell.
+                let message = match e {
+                    crate::solver::SolverError::NotFinite { .. } => not_finite(&solver),
+                    e => e.to_string(),
+                };
+                return Err(fail(&mut solver, last_good, good, &diagnostics, message));
             }
             if let Some(f) = opts.on_step
                 && !f(&mut solver)

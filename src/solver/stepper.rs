@@ -559,7 +559,10 @@ impl Solver {
         amax: f64,
         speed_max: f64,
     ) -> Result<(), SolverError> {
-        if !amax.is_finite() {
+        // A NaN would pass `f64::max` (which drops it) and count as dry: the state itself is
+        // checked, every step (a counting pass, which vectorises).
+        let s = &self.state;
+        if !amax.is_finite() || !(finite(&s.h) && finite(&s.qx) && finite(&s.qy)) {
             return Err(SolverError::NotFinite { t: self.state.t });
         }
         self.outflow += outflow_rate * dt;
@@ -581,4 +584,9 @@ impl Solver {
         }
         Ok(())
     }
+}
+
+/// Whether every value of `a` is finite (no NaN, no infinity).
+fn finite(a: &[f64]) -> bool {
+    a.iter().map(|x| (!x.is_finite()) as u32).sum::<u32>() == 0
 }

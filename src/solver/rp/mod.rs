@@ -15,12 +15,13 @@
 //! F = μ_b · C g H cosθ · (U, V)/|(U, V)|      (a threshold when (U, V) = 0)
 //! ```
 //!
-//! This is eq. (37) derived from eq. (32) with s = (sinθ, 0), c = cosθ: the matrix
+//! This is eq. (32) reduced to a plane, s = (sinθ, 0), c = cosθ: the matrix
 //! (𝓘 − ssᵗ)/c = diag(c, 1/c) of (32) makes the cross-slope pressure g_n ∂Y H, the isotropic
-//! Savage–Hutter form (eq. 37 as printed writes g cosθ ∇ for both components; for V = c U′_y
-//! this is the same equation). The driving slope at rest is
-//! S = (tanθ + ∂X̂ζ, ∂Yζ) = (∂Xη, ∂Yη / cosθ), η = B̄ + cosθ ζ, and the model holds a pile at
-//! rest where |S| ≤ μ C (eq. 11, 14, 41). With C = |J|, J = 1 − sinθ ∂X ζ, this is the
+//! Savage–Hutter form, with V = c U′_y (eq. 41). Eq. (37) as printed is *not* the same: it
+//! writes g cosθ ∇ for both components of U′, which for the lateral acceleration gives
+//! −g cos³θ ∂Yζ in terms of V instead of −g cosθ ∂Yζ. The code follows eqs. (32)/(41).
+//! The driving slope at rest is S = (tanθ + ∂X̂ζ, ∂Yζ) = (∂Xη, ∂Yη / cosθ), η = B̄ + cosθ ζ,
+//! and the model holds a pile at rest where |S| ≤ μ C (eq. 11, 14, 41). With C = |J|, J = 1 − sinθ ∂X ζ, this is the
 //! physical criterion |∂x η| ≤ μ in 1D (eq. 9, 12).
 //!
 //! # Discrete equations (first order)
