@@ -108,11 +108,16 @@ fn live_changes_go_to_the_scene_and_the_solver_takes_them_from_it() {
         ..Default::default()
     };
     s.set_readings(1, abs);
-    s.set_rest_criterion(0, repose::solver::RestCriterion::Centred);
-    assert_eq!(s.runs[1].solver.physics.readings, abs);
+    // RPθ's default is Centred: the change to OneSided must reach the solver.
     assert_eq!(
         s.runs[0].solver.numerics.rest,
         repose::solver::RestCriterion::Centred
+    );
+    s.set_rest_criterion(0, repose::solver::RestCriterion::OneSided);
+    assert_eq!(s.runs[1].solver.physics.readings, abs);
+    assert_eq!(
+        s.runs[0].solver.numerics.rest,
+        repose::solver::RestCriterion::OneSided
     );
     assert_eq!(s.runs[0].loaded.scene.friction, Friction::glass_beads());
     assert_eq!(s.runs[1].loaded.scene.correction, Correction::MixedStar);
@@ -194,9 +199,13 @@ fn background_stepping_advances_and_takes_live_changes() {
     }
     let s = sim(&mut app);
     assert_eq!(s.runs[0].solver.physics.correction, Correction::NC);
+    // Four cells (measured: 0.045 m in 0.05 s; 0.05 m was allowed before issue 21, when
+    // HLL's diffusion moved the rear's mass before its velocity did).
     assert!(
-        rear_of_row(&s.runs[0].solver, 0) > rear0 + 0.05,
-        "NC climbs after the switch"
+        rear_of_row(&s.runs[0].solver, 0) > rear0 + 0.02,
+        "NC climbs after the switch: rear {} at t = {} (switched at {t1})",
+        rear_of_row(&s.runs[0].solver, 0),
+        s.time()
     );
 }
 

@@ -177,9 +177,11 @@ fn general_model_writes_the_bed_surface_as_a_structured_grid() {
 #[test]
 fn stop_criteria_end_the_run_with_their_reason() {
     let dir = tempfile::tempdir().unwrap();
-    // Well below its threshold (δ0 = 85° on 45°) nothing moves: at rest at the first check.
-    // (Under the text's |J|: the pile's front overhangs in Cartesian terms, J < 0, which the
-    // default J₊ lets move whatever the friction, `physics::readings`.)
+    // Well below its threshold (δ0 = 85° on 45°) the pile rests: at rest within the first
+    // checks. (Under the text's |J|: the pile's front overhangs in Cartesian terms, J < 0,
+    // which the default J₊ lets move whatever the friction, `physics::readings`; even under
+    // |J| the front cells, where C = |J| is small, slide for a few steps under the centred
+    // rest criterion, which weighs their friction against their whole driving force.)
     let out = dir.path().join("rest");
     let scene = scene_path("teaching-rear-threshold.ron");
     let stdout = run_ok(
@@ -206,12 +208,13 @@ fn stop_criteria_end_the_run_with_their_reason() {
     assert_eq!(diag.len(), 2);
     assert_eq!(diag[1][7], "at_rest");
     let t: f64 = diag[1][0].parse().unwrap();
-    assert!(t > 0.0 && t < 0.01, "{t}");
+    assert!(t > 0.0 && t < 0.02, "{t}");
     assert!(!out.join("snapshot-0.100000.csv").exists());
     let (_, fin) = read_csv(&out.join("final.csv"));
     assert!(column(&fin, 4).iter().all(|&u| u == 0.0));
-    // With δ0 = 60° the front slumps and stops after the output at 0.1 s (under |J| too:
-    // with J₊ its overhanging front still moves at the output at 0.25 s).
+    // With δ0 = 60° the front slumps and stops after the outputs at 0.1 and 0.25 s, before
+    // the end at 0.5 s (0.41 s under |J|; 0.14 s before issue 21, whose thin front on the
+    // 45° plane slumps further with the plane in the potential).
     let out = dir.path().join("slump");
     run_ok(
         scene.to_str().unwrap(),
@@ -228,14 +231,13 @@ fn stop_criteria_end_the_run_with_their_reason() {
     );
     let (_, diag) = read_csv(&out.join("diagnostics.csv"));
     let times: Vec<f64> = diag.iter().map(|r| r[0].parse().unwrap()).collect();
-    assert_eq!(times.len(), 3);
+    assert_eq!(times.len(), 4);
     assert!(
-        times[1] == 0.1 && times[2] > 0.1 && times[2] < 0.25,
+        times[1] == 0.1 && times[2] == 0.25 && times[3] > 0.25 && times[3] < 0.5,
         "{times:?}"
     );
-    assert_eq!((diag[1][7].as_str(), diag[2][7].as_str()), ("", "at_rest"));
-    assert!(out.join("snapshot-0.100000.csv").exists());
-    assert!(!out.join("snapshot-0.250000.csv").exists());
+    assert_eq!((diag[2][7].as_str(), diag[3][7].as_str()), ("", "at_rest"));
+    assert!(out.join("snapshot-0.250000.csv").exists());
 
     // The chute: kinetic energy below 0.1 % of its peak between 1.5 s and 3 s.
     let out = dir.path().join("ke");

@@ -234,8 +234,9 @@ fn test5_delta37_rear_stops_with_j_and_climbs_with_nc() {
         "Test 5 centre-line rear at t = {times:?}: RP45-J {j:?}, RP45-NC {nc:?} (initial {x0})"
     );
     // Margins from this code's output (Fig. 24 gives the behaviour, no numbers): measured J
-    // 20.975 → 21.275 (0.30) and NC 21.425, 21.725, 21.975 (README, "What the tests check").
-    assert_eq!(j[0], j[2], "RP45-J rear should have stopped by t = 0.1");
+    // 20.975 → 21.025, 21.075, 21.075 and NC 21.175, 21.325, 21.525 (README, "What the tests
+    // check"; before issue 21, J 21.275 from t = 0.1 s, NC 21.425, 21.725, 21.975).
+    assert_eq!(j[1], j[2], "RP45-J rear should have stopped by t = 0.2");
     assert!(j[2] - x0 < 0.35, "RP45-J rear moved {}", j[2] - x0);
     assert!(
         nc[2] > nc[1] && nc[1] > nc[0],
@@ -367,22 +368,29 @@ fn test3_rear_stays_with_j_climbs_with_nc_and_j_front_is_ahead() {
 /// RP40-J and RP40-NC stop, under the definitions of `cli::stopwatch`. The experiment
 /// stops at 1.79 s and so does the paper's RP40-J; this code does not reproduce it. The
 /// study of docs/test8-stop.md (scripts/test8-stop-study.sh: three grids, θ = −35°, −40°,
-/// −45°, z0 ± 0.1 m) measured, for RP40-J, the kinetic energy below 0.1 % of its peak from
-/// 2.50 s (2.46–2.53 over grids and placements; 2.49 s since Heun's cells at rest), the
-/// front slower than 1 cm/s from 1.45 s
-/// (1.39–1.57), and never every wet cell at rest (a film drains down the 40°
-/// incline, which δ0 = 30° cannot hold); RP40-NC stops later by either definition and
-/// spreads further. The tolerances are the study's spreads, not the distance to 1.79 s.
+/// −45°, z0 ± 0.1 m), rerun on issue 21's scheme, measured for RP40-J the kinetic energy
+/// below 0.1 % of its peak from 2.464 s (2.443–2.479 over grids and placements), the front
+/// slower than 1 cm/s from 1.215 s (1.188–1.268) and every wet cell at rest from 2.661 s
+/// (2.625–2.712). (Before issue 21: 2.49 s, 1.45 s and never. With B̃ alone in the
+/// reconstruction, B̃ steps 9 mm per cell on the run-out, and a layer thinner than that felt
+/// the plane's whole pull but only g h²/2 of the step's push back: a 2 mm film there
+/// accelerated against 30° of friction at first order, `physics::off_rest`, and the
+/// deposit's thin edges, first order beside a dry cell, crept and never stopped.) RP40-NC
+/// stops later
+/// by kinetic energy and spreads further, to the domain's end, where its front still moves
+/// as material leaves. The tolerances are the study's spreads, not the distance to 1.79 s.
 #[test]
 fn test8_rp40_stop_time_and_run_out() {
     use repose::cli::run::{RunOptions, run_loaded};
     // From the study (docs/test8-stop.md), 335 × 101 cells, θ = −40°, z0 = 1.2589 m.
-    const STOP_KE_J: f64 = 2.496;
-    const STOP_FRONT_J: f64 = 1.453;
+    const STOP_KE_J: f64 = 2.464;
+    const STOP_FRONT_J: f64 = 1.215;
+    const STOP_REST_J: f64 = 2.661;
     // The largest distance of a grid's (168 × 51, 670 × 202) or a placement's (θ = −35°,
-    // −45°; z0 ± 0.1 m) stop time from the scene's, rounded up: 0.037 s and 0.112 s.
-    const KE_SPREAD: f64 = 0.05;
-    const FRONT_SPREAD: f64 = 0.15;
+    // −45°; z0 ± 0.1 m) stop time from the scene's, rounded up: 0.022 s, 0.054 s, 0.051 s.
+    const KE_SPREAD: f64 = 0.03;
+    const FRONT_SPREAD: f64 = 0.06;
+    const REST_SPREAD: f64 = 0.06;
     let go = |c: &str| {
         let l = load("test8-gray99-rp40.ron", &[&format!("correction={c}")]);
         let out = tempfile::tempdir().unwrap();
@@ -428,15 +436,21 @@ fn test8_rp40_stop_time_and_run_out() {
         tj - 1.79 > 0.5,
         "RP40-J now stops at {tj} s: update docs/test8-stop.md"
     );
-    // A film keeps draining down the incline: never every wet cell at rest.
-    assert!(j.stop_time_rest.is_none() && nc.stop_time_rest.is_none());
-    // NC stops after J by both definitions and its front goes further: J > 1 on the
-    // run-out (the plane descends, the bed does not) gives J more friction there.
-    let tnc = nc.stop_time.expect("RP40-NC stops (kinetic energy)");
-    let fnc = nc.stop_time_front.expect("RP40-NC's front stops");
+    // Every wet cell of RP40-J comes to rest, after its kinetic energy has fallen.
+    let rj = j.stop_time_rest.expect("every wet cell of RP40-J at rest");
     assert!(
-        tnc > tj + 0.05 && fnc > fj + 0.2,
-        "J {tj} {fj}, NC {tnc} {fnc}"
+        (rj - STOP_REST_J).abs() <= REST_SPREAD && rj > tj,
+        "RP40-J at rest at {rj} s"
+    );
+    // NC stops after J by kinetic energy and its front goes further, to the domain's end,
+    // where it still moves as material leaves: J > 1 on the run-out (the plane descends,
+    // the bed does not) gives J more friction there.
+    let tnc = nc.stop_time.expect("RP40-NC stops (kinetic energy)");
+    assert!(tnc > tj + 0.05, "J {tj}, NC {tnc}");
+    assert!(
+        nc.stop_time_front.is_none_or(|fnc| fnc > fj + 0.2),
+        "fronts stop: J {fj}, NC {:?}",
+        nc.stop_time_front
     );
     assert!(
         dnc.x_max_wet > dj.x_max_wet,

@@ -565,10 +565,12 @@ mod rest_criterion {
                     assert_eq!(s.state.qx[i], 0.0, "cell {i}");
                 }
             }
-            // The kink cell: held by the one-sided criterion, set moving by the centred one,
-            // downslope (towards +X), as the continuum's criterion says.
+            // The kink cell: held by the one-sided criterion (no momentum; at second order
+            // its open face may pass it mass from the side that moves, which flags it as
+            // moving), set moving by the centred one, downslope (towards +X), as the
+            // continuum's criterion says.
             assert_eq!(
-                one_sided.moving[k], 0,
+                one_sided.state.qx[k], 0.0,
                 "order {order}: one-sided holds the kink"
             );
             assert_eq!(
@@ -599,7 +601,7 @@ mod rest_criterion {
             e.contains("--set rest_criterion") && e.contains("RPθ"),
             "{e}"
         );
-        assert_eq!(l.scene.rest_criterion, RestCriterion::OneSided);
+        assert_eq!(l.scene.rest(), RestCriterion::OneSided);
         let e = repose::scene::overrides::apply(&mut l.scene, "rest_criterion=middle").unwrap_err();
         assert!(
             e.contains("onesided, centred") && e.contains("'middle'"),
@@ -1251,6 +1253,518 @@ mod not_finite {
                 matches!(e, Err(repose::solver::SolverError::NotFinite { .. })),
                 "{k}: {e:?}"
             );
+        }
+    }
+}
+
+mod off_rest {
+    //! The RPθ scheme off rest (issue 21): a disturbed lake stays a lake, a thin film on a
+    //! bed steeper than its friction slides at the model's acceleration, a cell that ends a
+    //! step at rest keeps its thickness, and a layer against an upslope wall feels its whole
+    //! weight. `solver::rp`, "Off rest".
+    use super::*;
+
+    /// Total energy per unit width (1D) or of the domain (2D) of an RPθ run:
+    /// Σ (½ |q|²/H + g_n (½ H² + H z)) ΔX̂ ΔY, z = B̃ + X̂ tanθ the potential.
+    fn energy(s: &Solver) -> f64 {
+        let p = s.physics.plane;
+        let gn = s.physics.g * p.cos;
+        let (dxh, dy) = (
+            s.grid.dx / p.cos,
+            if s.grid.is_2d() { s.grid.dy } else { 1.0 },
+        );
+        let bed = s.bed();
+        let mut e = 0.0;
+        for j in 0..s.grid.ny {
+            for i in 0..s.grid.nx {
+                let k = s.grid.idx(i, j);
+                let h = s.state.h[k];
+                if h <= 0.0 {
+                    continue;
+                }
+                let qy = if s.grid.is_2d() { s.state.qy[k] } else { 0.0 };
+                let z = bed[k] + s.grid.x(i) / p.cos * p.tan;
+                e += (0.5 * (s.state.qx[k].powi(2) + qy * qy) / h + gn * h * (0.5 * h + z))
+                    * dxh
+                    * dy;
+            }
+        }
+        e
+    }
+
+    /// A lake whose Cartesian free surface is level at z = 1 on RPθ, in a bowl of B̃, with a
+    /// bump of `a` m over |X − x_b| < w where the lake is deeper than 5 cm: (scene, the lake's
+    /// depth at the bump).
+    #[allow(clippy::too_many_arguments)]
+    fn disturbed_lake(
+        theta: f64,
+        domain: &str,
+        bowl: &str,
+        bowl_at: &dyn Fn(f64, f64) -> f64,
+        (xb, w): (f64, f64),
+        a: f64,
+        delta0: f64,
+        order: u8,
+    ) -> (String, f64) {
+        let t = theta.to_radians();
+        let lake = format!("((1.0 - X*tan(rad({theta})))/cos(rad({theta})) - ({bowl}))");
+        let mass = format!(
+            "Thickness(\"max(0, {lake}) + if(abs(X-{xb}) < {w}, if({lake} > 0.05, {a}, 0), 0)\")"
+        );
+        let depth = (1.0 - xb * t.tan()) / t.cos() - bowl_at(xb, 0.0);
+        (
+            format!(
+                "Scene(name: \"lake\", model: ReferencePlane(theta: {theta}), domain: {domain},
+                  bed: Offset(\"{bowl}\"), mass: {mass}, friction: Coulomb(delta0: {delta0}),
+                  correction: J, cfl: 0.9, order: {order}, t_end: 1.0)"
+            ),
+            depth,
+        )
+    }
+
+    /// What a disturbed lake did over a run.
+    struct Watched {
+        /// The largest speed of any wet cell (H > 1e-6 m, printed only), of the cells at
+        /// least as thick as the bump, and of those deeper than `DEEP`, sampled every 0.05 s.
+        umax: f64,
+        umax_shore: f64,
+        umax_deep: f64,
+        /// The most cells wet at once that were dry at the start.
+        wetted: usize,
+        /// The energy's largest rise above its initial value, as a fraction of the
+        /// perturbation's energy (the initial energy less the undisturbed lake's).
+        rise: f64,
+        /// The largest speed at the end.
+        end: f64,
+        /// Where the largest speed was: (t, X, H).
+        at: (f64, f64, f64),
+    }
+
+    const DEEP: f64 = 0.1;
+
+    /// Steps the lake `s` disturbed by a bump `a` m high (whose undisturbed lake is `rest`)
+    /// for `t` s.
+    fn watch(mut s: Solver, rest: &Solver, a: f64, t: f64) -> Watched {
+        let wet = |s: &Solver| -> Vec<bool> { s.state.h.iter().map(|&h| h > 1e-6).collect() };
+        let speeds = |s: &Solver, depth: f64| {
+            (0..s.state.h.len())
+                .filter(|&k| s.state.h[k] > depth)
+                .map(|k| {
+                    let (u, v) = s.state.velocity(k);
+                    u.hypot(v)
+                })
+                .fold(0.0f64, f64::max)
+        };
+        let w0 = wet(&s);
+        let e0 = energy(&s);
+        let perturbation = e0 - energy(rest);
+        assert!(perturbation > 0.0);
+        let mut w = Watched {
+            umax: 0.0,
+            umax_shore: 0.0,
+            umax_deep: 0.0,
+            wetted: 0,
+            rise: 0.0,
+            end: 0.0,
+            at: (0.0, 0.0, 0.0),
+        };
+        let mut next = 0.0;
+        while s.state.t < t {
+            s.step(f64::INFINITY).unwrap();
+            if s.state.t >= next {
+                next += 0.05;
+                let u = speeds(&s, 1e-6);
+                if u > w.umax {
+                    let k = (0..s.state.h.len())
+                        .filter(|&k| s.state.h[k] > 1e-6)
+                        .max_by(|&a, &b| {
+                            let sp = |k: usize| s.state.velocity(k).0.hypot(s.state.velocity(k).1);
+                            sp(a).total_cmp(&sp(b))
+                        })
+                        .unwrap();
+                    w.at = (s.state.t, s.grid.x(k % s.grid.nx), s.state.h[k]);
+                }
+                w.umax = w.umax.max(u);
+                w.umax_shore = w.umax_shore.max(speeds(&s, a));
+                w.umax_deep = w.umax_deep.max(speeds(&s, DEEP));
+                w.rise = w.rise.max((energy(&s) - e0) / perturbation);
+                let now = wet(&s);
+                w.wetted = w
+                    .wetted
+                    .max(now.iter().zip(&w0).filter(|(a, b)| **a && !**b).count());
+            }
+        }
+        w.end = speeds(&s, 1e-6);
+        w
+    }
+
+    /// The bounds a disturbed lake must keep, for a bump of `a` m at depth `hb` on an
+    /// effective gravity `gn`. Linear waves move the water at a √(g_n/h) (the bump splits
+    /// into two waves of a/2) and shoal by Green's law, (h_b/h)^¼: 3 a √(g_n/DEEP) bounds
+    /// the cells deeper than `DEEP` (the factor (h_b/DEEP)^¼ ≤ 1.6 here), and twice the
+    /// shoaled linear speed at the shallowest depth counted, 2 √(g_n a) (h_b/a)^¼, bounds every
+    /// cell at least as thick as the bump (the run-up's edge, thinner than the wave itself,
+    /// has no wave speed to compare with; its energy is in the next bound). The energy
+    /// E = Σ ½|q|²/H + g_n(½H² + H z) never rises by more than 1 % of the perturbation's
+    /// (the scheme dissipates; the level lake is the state of least energy), so the kinetic
+    /// energy stays below it everywhere, the edge included; and the lake wets at most two
+    /// cells beyond its initial shore.
+    fn assert_a_lake(w: &Watched, a: f64, hb: f64, gn: f64, what: &str) {
+        let deep = 3.0 * a * (gn / DEEP).sqrt();
+        let shore = 2.0 * (gn * a).sqrt() * (hb / a).powf(0.25);
+        println!(
+            "{what}: |u|max deeper than {DEEP} m {:.2e} (bound {deep:.2e}), thicker than the \
+             bump {:.2e} (bound {shore:.2e}), any wet cell {:.2e} at (t, X, H) = {:.3?}, at the \
+             end {:.2e}, {} cells wetted, energy rise {:.1e} of the perturbation's",
+            w.umax_deep, w.umax_shore, w.umax, w.at, w.end, w.wetted, w.rise,
+        );
+        assert!(
+            w.umax_deep <= deep,
+            "{what}: |u|max in deep water {}",
+            w.umax_deep
+        );
+        assert!(w.umax_shore <= shore, "{what}: |u|max {}", w.umax_shore);
+        assert!(
+            w.wetted <= 2,
+            "{what}: {} cells wetted beyond the lake",
+            w.wetted
+        );
+        assert!(
+            w.rise <= 0.01,
+            "{what}: energy rose by {} of the perturbation's",
+            w.rise
+        );
+    }
+
+    /// Runs the lake `lake(a)` (scene, depth at the bump) for `t` s against its undisturbed
+    /// `lake(0)` and asserts `assert_a_lake`.
+    fn check_lake(lake: &dyn Fn(f64) -> (String, f64), a: f64, gn: f64, t: f64, what: &str) {
+        let (text, depth) = lake(a);
+        let rest = solver_from(&lake(0.0).0);
+        let w = watch(solver_from(&text), &rest, a, t);
+        assert_a_lake(&w, a, depth, gn, &format!("{what} (depth {depth:.2} m)"));
+    }
+
+    #[test]
+    fn a_disturbed_lake_stays_a_lake_1d() {
+        // Two angles, two bowls each (the issue's on 20°; on 35° its downslope rim is too
+        // low to hold the lake, which would reach the domain's open end), a bump in the deep
+        // water and one near the shore, without and with a little friction, both orders.
+        let line = "Line(x: (-1.0, 5.0), cells: 600)";
+        type Bowl<'a> = (&'a str, &'a dyn Fn(f64, f64) -> f64);
+        let wide: Bowl = ("0.2*(X-2)^2", &|x, _| 0.2 * (x - 2.0).powi(2));
+        let mid: Bowl = ("0.5*(X-1.5)^2", &|x, _| 0.5 * (x - 1.5).powi(2));
+        let narrow: Bowl = ("1.0*(X-1.5)^2", &|x, _| (x - 1.5).powi(2));
+        let a = 0.002;
+        for (theta, bowls) in [(20.0, [wide, mid]), (35.0, [mid, narrow])] {
+            let gn = 9.81 * f64::to_radians(theta).cos();
+            for (bowl, at) in bowls {
+                // The lake's wet interval on this plane and bowl, from the scene itself.
+                let (probe, _) = disturbed_lake(theta, line, bowl, at, (0.0, 0.03), 0.0, 0.0, 1);
+                let s = solver_from(&probe);
+                let wet: Vec<f64> = (0..s.grid.nx)
+                    .filter(|&i| s.state.h[i] > 0.0)
+                    .map(|i| s.grid.x(i))
+                    .collect();
+                let (lo, hi) = (wet[0], *wet.last().unwrap());
+                assert!(
+                    lo > -0.9 && hi < 4.9,
+                    "RP{theta} {bowl}: the lake is not in its bowl"
+                );
+                for xb in [0.5 * (lo + hi), lo + 0.15 * (hi - lo)] {
+                    for delta0 in [0.0, 1.0] {
+                        for order in [1, 2] {
+                            let lake = |a| {
+                                disturbed_lake(theta, line, bowl, at, (xb, 0.03), a, delta0, order)
+                            };
+                            check_lake(
+                                &lake,
+                                a,
+                                gn,
+                                10.0,
+                                &format!(
+                                    "RP{theta} bowl {bowl} bump at {xb:.2} δ0 {delta0} order {order}"
+                                ),
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_disturbed_lake_stays_a_lake_2d() {
+        let plane = "Plane(x: (0.0, 4.0), y: (-2.0, 2.0), cells: (60, 60))";
+        let bowl = "0.5*((X-2)^2 + Y^2)";
+        let at = |x: f64, y: f64| 0.5 * ((x - 2.0).powi(2) + y * y);
+        let a = 0.002;
+        let gn = 9.81 * 20f64.to_radians().cos();
+        for order in [1, 2] {
+            for delta0 in [0.0, 1.0] {
+                // A strip two cells wide (ΔX = 6.7 cm).
+                let lake =
+                    |a| disturbed_lake(20.0, plane, bowl, &at, (1.4, 0.07), a, delta0, order);
+                check_lake(
+                    &lake,
+                    a,
+                    gn,
+                    5.0,
+                    &format!("2D RP20 δ0 {delta0} order {order}"),
+                );
+            }
+        }
+    }
+
+    /// A film of thickness `h` over |X − 1| < 0.5 on RPθ over an offset bed of slope
+    /// `beta` (B̃ = tan β X̂), Coulomb δ0, NC: in its interior it accelerates at
+    /// g_n (tanθ + tan β − tan δ0) along −X̂ (the model's own answer, C = 1).
+    fn film(theta: f64, beta: f64, delta0: f64, h: f64, cells: usize, order: u8) -> Solver {
+        solver_from(&format!(
+            "Scene(name: \"film\", model: ReferencePlane(theta: {theta}),
+              domain: Line(x: (0.0, 2.0), cells: {cells}),
+              bed: Offset(\"tan(rad({beta}))*X/cos(rad({theta}))\"),
+              mass: Thickness(\"if(abs(X-1) < 0.5, {h}, 0)\"),
+              friction: Coulomb(delta0: {delta0}), correction: NC, cfl: 0.5, order: {order},
+              t_end: 1.0)"
+        ))
+    }
+
+    #[test]
+    fn a_thin_film_slides_at_the_models_acceleration() {
+        let h = 0.0005;
+        for (theta, beta, delta0) in [(0.0, 30.0, 20.0), (0.0, 40.0, 30.0), (25.0, 10.0, 30.0)] {
+            let (t, b, d) = (
+                f64::to_radians(theta),
+                f64::to_radians(beta),
+                f64::to_radians(delta0),
+            );
+            let gn = 9.81 * t.cos();
+            let exact = gn * (t.tan() + b.tan() - d.tan());
+            for (cells, order) in [(200, 1), (40, 1), (200, 2)] {
+                let mut s = film(theta, beta, delta0, h, cells, order);
+                s.advance_to(0.1).unwrap();
+                let k = s.grid.nx / 2;
+                let a = -s.state.qx[k] / s.state.h[k] / 0.1;
+                // Both orders: the film's interior is a uniform layer on a uniform slope, which
+                // the scheme drives by exactly its weight (`solver::flux`, "The weight over
+                // the step"), at first order though the bed steps ΔB̃ = tan β ΔX̂ per cell
+                // are 10–80 times the film; 1e-9 allows the round-off of ~10³ steps.
+                println!(
+                    "RP{theta} bed {beta}° δ0 {delta0}° {cells} cells order {order}: a = {a:.6}, \
+                     exact {exact:.6}"
+                );
+                assert!((a - exact).abs() <= 1e-9 * exact, "{a} vs {exact}");
+            }
+            // Below its friction the same film rests bit for bit.
+            for order in [1, 2] {
+                let slope = (t.tan() + b.tan()).atan().to_degrees();
+                assert_exact_rest(film(theta, beta, slope + 5.0, h, 200, order), 2000);
+            }
+        }
+    }
+
+    #[test]
+    fn a_thin_film_on_a_horizontal_run_out_seen_from_rp40_decelerates_at_g_tan_delta() {
+        // The run-out of Test 8 as RP40 sees it: θ = −40° and B̃ rising at tan 40° per X̂, so
+        // the bed is horizontal and its potential z = B̃ + X̂ tanθ is flat, while B̃ alone
+        // steps 9 mm per cell. A 2 mm film sliding at 0.5 m/s with δ0 = 30° must decelerate
+        // at g cos40° tan30° (the model's U, along the plane). With B̃ alone in the
+        // reconstruction (before issue 21) the film felt g h²/2 of the B̃ step's push
+        // against the plane's whole pull, and accelerated at order 1 (0.526 m/s at 0.02 s).
+        let (t, mu) = (40f64.to_radians(), 30f64.to_radians().tan());
+        for order in [1, 2] {
+            let mut s = solver_from(&format!(
+                "Scene(name: \"run-out\", model: ReferencePlane(theta: -40.0),
+                  domain: Line(x: (0.0, 1.0), cells: 120),
+                  bed: Offset(\"tan(rad(40))*X/cos(rad(40))\"),
+                  mass: Thickness(\"if(abs(X-0.5) < 0.3, 0.002, 0)\"),
+                  initial_velocity: (0.5, 0.0), friction: Coulomb(delta0: 30.0),
+                  correction: NC, cfl: 0.5, order: {order}, t_end: 1.0)"
+            ));
+            s.advance_to(0.02).unwrap();
+            let k = s.grid.nx / 2;
+            let u = s.state.qx[k] / s.state.h[k];
+            let exact = 0.5 - 9.81 * t.cos() * mu * 0.02;
+            assert!((u - exact).abs() <= 1e-9, "order {order}: {u} vs {exact}");
+            assert_eq!(s.state.h[k], 0.002);
+        }
+    }
+
+    #[test]
+    fn a_layer_against_an_upslope_y_wall_feels_its_whole_weight() {
+        // The same across the slope: RP10 over B̃ = tan 30° Y with a wall at y_max, a layer
+        // 5 cm thick against it, Coulomb 25° (tan 25° = 0.47; the driving slope is
+        // |(tan 10°, tan 30°)| = 0.60): after the first step (order 1) the row against the
+        // wall has the interior's momentum exactly, the layer being still uniform; with a
+        // mirrored bed it felt half its cross-slope weight.
+        let (t10, t30, t25) = (
+            10f64.to_radians().tan(),
+            30f64.to_radians().tan(),
+            25f64.to_radians().tan(),
+        );
+        let gn = 9.81 * 10f64.to_radians().cos();
+        let slope = t10.hypot(t30);
+        let exact = gn * (slope - t25);
+        let mut s = solver_from(
+            "Scene(name: \"y wall\", model: ReferencePlane(theta: 10.0),
+              domain: Plane(x: (0.0, 1.0), y: (0.0, 1.0), cells: (20, 50)),
+              boundaries: (x_min: Periodic, x_max: Periodic, y_max: Wall),
+              bed: Offset(\"tan(rad(30))*Y\"), mass: Thickness(\"if(Y > 0.5, 0.05, 0)\"),
+              friction: Coulomb(delta0: 25.0), correction: NC, cfl: 0.5, order: 1,
+              t_end: 1.0)",
+        );
+        let dt = s.step(f64::INFINITY).unwrap();
+        let g = s.grid;
+        for j in [g.ny - 1, g.ny - 10] {
+            let k = g.idx(5, j);
+            let (u, v) = s.state.velocity(k);
+            let speed = u.hypot(v);
+            assert!(
+                (speed - exact * dt).abs() <= 1e-9 * exact * dt,
+                "row {j}: {speed} vs {}",
+                exact * dt
+            );
+            assert!(v < 0.0, "row {j} moves away from the wall");
+        }
+    }
+
+    /// Issue 21's measurement: the volume that crosses faces between two cells at rest, on
+    /// the column collapse and Tests 1, 2 and 5 (coarse grids), under both rest criteria.
+    /// It is the volume gained or lost by cells that were at rest with every neighbour at
+    /// rest when the step began (all their faces then lie between cells at rest), summed
+    /// over the run. A study, not a check: `cargo test --release --no-default-features
+    /// --test physics volume_at_rest -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn volume_across_faces_between_cells_at_rest() {
+        for (scene, set, t) in [
+            ("column-collapse-1d.ron", "cells=800", 3.0),
+            ("test1-parabola-45.ron", "cells=1400", 0.5),
+            ("test2-wedge-45-to-horizontal.ron", "cells=1200", 1.0),
+            ("test5-parabola-45-2d.ron", "cells=120x80", 0.3),
+        ] {
+            for rest in ["onesided", "centred"] {
+                let l = common::load(scene, &[set, &format!("rest_criterion={rest}")]);
+                let mut s = l.build().unwrap();
+                let (nx, ny) = (s.grid.nx, s.grid.ny);
+                let area = s.cell_area();
+                let volume0 = s.mass();
+                let mut crossed = 0.0;
+                while s.state.t < t {
+                    let h0 = s.state.h.clone();
+                    let still = |k: usize| {
+                        s.state.qx[k] == 0.0 && s.state.qy.get(k).is_none_or(|&q| q == 0.0)
+                    };
+                    let mut quiet = vec![false; h0.len()];
+                    for j in 0..ny {
+                        for i in 0..nx {
+                            let k = s.grid.idx(i, j);
+                            let mut q = still(k);
+                            for (di, dj) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
+                                let (ii, jj) = (i as i64 + di, j as i64 + dj);
+                                if ii >= 0 && jj >= 0 && (ii as usize) < nx && (jj as usize) < ny {
+                                    q &= still(s.grid.idx(ii as usize, jj as usize));
+                                }
+                            }
+                            quiet[k] = q;
+                        }
+                    }
+                    s.step(t - s.state.t).unwrap();
+                    for k in 0..h0.len() {
+                        if quiet[k] {
+                            crossed += (s.state.h[k] - h0[k]).abs() * area;
+                        }
+                    }
+                }
+                println!(
+                    "{scene} ({set}, {rest}, to t = {t} s): {crossed:.3e} m³ (of a volume {volume0:.3e}) \
+                     across faces between cells at rest"
+                );
+            }
+        }
+    }
+
+    /// A layer at rest on a horizontal plane whose free surface has slope `s1` μ left of
+    /// X = `xk` (a face or a cell centre) and `s2` μ right of it, μ = tan 30°.
+    fn kink(s1: f64, s2: f64, xk: f64, rest: &str, order: u8) -> Solver {
+        let mu = 30f64.to_radians().tan();
+        solver_from(&format!(
+            "Scene(name: \"kink\", model: ReferencePlane(theta: 0.0),
+              domain: Line(x: (0.0, 0.4), cells: 40),
+              mass: Thickness(\"0.5 - {s1}*{mu}*X - if(X > {xk}, {d}*(X - {xk}), 0)\"),
+              friction: Coulomb(delta0: 30.0), correction: NC, cfl: 0.5, order: {order},
+              t_end: 1.0, rest_criterion: {rest})",
+            d = (s2 - s1) * mu
+        ))
+    }
+
+    #[test]
+    fn no_cell_at_rest_changes_its_thickness_and_kinks_move() {
+        // The issue's kink (one face at 1.8 μ in a slope at 0.5 μ: the two kink cells have a
+        // centred slope of 1.15 μ), a kink at a cell centre, and a sharper one.
+        for (s1, s2, xk) in [(0.5, 1.8, 0.2), (0.8, 1.5, 0.205), (0.3, 2.5, 0.1)] {
+            for rest in ["OneSided", "Centred"] {
+                for order in [1, 2] {
+                    let mut s = kink(s1, s2, xk, rest, order);
+                    let mut moved = 0;
+                    for step in 0..400 {
+                        let h0 = s.state.h.clone();
+                        s.step(f64::INFINITY).unwrap();
+                        for (k, h) in h0.iter().enumerate() {
+                            if s.moving[k] == 0 {
+                                assert_eq!(
+                                    h.to_bits(),
+                                    s.state.h[k].to_bits(),
+                                    "{rest} order {order}: cell {k} at rest after step {step} changed"
+                                );
+                            }
+                        }
+                        moved += s.moving.iter().filter(|&&m| m == 1).count();
+                    }
+                    if rest == "Centred" {
+                        // The cells whose centred slope is above the friction move.
+                        assert!(moved > 0, "kink ({s1}, {s2}) at {xk}: nothing moved");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_layer_against_an_upslope_wall_feels_its_whole_weight() {
+        // RP0 over B̃ = tan 30° X with a wall at the top (x_max), Coulomb 20°, a layer 5 cm
+        // thick at rest against the wall. Its weight drives it at g (tan 30° − tan 20°) =
+        // 2.09 m/s² away from the wall; with a mirrored bed the cell against the wall felt
+        // half its bed slope, g (½ tan 30° − tan 20°) < 0, and stuck. After the first step
+        // the wall cell has the interior's momentum (the layer is still uniform); later the
+        // wall, which keeps the material's velocity there at zero, opens a rarefaction and
+        // the wall cell lags, but keeps sliding.
+        for order in [1, 2] {
+            let mut s = solver_from(&format!(
+                "Scene(name: \"wall\", model: ReferencePlane(theta: 0.0),
+                  domain: Line(x: (0.0, 1.0), cells: 100), boundaries: (x_max: Wall),
+                  bed: Offset(\"tan(rad(30))*X\"), mass: Thickness(\"if(X > 0.5, 0.05, 0)\"),
+                  friction: Coulomb(delta0: 20.0), correction: NC, cfl: 0.5, order: {order},
+                  t_end: 1.0)"
+            ));
+            let n = s.grid.nx;
+            let exact = 9.81 * (30f64.to_radians().tan() - 20f64.to_radians().tan());
+            let dt = s.step(f64::INFINITY).unwrap();
+            let u = |s: &Solver, k: usize| -s.state.qx[k] / s.state.h[k];
+            if order == 1 {
+                assert!((u(&s, n - 1) - exact * dt).abs() <= 1e-12 * exact * dt);
+            }
+            assert!((u(&s, n - 20) - exact * dt).abs() <= 1e-12 * exact * dt);
+            s.advance_to(0.05).unwrap();
+            println!(
+                "order {order}: wall cell {:.4} m/s, interior {:.4} m/s (exact {:.4})",
+                u(&s, n - 1),
+                u(&s, n - 20),
+                exact * 0.05
+            );
+            assert!((u(&s, n - 20) - exact * 0.05).abs() <= 1e-9 * exact * 0.05);
+            assert!(u(&s, n - 1) > 0.0, "the wall cell stuck");
         }
     }
 }

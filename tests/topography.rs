@@ -30,10 +30,11 @@ mod plane {
     fn pair(cells: usize, order: u8) -> (Solver, Solver) {
         let domain = format!("Line(x: (50.0, 63.0), cells: {cells})");
         let mass = "Paraboloid(center: (60.0, 0.0), amplitude: 5.0, radius: 1.0)";
+        // The general model's rest criterion (one-sided) for both.
         let rp = format!(
             "Scene(name: \"rp\", model: ReferencePlane(theta: 45.0), domain: {domain},
               mass: {mass}, friction: Coulomb(delta0: 30.0), correction: NC, cfl: 0.9,
-              order: {order}, t_end: 1.0)"
+              order: {order}, t_end: 1.0, rest_criterion: OneSided)"
         );
         let general = scene(
             &domain,
@@ -48,16 +49,15 @@ mod plane {
     }
 
     #[test]
-    fn the_general_model_on_a_plane_is_rp_theta_to_discretisation_error() {
-        // Same equations on a plane (s = (sinθ, 0), c = cosθ, 𝓗 = 0); the schemes differ
-        // only in where the plane's weight enters (a source for RPθ, the reconstruction for
-        // the general model), so the distance must shrink with Δx. Without correction: with
-        // C = |J| = |1 − sinθ ∂X H| the friction grows like 1/Δx inside a shock, and neither
-        // model's first-order solution of this test converges in L1 (measured: 0.6 %, 1.0 %,
-        // 3.9 % from a fine second-order run on 1300/2600/5200 cells).
+    fn the_general_model_on_a_plane_is_rp_theta_to_round_off() {
+        // Same equations on a plane (s = (sinθ, 0), c = cosθ, 𝓗 = 0), and since issue 21 the
+        // same scheme: the plane's weight enters both through the reconstructed potential
+        // (before, RPθ took it as a source and the two differed by a discretisation error
+        // that shrank with Δx), with the same rest criterion; NC, so that the models' two
+        // forms of J do not enter.
         for order in [1u8, 2] {
             let mut d = Vec::new();
-            for cells in [1300, 2600, 5200] {
+            for cells in [1300, 2600] {
                 let (mut rp, mut general) = pair(cells, order);
                 rp.advance_to(0.25).unwrap();
                 general.advance_to(0.25).unwrap();
@@ -65,13 +65,10 @@ mod plane {
                 assert!((general.mass() - rp.mass()).abs() < 1e-12 * rp.mass());
             }
             println!(
-                "order {order}: relative L1 distance RP45 vs general on 1300/2600/5200 cells: {d:?}"
+                "order {order}: relative L1 distance RP45 vs general on 1300/2600 cells: {d:?}"
             );
-            assert!(
-                d[1] < 0.6 * d[0] && d[2] < 0.6 * d[1],
-                "no convergence: {d:?}"
-            );
-            assert!(d[2] < 2e-3, "{d:?}");
+            // Round-off, amplified by the limiters at second order (3e-11 measured, 2600 cells).
+            assert!(d.iter().all(|&x| x < 1e-9), "{d:?}");
         }
     }
 
@@ -82,11 +79,12 @@ mod plane {
         // surface (≈ 60.8° at the front, arctan((1 + 0.4c)/(1 − 0.4s))), and move it below.
         let domain = "Line(x: (55.0, 63.0), cells: 800)";
         let mass = "Paraboloid(center: (60.0, 0.0), amplitude: 0.2, radius: 1.0)";
+        // The general model's rest criterion (one-sided) for both: the face chord decides.
         let rp = |d: f64| {
             solver_from(&format!(
                 "Scene(name: \"rp\", model: ReferencePlane(theta: 45.0), domain: {domain},
                   mass: {mass}, friction: Coulomb(delta0: {d}), correction: J, cfl: 0.9,
-                  t_end: 1.0)"
+                  t_end: 1.0, rest_criterion: OneSided)"
             ))
         };
         let general = |d: f64| {
@@ -107,6 +105,34 @@ mod plane {
         for s in [rp(a - 0.01), general(a - 0.01)] {
             assert!(changes_in_one_step(s));
         }
+        // RPθ's own (centred) criterion weighs each cell's friction against the mean of its
+        // two faces' driving slopes, so its threshold lies below the steepest chord, by
+        // about half the change of the chord from one face to the next (the surface's
+        // curvature times Δx): bracketed by bisection to 0.001°.
+        let centred = |d: f64| {
+            solver_from(&format!(
+                "Scene(name: \"rp\", model: ReferencePlane(theta: 45.0), domain: {domain},
+                  mass: {mass}, friction: Coulomb(delta0: {d}), correction: J, cfl: 0.9,
+                  t_end: 1.0)"
+            ))
+        };
+        let (mut lo, mut hi) = (a - 5.0, a + 0.01);
+        assert!(changes_in_one_step(centred(lo)) && !changes_in_one_step(centred(hi)));
+        while hi - lo > 1e-3 {
+            let mid = 0.5 * (lo + hi);
+            if changes_in_one_step(centred(mid)) {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        println!("RP45 centred threshold {hi:.4}° (steepest chord {a:.4}°)");
+        assert_exact_rest(centred(hi + 0.01), 2000);
+        // Measured 0.075° below.
+        assert!(
+            hi <= a + 1e-3 && a - hi < 0.2,
+            "centred threshold {hi}° against {a}°"
+        );
     }
 }
 
@@ -450,8 +476,11 @@ mod reference_path {
              cfl: 0.8, order: {order}, t_end: 1.0,
              boundaries: (x_min: Wall, x_max: Open, y_min: Open, y_max: Wall)"
         );
-        let rp =
-            format!("Scene(name: \"rp\", model: ReferencePlane(theta: 0.0), bed: Plane, {common})");
+        // The general model's criterion is the one-sided one: the RPθ run takes it too.
+        let rp = format!(
+            "Scene(name: \"rp\", model: ReferencePlane(theta: 0.0), bed: Plane, \
+             rest_criterion: OneSided, {common})"
+        );
         let general = format!(
             "Scene(name: \"g\", model: Topography(curvature: true), bed: Cartesian(\"0\"), {common})"
         );

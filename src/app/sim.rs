@@ -685,7 +685,7 @@ impl Simulation {
     /// Sets the rest criterion of run `k` (RPθ runs; `solver::RestCriterion`), effective on
     /// its next step.
     pub fn set_rest_criterion(&mut self, k: usize, r: RestCriterion) {
-        self.edit_live(Some(k), |s| s.rest_criterion = r);
+        self.edit_live(Some(k), |s| s.rest_criterion = Some(r));
     }
 
     /// Sets the CFL number of every run, effective on the next step.

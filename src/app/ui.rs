@@ -464,7 +464,7 @@ pub fn physics_ui(ui: &mut egui::Ui, sim: &mut Simulation, k: usize, controls: &
         sim.set_readings(k, r);
     }
     if !general {
-        let mut rest = sim.runs[k].loaded.scene.rest_criterion;
+        let mut rest = sim.runs[k].loaded.scene.rest();
         if rest_criterion_ui(ui, &mut rest) {
             sim.set_rest_criterion(k, rest);
         }

@@ -59,10 +59,16 @@ pub struct Scene {
     /// 1 or 2.
     #[serde(default = "default_order")]
     pub order: u8,
-    /// The discrete rest criterion beside a held face: `OneSided` (default) or `Centred`
-    /// (RPθ; `solver::RestCriterion`).
-    #[serde(default)]
-    pub rest_criterion: RestCriterion,
+    /// The discrete rest criterion beside a held face (`solver::RestCriterion`): `Centred`
+    /// or `OneSided`. Default (None): `Centred` for RPθ, `OneSided` for the general model,
+    /// which has no centred form (`Scene::rest`).
+    #[serde(
+        default,
+        deserialize_with = "given",
+        serialize_with = "plain",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub rest_criterion: Option<RestCriterion>,
     /// End time, s.
     pub t_end: f64,
     /// Times at which snapshots are written, s.
@@ -143,11 +149,36 @@ pub enum Format {
     Tif,
 }
 
+/// An optional field written as its plain value (`rest_criterion: Centred`, not
+/// `Some(Centred)`); absent, it is None.
+fn given<'de, D: serde::Deserializer<'de>, T: Deserialize<'de>>(
+    d: D,
+) -> Result<Option<T>, D::Error> {
+    T::deserialize(d).map(Some)
+}
+
+/// The other half of `given` (None is skipped: `skip_serializing_if`).
+fn plain<S: serde::Serializer, T: Serialize>(v: &Option<T>, s: S) -> Result<S::Ok, S::Error> {
+    match v {
+        Some(t) => t.serialize(s),
+        None => s.serialize_none(),
+    }
+}
+
 impl Scene {
+    /// The rest criterion the run uses: the scene's, or its model's default (`Centred` for
+    /// RPθ, `OneSided` for the general model).
+    pub fn rest(&self) -> RestCriterion {
+        self.rest_criterion.unwrap_or(match self.model {
+            Model::ReferencePlane { .. } => RestCriterion::Centred,
+            Model::Topography { .. } => RestCriterion::OneSided,
+        })
+    }
+
     /// Why this scene's rest criterion does not apply to its model, if it does not.
     pub fn rest_conflict(&self) -> Option<String> {
         match self.model {
-            Model::Topography { .. } if self.rest_criterion == RestCriterion::Centred => Some(
+            Model::Topography { .. } if self.rest() == RestCriterion::Centred => Some(
                 "expected OneSided: the centred rest criterion is implemented for the RPθ \
                  scheme only (the general-topography model holds faces one-sidedly)"
                     .into(),
@@ -859,7 +890,7 @@ impl LoadedScene {
             } else {
                 Order::First
             },
-            rest: s.rest_criterion,
+            rest: s.rest(),
         }
     }
 

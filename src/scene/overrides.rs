@@ -17,7 +17,7 @@
 //! | `jacobian` | `divergence` (default) or `paper`: J of the general-topography model (`physics::readings`) |
 //! | `speed_max` | `current` (default) or `uncorrected`: \|U\|max of Table 1 |
 //! | `j_factor` | `positive` (default), `abs` or `wetside` (RPθ): how J enters C |
-//! | `rest_criterion` | `onesided` (default) or `centred` (RPθ): the discrete rest criterion beside a held face (`solver::RestCriterion`) |
+//! | `rest_criterion` | `centred` (RPθ's default) or `onesided` (the general model's only one): the discrete rest criterion beside a held face (`solver::RestCriterion`) |
 //! | `gravity`, `wet_threshold` | m/s², m |
 //! | `output_every` | DT: output times DT, 2 DT, … before the scene's end time, instead of its `outputs` (set `t_end` first) |
 
@@ -179,7 +179,7 @@ pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
         },
         "rest_criterion" => {
             let r = readings::parse(&RestCriterion::ALL, key, value)?;
-            let before = std::mem::replace(&mut scene.rest_criterion, r);
+            let before = scene.rest_criterion.replace(r);
             if let Some(e) = scene.rest_conflict() {
                 scene.rest_criterion = before;
                 return Err(format!("--set {key}: {e}"));

@@ -10,7 +10,8 @@
 //! a cell not exactly at rest has no held faces, so a deposit would never come to rest and
 //! its numerical diffusion would make it creep. A cell the second stage stops after a
 //! moving first stage keeps the average (it stops at the next step, when its first stage
-//! stops it). The stages' momenta come as [`Stages`].
+//! stops it). A cell that the average leaves dry (H ≤ H_DRY) has no momentum either, as
+//! after a stage. The stages' momenta come as [`Stages`].
 
 use rayon::prelude::*;
 
@@ -219,7 +220,12 @@ pub(crate) fn average_cells<const TWO_D: bool, B: Fn(usize, f64, f64, f64) -> (f
             rest_x
         };
         let rest = rest & (h2[i] > H_DRY);
-        h[i] = 0.5 * (h[i] + h2[i]);
+        let h0 = h[i];
+        h[i] = 0.5 * (h0 + h2[i]);
+        // A dry cell has no momentum, as after a stage: the average would halve a dry cell's
+        // leftover momentum step after step into subnormal numbers that never reach zero,
+        // and the faces around it would never be between cells at rest.
+        let rest = rest | (h[i] <= H_DRY);
         let ax = 0.5 * (qx[i] + qx2[i]);
         qx[i] = if rest { 0.0 } else { ax };
         let y = if TWO_D {
@@ -229,7 +235,8 @@ pub(crate) fn average_cells<const TWO_D: bool, B: Fn(usize, f64, f64, f64) -> (f
         } else {
             0.0
         };
-        m[i] = (qx[i] != 0.0 || y != 0.0) as u8;
+        // Moving: momentum, or a thickness that changed (mass crossed a face).
+        m[i] = (qx[i] != 0.0 || y != 0.0 || h[i] != h0) as u8;
         let (a, s) = bound(i, h[i], qx[i], y);
         let wet = h[i] > H_DRY;
         wa[i] = if wet { a } else { 0.0 };

@@ -40,17 +40,23 @@ pub enum Order {
     Second,
 }
 
-/// The discrete rest criterion of a cell at rest beside a held face (`solver::rp`, issue
-/// 16 item 2). Both keep a cell whose faces are all held exactly at rest, bit for bit.
+/// The discrete rest criterion of a cell at rest beside a held face (`solver::rp`, issues
+/// 16 item 2 and 21 item 3). Both keep a cell whose faces are all held exactly at rest, bit
+/// for bit. The scene's default is `Centred` for RPθ and `OneSided` for the general model
+/// (`scene::Scene::rest`); `Solver::new` takes what it is given.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum RestCriterion {
     /// A held face gives its cells nothing: a cell with one held and one open face weighs
-    /// its whole friction against the open face's terms only (the default).
+    /// its whole friction against the open face's half only, and an open face between two
+    /// cells at rest passes its whole HLL flux, numerical diffusion of mass included (the
+    /// step reports the cells whose thickness it changes as moving).
     #[default]
     OneSided,
     /// A cell at rest with at least one open face also receives what its held faces carry
     /// at rest (their pressure, bed and gravity terms; no mass), so that its friction is
-    /// weighed against the whole driving force of its cell, as in the continuum. RPθ only.
+    /// weighed against the whole driving force of its cell, as in the continuum; and an open
+    /// face between two cells at rest passes no mass: no transport at zero velocity. RPθ
+    /// only.
     Centred,
 }
 

@@ -66,7 +66,8 @@ pub struct Solver {
     pub jacobian: Vec<f64>,
     /// C used in the last step, per cell.
     pub correction: Vec<f64>,
-    /// 1 where the cell moved (non-zero velocity) after the last step.
+    /// 1 where the cell moved in the last step: non-zero momentum after it, or a thickness
+    /// that it changed.
     pub moving: Vec<u8>,
     /// Volume that has left through the boundaries so far.
     pub outflow: f64,
@@ -562,7 +563,7 @@ impl Solver {
         // A NaN would pass `f64::max` (which drops it) and count as dry: the state itself is
         // checked, every step (a counting pass, which vectorises).
         let s = &self.state;
-        if !amax.is_finite() || !(finite(&s.h) && finite(&s.qx) && finite(&s.qy)) {
+        if !(amax.is_finite() && finite(&s.h) && finite(&s.qx) && finite(&s.qy)) {
             return Err(SolverError::NotFinite { t: self.state.t });
         }
         self.outflow += outflow_rate * dt;
@@ -586,7 +587,18 @@ impl Solver {
     }
 }
 
-/// Whether every value of `a` is finite (no NaN, no infinity).
+/// Whether every value of `a` is finite (no NaN, no infinity): x · 0 is 0 for a finite x
+/// and NaN otherwise, and a NaN stays in a sum. Four independent sums, so that the loop
+/// vectorises with the baseline SSE2 (a count of `!is_finite()` ran scalar: 7–9
+/// instructions a value, 4 % of a first-order step).
 fn finite(a: &[f64]) -> bool {
-    a.iter().map(|x| (!x.is_finite()) as u32).sum::<u32>() == 0
+    let mut s = [0.0f64; 4];
+    let chunks = a.chunks_exact(4);
+    let rest: f64 = chunks.remainder().iter().map(|x| x * 0.0).sum();
+    for c in chunks {
+        for (s, x) in s.iter_mut().zip(c) {
+            *s += x * 0.0;
+        }
+    }
+    (s[0] + s[1] + s[2] + s[3] + rest) == 0.0
 }

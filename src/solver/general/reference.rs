@@ -511,7 +511,8 @@ impl Kernel<'_> {
             }
             oj[i] = jac;
             oc[i] = corr;
-            om[i] = (qx != 0.0 || qy != 0.0) as u8;
+            // Moving: momentum, or a thickness that changed (mass crossed a face).
+            om[i] = (qx != 0.0 || qy != 0.0 || hn != c.h) as u8;
             let (a, s) = cell_bound(self.stage.grid, &self.stage.ph, t, k, hn, qx, qy);
             st.amax = st.amax.max(a);
             st.speed_max = st.speed_max.max(s);

@@ -1156,7 +1156,8 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
             oqy[i] = nqy;
         }
         oc[i] = if wet { corr } else { 1.0 };
-        om[i] = ((nqx != 0.0) | (nqy != 0.0)) as u8;
+        // Moving: momentum, or a thickness that changed (mass crossed a face).
+        om[i] = ((nqx != 0.0) | (nqy != 0.0) | (hn != h0[p])) as u8;
     }
     if NEED == NEED_NOTHING {
         return negative > 0;

@@ -21,8 +21,8 @@
 //! writes g cosθ ∇ for both components of U′, which for the lateral acceleration gives
 //! −g cos³θ ∂Yζ in terms of V instead of −g cosθ ∂Yζ. The code follows eqs. (32)/(41).
 //! The driving slope at rest is S = (tanθ + ∂X̂ζ, ∂Yζ) = (∂Xη, ∂Yη / cosθ), η = B̄ + cosθ ζ,
-//! and the model holds a pile at rest where |S| ≤ μ C (eq. 11, 14, 41). With C = |J|, J = 1 − sinθ ∂X ζ, this is the
-//! physical criterion |∂x η| ≤ μ in 1D (eq. 9, 12).
+//! and the model holds a pile at rest where |S| ≤ μ C (eq. 11, 14, 41). With C = |J|,
+//! J = 1 − sinθ ∂X ζ, this is the physical criterion |∂x η| ≤ μ in 1D (eq. 9, 12).
 //!
 //! # Discrete equations (first order)
 //!
@@ -50,11 +50,9 @@
 //!    a dry neighbour whose bed rises above it (`sweep::surface_seen`), so that a lake's
 //!    surface slope at its shoreline is its own, zero, not that of the shore.
 //!
-//!    A wall face next to a cell at rest is always held: the wall supplies the normal
-//!    reaction to what presses against it. It cannot pull: the cell beside it keeps the half
-//!    of its tangential gravity, −½ g sinθ H, that the face carries when that weight points
-//!    away from the wall (an upslope wall), so a layer there feels its whole weight.
-//!    Otherwise a held face exchanges **nothing**: no mass flux, and neither the pressure,
+//!    A wall face next to a cell at rest is held, the wall supplying the normal reaction to
+//!    what presses against it, unless the potential rises beyond it (an upslope wall: see
+//!    "Walls" below; then the static test decides). A held face exchanges **nothing**: no mass flux, and neither the pressure,
 //!    bed and gravity terms it carries (below) nor the numerical diffusion that makes sloped
 //!    piles creep under a plain hydrostatic-reconstruction scheme. Friction can hold the
 //!    jump, so no wave leaves the face. This is the "waves that friction can hold are
@@ -67,15 +65,17 @@
 //!    at rest after a step exactly when the friction projection below cancels its momentum
 //!    residual: |R_q| ≤ μ_b C_k g_n H_k^{n+1} (per unit Δt). With every face held, R_q = 0
 //!    and this holds bit for bit. With one X face held and the other open (1D), R_q is the
-//!    open face's part alone: its momentum flux against the reconstructed pressure
-//!    p(h*_k) of the cell's side, over ΔX̂, and −½ g sinθ H_k. The continuum criterion is
-//!    centred, |g_n ∂X̂ζ + g sinθ| ≤ μ C g_n: the discrete one keeps the cell's whole
-//!    friction against half of the pressure and gravity terms, and acts one step late when
-//!    the neighbour beyond the open face starts to push (that neighbour's state enters the
-//!    face only once it moves). In 2D the same holds face by face.
+//!    open face's part alone: its momentum flux against the cell's face pressure P_k, over
+//!    ΔX̂, about half of that face's driving force g_n H S_f. The continuum criterion is
+//!    centred, |g_n ∂X̂ζ + g sinθ| ≤ μ C g_n: the one-sided one keeps the cell's whole
+//!    friction against half of the pressure and gravity terms, so a cell beside a held face
+//!    starts only when its open face is twice as steep as its friction. While an open face
+//!    between two resting cells also passed HLL's diffusion of mass (the one-sided
+//!    criterion still does), that error was hidden: the mass moved though the cells stayed
+//!    "at rest". In 2D the same holds face by face.
 //!
-//!    **The centred criterion** (`RestCriterion::Centred`, an option; the default stays
-//!    one-sided). A cell k at rest with at least one held face *and* at least one open face
+//!    **The centred criterion** (`RestCriterion::Centred`, RPθ's default since issue 21;
+//!    the general model has only the one-sided one). A cell k at rest with at least one held face *and* at least one open face
 //!    also receives, from each held face f, half of the continuum's driving force at its
 //!    own thickness, −½ g_n H_k S_f, with S_f the face's driving slope of the hold test
 //!    (tanθ + (ζ_R − ζ_L)/ΔX̂ on an X face, (ζ_R − ζ_L)/ΔY on a Y face; the free surface
@@ -85,26 +85,77 @@
 //!    |g_n ∂X̂ζ + g sinθ| ≤ μ C g_n, and the friction projection decides. A cell whose faces
 //!    are all held still receives nothing (exact rest bit for bit), and a cell with no held
 //!    face is unaffected, so the two criteria differ only at the edges of a static region.
-//!    A held wall face counts as held (S_f = tanθ: the gravity half). The held face's own
+//!    A held wall face counts as held (its ghost mirrors the potential: S_f ≈ 0). The held
+//!    face's own
 //!    hydrostatic-reconstruction momentum flux would be the wrong term here: it is
 //!    −g_n(h_R² − h_L²)/(4d) on a flat bed, a pressure difference that, with no mass
 //!    crossing, gives a thin cell beside a thick one an acceleration ~ g_n h_R²/(h_L d)
 //!    (tried first: 41 m/s in a pile that moves at 0.25 m/s). What the two criteria do to
 //!    releases that stop, by grid refinement: `docs/refinement.md`.
 //! 2. **Moving faces** (not held) exchange the hydrostatic-reconstruction HLL flux
-//!    (`solver::flux`) on the potential z = B̃: mass flux F_H, and normal momentum
-//!    F_n − p(h*_L) to L and F_n − p(h*_R) to R, p(h) = g_n h²/2, tangential momentum F_t.
-//!    An X face also carries half of each neighbour's tangential gravity, −½ g sinθ H_k.
+//!    (`solver::flux`) on the whole potential z = B̃ + X̂ tanθ (on Y faces z = B̃): mass
+//!    flux F_H, normal momentum F_n − P_L to L and F_n − P_R to R, tangential momentum F_t,
+//!    with P_k = p(h*_k) = g_n h*_k²/2 plus the subcell correction and the weight over the
+//!    step (`solver::flux`), which make a layer of any uniform thickness on a uniform slope
+//!    (the plane's and B̃'s) feel exactly its weight at first order. An X face's potential
+//!    on its R side is measured from L: z_R = B̃_R + tanθ ΔX̂, z_L = B̃_L.
+//! 3. **No transport at zero velocity** (centred criterion). A face between two cells at rest
+//!    that is not held passes no mass (and so no tangential momentum), and gives each cell
+//!    the driving force at its own thickness, −½ g_n H_k S_f, as a held face does under the
+//!    centred criterion (`Faces::at_rest`): the cells gain momentum before any mass moves.
+//!    In the continuum ∂t H = −∂X̂(HU) is zero where U is; HLL's diffusion
+//!    s_L s_R (h*_R − h*_L)/(s_R − s_L) would move mass across such a face at once, and if
+//!    friction then held both cells the step would call them "at rest" while their thickness
+//!    changed (a kink on a resting slope moved 1.1 mm across its face in 1 ms so). The
+//!    face's own pressure terms would be wrong without the mass: beside a thick cell they
+//!    give a thin one g_n h_R²/(4 h_L d), unbounded as h_L → 0 (tried: films shot from a
+//!    poured cone's rim across the table to the walls); the driving force at the cell's own
+//!    thickness gives it g_n S_f/2, as the continuum does. A cell
+//!    that ends a step with zero momentum then has the thickness it started with, unless mass
+//!    crossed a face shared with a moving neighbour. Under either criterion the moving flags
+//!    count a cell whose thickness changed as moving (`Solver::moving`: momentum, or a
+//!    thickness that changed), so no step reports as rest what is not. The centred
+//!    criterion and this rule belong together: with no mass moving at zero velocity, the
+//!    one-sided criterion's factor of two above would hold cells whose faces are open.
 //!
 //! The residual of cell k is the sum of what its faces give it:
 //!
 //! ```text
 //! R_H  = Σ_f ±F_H / d
-//! R_qn = Σ_f ∓(F_n − p(h*_k)) / d  − Σ_{X faces, not held} ½ g sinθ H_k
+//! R_qn = Σ_f ∓(F_n − P_k) / d
 //! ```
 //!
-//! (upper sign for the face on the cell's low side). When no face is held this is exactly
-//! the hydrostatic reconstruction scheme with the source −g H sinθ. Then
+//! (upper sign for the face on the cell's low side). When no face is held this is the
+//! hydrostatic reconstruction scheme on the whole potential, the plane's gravity included.
+//!
+//! # Off rest: why the potential includes the plane
+//!
+//! A lake at rest on RPθ has a level Cartesian surface, w = ζ + X̂ tanθ constant: its ζ falls
+//! by tanθ ΔX̂ from cell to cell. With B̃ alone in the reconstruction and the plane's gravity
+//! as a source (−½ g sinθ H_k from each X face, as this scheme had), an open face of a lake
+//! saw h*_L ≠ h*_R: HLL's diffusion moved mass downslope across it and the pressure difference
+//! g_n(h*_L² − h*_R²)/2 did not cancel the centred gravity halves, so a lake was balanced only
+//! while the hold test kept every face shut. Disturbed (a 2 mm bump, δ0 = 0), the lake of
+//! issue 21 reached 12 m/s at order 1 and crept up its bowl. With the plane in the potential
+//! (Audusse et al. 2004 on z = B̃ + X̂ tanθ), a lake has h*_L = h*_R at every face and gives
+//! nothing whether or not the face is held; the same bump now oscillates at mm/s and decays
+//! (`tests/physics.rs::off_rest`). Plain hydrostatic reconstruction would then cost two
+//! things the source form had: a uniform layer's acceleration exact to round-off (it is
+//! driven by g(h Δz − Δz²/2)/d) and thin films on steep steps (a layer thinner than the step
+//! per cell is driven by ~g h²/2d and sticks); the subcell correction of Chen & Noelle (2017)
+//! and the weight over the step restore both (`solver::flux`). At second order w (not ζ) is
+//! reconstructed, so a lake's and a uniform layer's face values are exact.
+//!
+//! **Walls.** A wall's ghost cells mirror the potential (z of the ghost = z of the cell
+//! inside it), the reflection of a wall normal to the plane: it passes no mass and a lake
+//! against it feels nothing. Where the potential rises beyond the wall (an upslope wall, the
+//! plane's or B̃'s slope), the ghosts continue it linearly (`sweep::wall_ghosts`), so the edge
+//! cell keeps its half-cell's weight and, at second order, its in-cell source: a layer on a
+//! slope steeper than its friction slides away from the wall as the interior does, and one
+//! below it stays. A wall face passes no mass; next to a cell at rest it is held unless the
+//! potential rises beyond it, and then the static test decides.
+//!
+//! Then
 //!
 //! ```text
 //! H^{n+1}  = H^n + Δt R_H
@@ -125,10 +176,11 @@
 //!
 //! # Second order
 //!
-//! Option `order = 2`: H, ζ and the velocities are reconstructed linearly with the minmod
-//! limiter (cells at walls and dry cells stay first order), the face values feed the same
-//! flux, and each cell adds the in-cell part of the well-balanced source,
-//! −g_n H_k σ_ζ / d (σ_ζ the limited difference of ζ), half through each of its two faces in
+//! Option `order = 2`: H, the free surface w = ζ + X̂ tanθ (ζ across) and the velocities are
+//! reconstructed linearly with the minmod limiter (dry cells stay first order; a mirrored
+//! wall gives its edge cell a level surface), the face values feed the same flux, and each
+//! cell adds the in-cell part of the well-balanced source, −g_n H_k σ_w / d (σ_w the limited
+//! difference of w, the plane's gravity included), half through each of its two faces in
 //! that direction, so that a held face again removes everything it carries. Time stepping is
 //! Heun's SSP-RK2: two such stages, then the average of the initial and final states,
 //! except that a wet cell whose momentum is zero after both stages (friction held it at
@@ -300,10 +352,9 @@ pub(crate) struct Consts {
     inv_2dx: f64,
     inv_2dy: f64,
     inv_dx: f64,
-    /// tanθ ΔX̂: how much ζ falls over one cell along a level free surface.
+    /// tanθ ΔX̂: how much ζ falls over one cell along a level free surface, and how much the
+    /// plane's part of the potential z = B̃ + X̂ tanθ rises.
     tan_dxh: f64,
-    /// ½ g sinθ: the tangential gravity an X face gives each neighbour, per unit H.
-    half_g_sin: f64,
 }
 
 impl Consts {
@@ -323,7 +374,6 @@ impl Consts {
             inv_2dy: 0.5 / dy,
             inv_dx: 1.0 / dx,
             tan_dxh: p.tan * dxh,
-            half_g_sin: 0.5 * s.ph.g * p.sin,
         }
     }
 }

@@ -37,6 +37,9 @@ pub(crate) struct Padded {
     pub rest: Vec<bool>,
     /// The padded cells from the first to the last with H > 0 (empty when all are dry).
     pub wet: Span,
+    /// Whether the potential rises beyond the low and the high X wall, so that the ghosts
+    /// continue it (`Padded::gather`); false where that side is not a wall.
+    pub rises: [bool; 2],
 }
 
 /// The input fields of one row, before boundary mapping.
@@ -50,6 +53,8 @@ pub(crate) struct RowIn<'a> {
     pub flip_y: bool,
     pub lo: Boundary,
     pub hi: Boundary,
+    /// tanθ ΔX̂: how much the plane's part of the potential rises over one cell along X.
+    pub drop: f64,
 }
 
 impl Padded {
@@ -60,6 +65,7 @@ impl Padded {
         let w = nx + 2 * G;
         pad_row(r.h, &mut self.h, r.lo, r.hi, false);
         pad_row(r.b, &mut self.b, r.lo, r.hi, false);
+        self.rises = wall_ghosts(&mut self.b[..w], r.lo, r.hi, r.drop);
         pad_row(r.qx, &mut self.qx, r.lo, r.hi, true);
         if r.qy.is_empty() {
             self.qy.clear();
@@ -96,6 +102,49 @@ impl Padded {
         }
         self.wet = wet_span(h);
     }
+}
+
+/// The bed B̃ of the X ghosts of a padded row `b` (mirrored by `pad_row`) beyond a wall,
+/// from the potential z = B̃ + X̂ tanθ that the reconstruction balances (`drop` = tanθ ΔX̂
+/// per cell): where z rises beyond the wall (an upslope wall), the ghosts continue it
+/// linearly, so that the edge cell feels the whole weight of its half-cell and, at second
+/// order, its in-cell source; elsewhere they mirror it (z of ghost m = z of the cell m − 1
+/// inside), the reflection of a wall normal to the plane, which passes no mass and gives a
+/// lake against it nothing. With θ = 0 a mirrored ghost is `pad_row`'s bit for bit. Returns
+/// whether the low and the high wall's ghosts continue a rising potential.
+#[inline(always)]
+fn wall_ghosts(b: &mut [f64], lo: Boundary, hi: Boundary, drop: f64) -> [bool; 2] {
+    let w = b.len();
+    let nx = w - 2 * G;
+    let mut rises = [false, false];
+    if lo == Boundary::Wall {
+        let (e, inner) = (G, (G + 1).min(G + nx - 1));
+        let db = b[inner] - b[e];
+        rises[0] = db + drop < 0.0;
+        for m in 1..=G {
+            let mf = m as f64;
+            b[G - m] = if rises[0] {
+                b[e] - mf * db
+            } else {
+                b[G + m - 1] + (2.0 * mf - 1.0) * drop
+            };
+        }
+    }
+    if hi == Boundary::Wall {
+        let e = G + nx - 1;
+        let inner = e.saturating_sub(1).max(G);
+        let db = b[e] - b[inner];
+        rises[1] = db + drop > 0.0;
+        for m in 1..=G {
+            let mf = m as f64;
+            b[e + m] = if rises[1] {
+                b[e] + mf * db
+            } else {
+                b[e + 1 - m] - (2.0 * mf - 1.0) * drop
+            };
+        }
+    }
+    rises
 }
 
 /// Cells of a stencil in one direction: thickness, bed, ζ, normal and tangential velocity.
@@ -147,9 +196,12 @@ struct Recon {
     half_source: f64,
 }
 
-/// The limited linear reconstruction (minmod on H, ζ and both velocities; dry cells stay
-/// first order) of cell `q` of lane `c` between its neighbours in `m` and `p`, on its low
-/// face (`HIGH` false) or its high face (`HIGH` true).
+/// The limited linear reconstruction (minmod on H, the free surface w = ζ + X̂ tanθ and both
+/// velocities; dry cells stay first order) of cell `q` of lane `c` between its neighbours in
+/// `m` and `p`, on its low face (`HIGH` false) or its high face (`HIGH` true). `drop` is how
+/// much the plane's potential rises from one cell to the next along the lane (tanθ ΔX̂ along
+/// X, 0 along Y): differences of w are those of ζ plus `drop`. The face's potential is given
+/// in the cell's own frame (w − h at the face, the plane's part measured from the cell).
 #[inline(always)]
 fn reconstruct<const HIGH: bool>(
     m: &Lane,
@@ -158,11 +210,12 @@ fn reconstruct<const HIGH: bool>(
     q: usize,
     gn: f64,
     inv_d: f64,
+    drop: f64,
 ) -> Recon {
     let (h, zeta) = (c.h[q], c.z[q]);
     let (un, ut) = (c.un[q], c.ut[q]);
     let sh = minmod(h - m.h[q], p.h[q] - h);
-    let sz = minmod(zeta - m.z[q], p.z[q] - zeta);
+    let sz = minmod(zeta - m.z[q] + drop, p.z[q] - zeta + drop);
     let sun = minmod(un - m.un[q], p.un[q] - un);
     let sut = minmod(ut - m.ut[q], p.ut[q] - ut);
     let (hf, zf, unf, utf) = if HIGH {
@@ -206,10 +259,12 @@ pub(crate) struct FaceOut<'a> {
 }
 
 /// The `n` faces f between cells `l[f]` (left) and `r[f]` (right), whose outer neighbours
-/// are `ll[f]` and `rr[f]` (used at second order): hydrostatic reconstruction + HLL with
-/// effective gravity `gn`, divided by the spacing (`inv_d` = 1/d); each side also gets
-/// −`grav` H of its cell (½ g sinθ on X faces, 0 on Y faces) and its half source. The
-/// reconstruction is done here, per face, rather than stored: it costs no division.
+/// are `ll[f]` and `rr[f]` (used at second order): hydrostatic reconstruction (with the
+/// subcell correction, `solver::flux`) + HLL on the whole potential z = B̃ + X̂ tanθ
+/// (`drop` = tanθ ΔX̂ on X faces, 0 on Y faces: the right side's potential is measured from
+/// the left cell) with effective gravity `gn`, divided by the spacing (`inv_d` = 1/d); each
+/// side also gets its half source. The reconstruction is done here, per face, rather than
+/// stored: it costs no division.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(crate) fn faces<const SECOND: bool>(
@@ -217,7 +272,7 @@ pub(crate) fn faces<const SECOND: bool>(
     [ll, l, r, rr]: [Lane; 4],
     gn: f64,
     inv_d: f64,
-    grav: f64,
+    drop: f64,
     out: FaceOut,
 ) {
     let (ll, l, r, rr) = (ll.shift(0, n), l.shift(0, n), r.shift(0, n), rr.shift(0, n));
@@ -229,7 +284,7 @@ pub(crate) fn faces<const SECOND: bool>(
         &rr,
         gn,
         inv_d,
-        grav,
+        drop,
         out.mass,
         out.to_low,
         out.to_high,
@@ -249,7 +304,7 @@ fn face_loop<const SECOND: bool>(
     rr: &Lane,
     gn: f64,
     inv_d: f64,
-    grav: f64,
+    drop: f64,
     mass: &mut [f64],
     to_low: &mut [f64],
     to_high: &mut [f64],
@@ -262,23 +317,25 @@ fn face_loop<const SECOND: bool>(
         &mut tang[..n],
     );
     for f in 0..n {
-        let (a, b) = if SECOND {
+        let (a, mut b) = if SECOND {
             (
-                reconstruct::<true>(ll, l, r, f, gn, inv_d),
-                reconstruct::<false>(l, r, rr, f, gn, inv_d),
+                reconstruct::<true>(ll, l, r, f, gn, inv_d, drop),
+                reconstruct::<false>(l, r, rr, f, gn, inv_d, drop),
             )
         } else {
             (first_order(l, f), first_order(r, f))
         };
+        b.side.z += drop;
         let fl = hydrostatic_hll(a.side, b.side, gn);
         mass[f] = fl.mass;
-        to_low[f] = -fl.mom_l * inv_d - grav * l.h[f] + a.half_source;
-        to_high[f] = fl.mom_r * inv_d - grav * r.h[f] + b.half_source;
+        to_low[f] = -fl.mom_l * inv_d + a.half_source;
+        to_high[f] = fl.mom_r * inv_d + b.half_source;
         tang[f] = fl.tang * inv_d;
     }
 }
 
-/// First order: a cell is its own face state (potential z = B̃), with no in-cell source.
+/// First order: a cell is its own face state (potential z = B̃ in the cell's own frame), with
+/// no in-cell source.
 #[inline(always)]
 fn first_order(c: &Lane, q: usize) -> Recon {
     Recon {
@@ -347,6 +404,18 @@ impl Faces {
         self.rest_high[f] = high;
     }
 
+    /// Face `f` lies between two cells at rest and is not held, under the centred criterion:
+    /// it passes no mass (and so no tangential momentum), and gives its low and high cells
+    /// the driving force at their own thickness, `low` and `high` (`rest_terms`), instead of
+    /// its pressure and bed terms (`solver::rp`, "No transport at zero velocity").
+    #[inline(always)]
+    pub(crate) fn at_rest(&mut self, f: usize, low: f64, high: f64) {
+        self.mass[f] = 0.0;
+        self.tang[f] = 0.0;
+        self.to_low[f] = low;
+        self.to_high[f] = high;
+    }
+
     /// Face `f` exchanges nothing (held by friction or a wall).
     #[inline(always)]
     pub(crate) fn clear(&mut self, f: usize) {
@@ -369,15 +438,18 @@ pub(crate) fn surface_seen(z: f64, h: f64, zc: f64, drop: f64) -> f64 {
     if h <= H_DRY && z >= level { level } else { z }
 }
 
-/// What a held face between cells of thickness `hl`, `hr` and relative surfaces `zl`, `zr`
-/// gives each at rest under the centred criterion: half of the driving force of the
+/// What a face between two cells at rest, of thickness `hl`, `hr` and relative surfaces
+/// `zl`, `zr`, gives each under the centred criterion: half of the driving force of the
 /// continuum at the cell's own thickness, −½ g_n H_k S_f, with the face's driving slope
-/// S_f = `tan` + (ζ_R − ζ_L)/d (`tan` = tanθ for X faces, 0 for Y faces; `inv_d` = 1/d) of
-/// the free surface as each cell sees it (`surface_seen`: continued level across a dry
-/// shore above it, `drop` the level surface's fall over one cell towards R), so that a
-/// lake's shore gives its cell nothing. The force is the cell's own H times a slope, not
-/// a pressure difference, so a thin cell beside a thick one gets an acceleration of the
-/// size of g_n S_f, as in the continuum.
+/// S_f = `tan` + (ζ_R − ζ_L)/d (`tan` = tanθ for X faces, 0 for Y faces; `inv_d` = 1/d).
+/// Across a shore (one side dry, its bed at or above the wet side's surface continued
+/// level, `drop` the level surface's fall over one cell towards R) the dry bed bounds the
+/// layer without being part of its surface: the wet cell's surface is continued with its
+/// own slope, that of its face on the far side, `far` = (L's, R's). A lake's shore then gives
+/// its cell nothing (its far slope is level), and a layer's upslope edge on a slope its
+/// whole weight, as in the continuum. The force is the cell's own H times a slope, not a
+/// pressure difference, so a thin cell beside a thick one gets an acceleration of the size
+/// of g_n S_f.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn rest_terms(
@@ -385,15 +457,20 @@ fn rest_terms(
     hr: f64,
     zl: f64,
     zr: f64,
+    far: [f64; 2],
     tan: f64,
     drop: f64,
     inv_d: f64,
     half_gn: f64,
 ) -> (f64, f64) {
-    let zl_seen = surface_seen(zl, hl, zr, -drop);
-    let zr_seen = surface_seen(zr, hr, zl, drop);
-    let s_f = tan + (zr_seen - zl_seen) * inv_d;
-    (-half_gn * hl * s_f, -half_gn * hr * s_f)
+    let s_f = tan + (zr - zl) * inv_d;
+    let shore_r = hr <= H_DRY && zr >= zl + drop;
+    let shore_l = hl <= H_DRY && zl >= zr - drop;
+    let (sl, sr) = (
+        if shore_r { far[0] } else { s_f },
+        if shore_l { far[1] } else { s_f },
+    );
+    (-half_gn * hl * sl, -half_gn * hr * sr)
 }
 
 /// The update's buffers of a row.
@@ -478,6 +555,35 @@ impl Kernel<'_> {
             flip_y,
             lo: self.stage.bc.x_min,
             hi: self.stage.bc.x_max,
+            // As `Consts::tan_dxh`.
+            drop: self.stage.ph.plane.tan * (g.dx / self.stage.ph.plane.cos),
+        }
+    }
+
+    /// A ghost row `r` beyond a Y wall (row −1 or −2 below, ny or ny + 1 above) mirrors the
+    /// edge rows (`map`); where B̃ rises beyond the wall, its bed continues B̃ linearly
+    /// instead, column by column, as `wall_ghosts` does along X (there is no plane's part
+    /// across), so that the edge cell feels its whole weight away from the wall.
+    #[inline(always)]
+    fn continue_y_wall(&self, r: isize, row: &mut Padded) {
+        let g = self.stage.grid;
+        let ny = g.ny as isize;
+        let (edge, inner, m) = if r < 0 && self.stage.bc.y_min == Boundary::Wall {
+            (0, 1.min(ny - 1), -r)
+        } else if r >= ny && self.stage.bc.y_max == Boundary::Wall {
+            (ny - 1, (ny - 2).max(0), r - ny + 1)
+        } else {
+            return;
+        };
+        let (e, n) = (edge as usize * g.nx, inner as usize * g.nx);
+        let m = m as f64;
+        for i in 0..g.nx {
+            let db = self.bed[e + i] - self.bed[n + i];
+            if db > 0.0 {
+                let p = i + G;
+                row.b[p] = self.bed[e + i] + m * db;
+                row.z[p] = row.h[p] + row.b[p];
+            }
         }
     }
 }
@@ -505,6 +611,9 @@ impl Rows for Kernel<'_> {
     #[inline(always)]
     fn gather<const TWO_D: bool>(&self, r: isize, row: &mut Padded) {
         row.gather(&self.row_in::<TWO_D>(r));
+        if TWO_D {
+            self.continue_y_wall(r, row);
+        }
     }
 
     #[inline(always)]
@@ -568,7 +677,10 @@ impl Rows for Kernel<'_> {
             if !(rl.rest[p] && rr.rest[p]) || (rl.h[p] <= 0.0 && rr.h[p] <= 0.0) {
                 continue;
             }
-            let held = wall || {
+            // A wall holds unless B̃ rises beyond it (`continue_y_wall`): then the static
+            // test decides.
+            let rises = wall && rl.b[p] != rr.b[p];
+            let held = (wall && !rises) || {
                 // Centred X differences of ζ (the free surface as the cell sees it,
                 // `surface_seen`) and of B̃ on both rows.
                 let dzx = |r: &Padded| {
@@ -612,22 +724,30 @@ impl Rows for Kernel<'_> {
                     far,
                 )
             };
+            let rest = || {
+                let (l, r) = (rl.h[p], rr.h[p]);
+                let far = [
+                    (rl.z[p] - rows[slot(jl - 1)].z[p]) * k.inv_dy,
+                    (rows[slot(jr + 1)].z[p] - rr.z[p]) * k.inv_dy,
+                ];
+                rest_terms(l, r, rl.z[p], rr.z[p], far, 0.0, 0.0, k.inv_dy, 0.5 * k.gn)
+            };
             if held {
                 if centred {
-                    let (lo, hi) = rest_terms(
-                        rl.h[p],
-                        rr.h[p],
-                        rl.z[p],
-                        rr.z[p],
-                        0.0,
-                        0.0,
-                        k.inv_dy,
-                        0.5 * k.gn,
-                    );
+                    let (lo, hi) = rest();
                     out.keep_held(i, lo, hi);
                 }
                 out.clear(i);
+            } else if centred {
+                let (lo, hi) = rest();
+                out.at_rest(i, lo, hi);
             }
+        }
+        // A wall passes no mass (a mirrored ghost gives none by symmetry, so this changes no
+        // bit there; a continued one would).
+        if wall {
+            out.mass[cols.lo..cols.hi].fill(0.0);
+            out.tang[cols.lo..cols.hi].fill(0.0);
         }
         let dxh = self.stage.grid.dx / self.stage.ph.plane.cos;
         let mut outflow = 0.0;
@@ -675,14 +795,7 @@ impl Rows for Kernel<'_> {
                 lane.shift(2, n),
             ]
         };
-        faces::<SECOND>(
-            n,
-            stencil,
-            k.gn,
-            k.inv_dxh,
-            k.half_g_sin,
-            out.out(nx + 1, f0),
-        );
+        faces::<SECOND>(n, stencil, k.gn, k.inv_dxh, k.tan_dxh, out.out(nx + 1, f0));
         let centred = self.stage.centred;
         if centred {
             out.start_held(nx + 1, f0, f0 + n);
@@ -704,9 +817,11 @@ impl Rows for Kernel<'_> {
             if !(row.rest[pl] && row.rest[pr]) || (row.h[pl] <= 0.0 && row.h[pr] <= 0.0) {
                 continue;
             }
+            // A wall holds what presses against it: its face is held unless the potential
+            // rises beyond it (`wall_ghosts`); then the static test decides, as for any face.
             let low_wall = f == 0 && self.stage.bc.x_min == Boundary::Wall;
             let high_wall = f == nx && self.stage.bc.x_max == Boundary::Wall;
-            let held = low_wall || high_wall || {
+            let held = (low_wall && !row.rises[0]) || (high_wall && !row.rises[1]) || {
                 let dz = row.z[pr] - row.z[pl];
                 let s_t = if TWO_D {
                     0.5 * (dyz(pl) + dyz(pr))
@@ -752,29 +867,33 @@ impl Rows for Kernel<'_> {
                     far,
                 )
             };
+            let rest = || {
+                let (l, r) = (row.h[pl], row.h[pr]);
+                let (zl, zr) = (row.z[pl], row.z[pr]);
+                let far = [
+                    k.tan + (zl - row.z[pl - 1]) * k.inv_dxh,
+                    k.tan + (row.z[pr + 1] - zr) * k.inv_dxh,
+                ];
+                rest_terms(l, r, zl, zr, far, k.tan, -k.tan_dxh, k.inv_dxh, 0.5 * k.gn)
+            };
             if held {
                 if centred {
-                    let (lo, hi) = rest_terms(
-                        row.h[pl],
-                        row.h[pr],
-                        row.z[pl],
-                        row.z[pr],
-                        k.tan,
-                        -k.tan_dxh,
-                        k.inv_dxh,
-                        0.5 * k.gn,
-                    );
+                    let (lo, hi) = rest();
                     out.keep_held(f, lo, hi);
                 }
                 out.clear(f);
-                // A wall holds what presses against it but cannot pull: the cell beside it
-                // keeps the half of its tangential gravity that this face carries when that
-                // weight points away from the wall.
-                if high_wall && k.half_g_sin > 0.0 {
-                    out.to_low[f] = -k.half_g_sin * row.h[pl];
-                } else if low_wall && k.half_g_sin < 0.0 {
-                    out.to_high[f] = -k.half_g_sin * row.h[pr];
-                }
+            } else if centred {
+                let (lo, hi) = rest();
+                out.at_rest(f, lo, hi);
+            }
+        }
+        // A wall passes no mass: an exactly mirrored ghost gives none by symmetry (so this
+        // changes no bit there), a continued one (a rising potential) would, and so would the
+        // round-off of a mirrored potential on an inclined plane.
+        for (f, wall) in [(0, self.stage.bc.x_min), (nx, self.stage.bc.x_max)] {
+            if wall == Boundary::Wall && (f0..f0 + n).contains(&f) {
+                out.mass[f] = 0.0;
+                out.tang[f] = 0.0;
             }
         }
         let ylen = if TWO_D { k.dy } else { 1.0 };
@@ -1073,7 +1192,8 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
         }
         oj[i] = jac;
         oc[i] = if wet { c } else { 1.0 };
-        om[i] = (nqx != 0.0 || nqy != 0.0) as u8;
+        // Moving: momentum, or a thickness that changed (mass crossed a face).
+        om[i] = (nqx != 0.0 || nqy != 0.0 || hn != h) as u8;
         if NEED == NEED_NOTHING {
             continue;
         }
