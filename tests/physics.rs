@@ -846,6 +846,47 @@ mod readings {
             "the two readings gave the same run"
         );
     }
+    #[test]
+    fn uncorrected_peak_is_the_nc_runs_largest_speed_in_space_and_time() {
+        // Issue 21 item 5. A pile on RP20 steeper than δ0 = 30° slumps and stops: its NC
+        // speed rises and falls. With `UncorrectedPeak` the |U|max of Table 1 is the largest
+        // speed the NC companion has had at the start of any step so far: the running
+        // maximum, bit for bit, of what `Uncorrected` uses step by step.
+        let scene = |reading: &str| {
+            solver_from(&format!(
+                "Scene(name: \"slump\", model: ReferencePlane(theta: 20.0),
+                  domain: Line(x: (0.0, 20.0), cells: 400),
+                  mass: Paraboloid(center: (10.0, 0.0), amplitude: 0.1, radius: 2.0),
+                  friction: Coulomb(delta0: 30.0), correction: Velocity, cfl: 0.8, order: 2,
+                  t_end: 3.0, readings: (speed_max: {reading}))"
+            ))
+        };
+        let mut peak = scene("UncorrectedPeak");
+        let mut now = scene("Uncorrected");
+        let mut running = 0.0f64;
+        let mut last = 0.0;
+        while peak.time() < 3.0 {
+            peak.step(3.0 - peak.time()).unwrap();
+            let c = peak.companion().expect("a companion NC run");
+            running = running.max(c.max_speed());
+            last = c.max_speed();
+            assert_eq!(peak.companion_peak().to_bits(), running.to_bits());
+        }
+        now.advance_to(3.0).unwrap();
+        println!("NC peak speed {running} m/s, at the last step {last} m/s");
+        // The slump has slowed: the two readings differ, and so do the runs.
+        assert!(
+            last < 0.5 * running,
+            "the NC run did not slow: {last} of {running}"
+        );
+        assert!(
+            peak.state.h != now.state.h,
+            "the peak reading changed nothing"
+        );
+        // Mass is the same in both (a reading of the friction moves no material).
+        let sum = |s: &Solver| s.state.h.iter().sum::<f64>();
+        assert!((sum(&peak) - sum(&now)).abs() < 1e-12 * sum(&now));
+    }
 }
 
 /// The sandbox (issue 15): material poured from a source, the cone it builds and the angle
@@ -1631,10 +1672,11 @@ mod off_rest {
 
     /// Issue 21's measurement: the volume that crosses faces between two cells at rest, on
     /// the column collapse and Tests 1, 2 and 5 (coarse grids), under both rest criteria.
-    /// It is the volume gained or lost by cells that were at rest with every neighbour at
-    /// rest when the step began (all their faces then lie between cells at rest), summed
-    /// over the run. A study, not a check: `cargo test --release --no-default-features
-    /// --test physics volume_at_rest -- --ignored --nocapture`.
+    /// It is the volume gained or lost by cells that were at rest with every cell within
+    /// `order` faces at rest when the step began (a stage reaches one cell further, so all
+    /// the faces that could feed them then lie between cells at rest), summed over the run.
+    /// A study, not a check: `cargo test --release --no-default-features --test physics
+    /// volume_across -- --ignored --nocapture`.
     #[test]
     #[ignore]
     fn volume_across_faces_between_cells_at_rest() {
@@ -1644,8 +1686,24 @@ mod off_rest {
             ("test2-wedge-45-to-horizontal.ron", "cells=1200", 1.0),
             ("test5-parabola-45-2d.ron", "cells=120x80", 0.3),
         ] {
-            for rest in ["onesided", "centred"] {
-                let l = common::load(scene, &[set, &format!("rest_criterion={rest}")]);
+            for (rest, order, cfl_factor) in [
+                ("onesided", 1, 1.0),
+                ("centred", 1, 1.0),
+                ("onesided", 2, 1.0),
+                ("centred", 2, 1.0),
+                ("centred", 2, 0.5),
+                ("centred", 2, 0.25),
+            ] {
+                let cfl = common::load(scene, &[]).scene.cfl * cfl_factor;
+                let l = common::load(
+                    scene,
+                    &[
+                        set,
+                        &format!("rest_criterion={rest}"),
+                        &format!("order={order}"),
+                        &format!("cfl={cfl}"),
+                    ],
+                );
                 let mut s = l.build().unwrap();
                 let (nx, ny) = (s.grid.nx, s.grid.ny);
                 let area = s.cell_area();
@@ -1656,18 +1714,25 @@ mod off_rest {
                     let still = |k: usize| {
                         s.state.qx[k] == 0.0 && s.state.qy.get(k).is_none_or(|&q| q == 0.0)
                     };
+                    // A stage reaches one cell: a step of `order` stages, `order` cells.
+                    let r = order as i64;
                     let mut quiet = vec![false; h0.len()];
                     for j in 0..ny {
                         for i in 0..nx {
-                            let k = s.grid.idx(i, j);
-                            let mut q = still(k);
-                            for (di, dj) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
-                                let (ii, jj) = (i as i64 + di, j as i64 + dj);
-                                if ii >= 0 && jj >= 0 && (ii as usize) < nx && (jj as usize) < ny {
-                                    q &= still(s.grid.idx(ii as usize, jj as usize));
+                            let mut q = true;
+                            for di in -r..=r {
+                                for dj in -(r - di.abs())..=(r - di.abs()) {
+                                    let (ii, jj) = (i as i64 + di, j as i64 + dj);
+                                    if ii >= 0
+                                        && jj >= 0
+                                        && (ii as usize) < nx
+                                        && (jj as usize) < ny
+                                    {
+                                        q &= still(s.grid.idx(ii as usize, jj as usize));
+                                    }
                                 }
                             }
-                            quiet[k] = q;
+                            quiet[s.grid.idx(i, j)] = q;
                         }
                     }
                     s.step(t - s.state.t).unwrap();
@@ -1678,7 +1743,7 @@ mod off_rest {
                     }
                 }
                 println!(
-                    "{scene} ({set}, {rest}, to t = {t} s): {crossed:.3e} m³ (of a volume {volume0:.3e}) \
+                    "{scene} ({set}, {rest}, order {order}, CFL {cfl}, to t = {t} s): {crossed:.3e} m³ (of a volume {volume0:.3e}) \
                      across faces between cells at rest"
                 );
             }

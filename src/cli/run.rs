@@ -17,7 +17,6 @@ use crate::output::asc::AscGrid;
 use crate::output::checkpoint::{self, Checkpoint};
 use crate::output::record::{self, RunRecord};
 use crate::output::{self, asc, vtk, write_atomic};
-use crate::physics::readings::SpeedMax;
 use crate::scene::{Format, LoadedScene, Stop, geotiff, overrides};
 use crate::solver::diagnostics::Diagnostics;
 use crate::solver::{Solver, State};
@@ -304,13 +303,13 @@ pub fn resume(dir: &Path, quiet: bool) -> Result<RunSummary, CliError> {
             dir.display()
         )));
     }
-    if loaded.scene.readings.speed_max == SpeedMax::Uncorrected
-        && loaded.scene.correction.rule().need_slow
+    if loaded.scene.readings.speed_max.needs_companion() && loaded.scene.correction.rule().need_slow
     {
         return Err(CliError::input(format!(
-            "{}: the run uses speed_max: Uncorrected, whose companion run without correction \
+            "{}: the run uses speed_max: {:?}, whose companion run without correction \
              is not kept in checkpoints; rerun it from the start",
-            dir.display()
+            dir.display(),
+            loaded.scene.readings.speed_max
         )));
     }
     let solver = loaded.build().map_err(|e| CliError::input(e.to_string()))?;

@@ -7,7 +7,7 @@
 //! | option | values (default first) | what it decides |
 //! |--------|------------------------|-----------------|
 //! | [`Jacobian`] | `Divergence`, `Paper` | J of the general-topography model: 1 − ∇·(sH) (the Jacobian of the map x = X − sH of eq. 38) or 1 − s·∇H as eq. (32) writes it |
-//! | [`SpeedMax`] | `Current`, `Uncorrected` | \|U\|max of Table 1: the running simulation's own maximum, or that of the same run without correction (NC) stepped alongside, as the paper defines it |
+//! | [`SpeedMax`] | `Current`, `Uncorrected`, `UncorrectedPeak` | \|U\|max of Table 1: the running simulation's own maximum, that of the same run without correction (NC) stepped alongside, as the paper defines it, or the largest speed of that NC run in space and time so far (the paper's Q_max of Fig. 18 is a maximum "in space and time") |
 //! | [`JFactor`] | `Positive`, `Abs`, `WetSide` | how J enters C where Table 1 applies it: J₊ = max(J, 0), \|J\| as the paper's text writes, or \|J\| with ∂X taken inside the material at a wet/dry neighbour (RPθ) |
 //!
 //! Why these defaults:
@@ -53,6 +53,11 @@ pub enum SpeedMax {
     /// The largest speed, at the same time, of the same run without correction (NC),
     /// stepped alongside it from the moment the reading is chosen.
     Uncorrected,
+    /// The largest speed of that NC run in space *and time*: the running maximum, over the
+    /// steps since the companion run started, of its largest speed at the start of a step.
+    /// It never falls, so a cell that slows below 0.1 of the run's peak speed is corrected
+    /// as "slow" even after the flow as a whole has slowed down.
+    UncorrectedPeak,
 }
 
 /// How J enters the factor C where Table 1 applies it.
@@ -87,10 +92,16 @@ impl Jacobian {
 }
 
 impl SpeedMax {
-    pub const ALL: [(SpeedMax, &'static str); 2] = [
+    pub const ALL: [(SpeedMax, &'static str); 3] = [
         (SpeedMax::Current, "current"),
         (SpeedMax::Uncorrected, "uncorrected"),
+        (SpeedMax::UncorrectedPeak, "uncorrected-peak"),
     ];
+
+    /// Whether the reading needs the companion run without correction.
+    pub fn needs_companion(self) -> bool {
+        matches!(self, SpeedMax::Uncorrected | SpeedMax::UncorrectedPeak)
+    }
 }
 
 impl JFactor {
@@ -136,7 +147,7 @@ mod tests {
         );
         let e = parse(&SpeedMax::ALL, "speed_max", "fast").unwrap_err();
         assert!(
-            e.contains("current, uncorrected") && e.contains("'fast'"),
+            e.contains("current, uncorrected, uncorrected-peak") && e.contains("'fast'"),
             "{e}"
         );
     }

@@ -86,8 +86,11 @@ pub struct Solver {
     amax: f64,
     speed_max: f64,
     /// The same run without correction, stepped alongside for |U|max of Table 1 when the
-    /// reading `SpeedMax::Uncorrected` asks for it (None otherwise).
+    /// reading `SpeedMax::Uncorrected` or `UncorrectedPeak` asks for it (None otherwise).
     companion: Option<Box<Solver>>,
+    /// The largest speed the companion run has had at the start of a step since it
+    /// started (`SpeedMax::UncorrectedPeak`); 0 while there is none.
+    companion_peak: f64,
 }
 
 impl Solver {
@@ -191,6 +194,7 @@ impl Solver {
             amax,
             speed_max,
             companion: None,
+            companion_peak: 0.0,
         };
         // A stage with Δt = 0 fills J, C and the moving flags of the initial state.
         solver.stage(false, 0.0, speed_max);
@@ -260,6 +264,12 @@ impl Solver {
     /// Maximum speed over the domain.
     pub fn max_speed(&self) -> f64 {
         self.speed_max
+    }
+
+    /// The largest speed the companion run without correction has had at the start of a
+    /// step since it started (|U|max of `SpeedMax::UncorrectedPeak`); 0 without one.
+    pub fn companion_peak(&self) -> f64 {
+        self.companion_peak
     }
 
     /// The model family of the run.
@@ -519,16 +529,17 @@ impl Solver {
         })
     }
 
-    /// |U|max of Table 1 from the run without correction (`SpeedMax::Uncorrected`), when
-    /// that reading is chosen and the correction uses |U|max: the companion NC run, started
-    /// from this run's state when the reading is first needed (at t = 0 in a run from its
-    /// scene), is advanced to this run's time and its largest speed at the start of the step
-    /// is used for both stages. None: the run's own maximum applies.
+    /// |U|max of Table 1 from the run without correction (`SpeedMax::Uncorrected` or
+    /// `UncorrectedPeak`), when that reading is chosen and the correction uses |U|max: the
+    /// companion NC run, started from this run's state when the reading is first needed (at
+    /// t = 0 in a run from its scene), is advanced to this run's time; its largest speed at
+    /// the start of the step (`Uncorrected`), or the largest of those since it started
+    /// (`UncorrectedPeak`), is used for both stages. None: the run's own maximum applies.
     fn uncorrected_speed_max(&mut self) -> Result<Option<f64>, SolverError> {
-        let wanted = self.physics.readings.speed_max == SpeedMax::Uncorrected
-            && self.physics.rule().need_slow;
-        if !wanted {
+        let reading = self.physics.readings.speed_max;
+        if !(reading.needs_companion() && self.physics.rule().need_slow) {
             self.companion = None;
+            self.companion_peak = 0.0;
             return Ok(None);
         }
         let mut ph = self.physics;
@@ -536,6 +547,7 @@ impl Solver {
         ph.readings.speed_max = SpeedMax::Current;
         if self.companion.is_none() {
             self.companion = Some(Box::new(self.clone()));
+            self.companion_peak = 0.0;
         }
         let c = self.companion.as_mut().expect("just made");
         c.physics = ph;
@@ -545,10 +557,15 @@ impl Solver {
         c.boundaries = self.boundaries;
         c.dt_floor = self.dt_floor;
         c.advance_to(self.state.t)?;
-        Ok(Some(c.speed_max))
+        self.companion_peak = self.companion_peak.max(c.speed_max);
+        Ok(Some(match reading {
+            SpeedMax::UncorrectedPeak => self.companion_peak,
+            _ => c.speed_max,
+        }))
     }
 
-    /// The companion NC run of `SpeedMax::Uncorrected`, if one is stepped alongside.
+    /// The companion NC run of `SpeedMax::Uncorrected` or `UncorrectedPeak`, if one is
+    /// stepped alongside.
     pub fn companion(&self) -> Option<&Solver> {
         self.companion.as_deref()
     }

@@ -167,10 +167,12 @@ impl Solver {
     }
 
     /// After an edit: the wave bound of the state, and J, C and the flags (a stage of Δt = 0).
-    /// A companion run of `SpeedMax::Uncorrected` is dropped: the next step starts it again
-    /// from the edited state (it would otherwise go on over the old bed, plane or material).
+    /// A companion run of `SpeedMax::Uncorrected` is dropped, with its peak speed: the next
+    /// step starts it again from the edited state (it would otherwise go on over the old bed,
+    /// plane or material).
     fn refresh(&mut self) {
         self.companion = None;
+        self.companion_peak = 0.0;
         let (amax, speed_max) = self
             .model
             .wave_bound(&self.grid, &self.physics, &self.state);
