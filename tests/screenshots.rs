@@ -19,7 +19,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::scene_path;
+use common::{scene_path, skip};
 use image::{Rgb, RgbImage};
 
 /// Largest channel difference that does not count a pixel as different.
@@ -145,11 +145,7 @@ fn can_render() -> bool {
     match repose::app::capture::check_adapter() {
         Ok(()) => true,
         Err(why) => {
-            assert!(
-                std::env::var_os("CI").is_none(),
-                "screenshot tests cannot be skipped in CI: {why}"
-            );
-            eprintln!("SKIPPED screenshot tests: {why}");
+            skip(&format!("no renderer for the screenshot tests: {why}"));
             false
         }
     }
@@ -427,7 +423,7 @@ fn check_encoded(scene: &Path, args: &[&str], tmp: &Path) {
             "160,120,yuv420p,3"
         );
     } else {
-        eprintln!("no ffmpeg/ffprobe on the PATH: the MP4 is not checked");
+        skip("no ffmpeg/ffprobe on the PATH: the MP4 is not checked (apt-get install ffmpeg)");
     }
     let left = listing(tmp);
     assert!(left.iter().all(|n| !n.contains("partial")), "{left:?}");

@@ -7,7 +7,7 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use common::scene_path;
+use common::{scene_path, skip};
 use repose::cli::sweep::{SweepOptions, sweep};
 use repose::output::asc::AscGrid;
 
@@ -217,11 +217,7 @@ fn emitted_command_lines_run_unchanged_under_gnu_parallel() {
         .output()
         .is_ok_and(|o| o.status.success());
     if !have {
-        assert!(
-            std::env::var("CI").as_deref() != Ok("true"),
-            "GNU parallel is not installed, and CI=true: .ci/run installs it"
-        );
-        eprintln!("skipped: GNU parallel is not installed (apt-get install parallel)");
+        skip("GNU parallel is not installed (apt-get install parallel; .ci/run installs it)");
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -5,6 +5,16 @@ use repose::scene::{LoadedScene, overrides};
 use repose::solver::Solver;
 use repose::solver::diagnostics::Diagnostics;
 
+/// A test that cannot run here (a missing tool or renderer) skips with `why` on stderr, and
+/// fails instead wherever `CI` is set, to any value: no test passes in CI by skipping
+/// (`.ci/run` sets `CI=true` and installs every tool the tests use).
+pub fn skip(why: &str) {
+    if let Some(ci) = std::env::var_os("CI") {
+        panic!("cannot skip under CI={}: {why}", ci.to_string_lossy());
+    }
+    eprintln!("SKIPPED: {why}");
+}
+
 /// Path of a scene shipped in `scenes/`.
 pub fn scene_path(name: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
