@@ -1833,3 +1833,126 @@ mod off_rest {
         }
     }
 }
+
+/// Pouliquen–Forterre friction in motion (issue 22 item 2): steady uniform flow on an
+/// incline reaches the closed form Fr = β h / h_stop(θ) from above and below; a layer thinner
+/// than h_stop(θ) stops and stays; one on a slope steeper than δ2 accelerates, never by less
+/// than g (sin θ − tan δ2 cos θ) nor more than g (sin θ − tan δ1 cos θ).
+mod pouliquen_flow {
+    use super::*;
+    use common::{GLASS_BEADS, glass_beads, h_stop, steady_speed};
+
+    const G: f64 = 9.81;
+
+    /// A uniform layer of thickness `h` on RPθ, periodic, moving downslope at `u0`.
+    fn layer(theta: f64, h: f64, u0: f64, two_d: bool, order: u8) -> Solver {
+        let domain = if two_d {
+            "Plane(x: (0.0, 0.4), y: (0.0, 0.2), cells: (8, 4))"
+        } else {
+            "Line(x: (0.0, 0.4), cells: 8)"
+        };
+        solver_from(&format!(
+            "Scene(name: \"pf\", model: ReferencePlane(theta: {theta}), domain: {domain},
+              boundaries: (x_min: Periodic, x_max: Periodic, y_min: Periodic, y_max: Periodic),
+              mass: Thickness(\"{h}\"), initial_velocity: ({}, 0.0),
+              friction: {}, correction: J, cfl: 0.9, order: {order}, t_end: 10.0)",
+            -u0,
+            glass_beads()
+        ))
+    }
+
+    /// Downslope speeds of every cell (downslope is −X).
+    fn speeds(s: &Solver) -> Vec<f64> {
+        (0..s.grid.cells())
+            .map(|k| -s.state.velocity(k).0)
+            .collect()
+    }
+
+    #[test]
+    fn steady_uniform_flow_has_the_closed_form_froude_number() {
+        // Two slopes and thicknesses, from half and twice the steady speed. The relaxation
+        // rate is g cos θ ∂μ/∂u at the steady state: 2.9 /s (25°, 5 mm) and 8.8 /s (24°,
+        // 3 mm), so by t = 8 s the distance is e^-23 of the start at most; the scheme's
+        // friction takes μ at the speed of the step's start, so its fixed point is the
+        // continuum's exactly: 1e-7 is round-off and the decay's tail, not a fit.
+        for (theta, h) in [(25.0, 5e-3), (24.0, 3e-3)] {
+            let exact = steady_speed(h, theta, G);
+            assert!(
+                exact / (G * h).sqrt() > GLASS_BEADS.0,
+                "the steady state lies on the Fr > β branch"
+            );
+            for two_d in [false, true] {
+                for order in [1, 2] {
+                    for start in [0.5, 2.0] {
+                        let mut s = layer(theta, h, start * exact, two_d, order);
+                        s.advance_to(8.0).unwrap();
+                        for (k, u) in speeds(&s).into_iter().enumerate() {
+                            assert!(
+                                (u - exact).abs() < 1e-7 * exact,
+                                "θ = {theta}, h = {h}, 2D {two_d}, order {order}, from \
+                                 {start} u: cell {k} at {u} m/s, closed form {exact} m/s"
+                            );
+                            assert_eq!(s.state.h[k], h, "the layer stays uniform");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_layer_thinner_than_h_stop_stops_and_stays() {
+        // h = h_stop(25°)/2, launched at 0.1 m/s: μ ≥ μ_stop(h) > tan θ at every speed, so it
+        // decelerates at least at g (μ_stop(h) cos θ − sin θ) and stops by u0 / that; at
+        // rest μ_start(h) > tan θ holds it.
+        let theta = 25.0f64;
+        let h = 0.5 * h_stop(theta);
+        let (_, l, _, d1, d2, _) = GLASS_BEADS;
+        let (t1, t2) = (d1.to_radians().tan(), d2.to_radians().tan());
+        let mu_stop = t1 + (t2 - t1) / (1.0 + h / l);
+        let th = theta.to_radians();
+        let bound = 0.1 / (G * (mu_stop * th.cos() - th.sin()));
+        for two_d in [false, true] {
+            let mut s = layer(theta, h, 0.1, two_d, 1);
+            let mut stopped = None;
+            while s.time() < bound + 1.0 {
+                s.step(bound + 1.0 - s.time()).unwrap();
+                let u = speeds(&s)[0];
+                if stopped.is_some() {
+                    assert_eq!(u, 0.0, "started again at t = {}", s.time());
+                } else if u == 0.0 {
+                    stopped = Some(s.time());
+                }
+            }
+            let t = stopped.expect("the thin layer never stopped");
+            println!("h = {h:.2e} m: stopped at t = {t:.4} s (bound {bound:.4} s)");
+            assert!(t <= bound + s.last_dt, "stopped at {t} s, after {bound} s");
+        }
+    }
+
+    #[test]
+    fn a_layer_on_a_slope_above_delta2_accelerates() {
+        let (_, _, _, d1, d2, _) = GLASS_BEADS;
+        let th = 33f64.to_radians();
+        let (t1, t2) = (d1.to_radians().tan(), d2.to_radians().tan());
+        let (least, most) = (
+            G * (th.sin() - t2 * th.cos()),
+            G * (th.sin() - t1 * th.cos()),
+        );
+        for two_d in [false, true] {
+            let u0 = 0.2;
+            let mut s = layer(33.0, 5e-3, u0, two_d, 2);
+            let mut last = (0.0, u0);
+            while s.time() < 1.0 {
+                s.step(1.0 - s.time()).unwrap();
+                let (t, u) = (s.time(), speeds(&s)[0]);
+                let a = (u - last.1) / (t - last.0);
+                assert!(
+                    a >= least * (1.0 - 1e-9) && a <= most * (1.0 + 1e-9),
+                    "t = {t}: acceleration {a}, bounds {least}..{most}"
+                );
+                last = (t, u);
+            }
+        }
+    }
+}

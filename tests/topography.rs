@@ -777,3 +777,116 @@ mod readings {
         );
     }
 }
+
+/// Pouliquen–Forterre friction in motion on the general model (issue 22 item 2): a uniform
+/// layer on a Cartesian plane B = x tan θ (the model's bed is the plane itself, c = cos θ),
+/// open at both ends, reaches the closed-form steady speed u = β h √(g h) / h_stop(θ) away
+/// from the ends (disturbances from them travel at most (|u| + √(g h)) t); one thinner than
+/// h_stop stops; on a slope above δ2 the layer accelerates.
+mod pouliquen_flow {
+    use super::*;
+    use common::{GLASS_BEADS, glass_beads, h_stop, steady_speed};
+
+    const G: f64 = 9.81;
+
+    fn layer(theta: f64, h: f64, u0: f64, two_d: bool, order: u8) -> Solver {
+        layer_on(theta, h, u0, two_d, order, 400)
+    }
+
+    /// `layer` on `nx` cells along x.
+    fn layer_on(theta: f64, h: f64, u0: f64, two_d: bool, order: u8, nx: usize) -> Solver {
+        let domain = if two_d {
+            format!("Plane(x: (0.0, 8.0), y: (0.0, 0.06), cells: ({nx}, 3))")
+        } else {
+            format!("Line(x: (0.0, 8.0), cells: {nx})")
+        };
+        solver_from(&format!(
+            "Scene(name: \"pf\", model: Topography(curvature: true), domain: {domain},
+              bed: Cartesian(\"x * tan(rad({theta}))\"),
+              boundaries: (y_min: Periodic, y_max: Periodic),
+              mass: Thickness(\"{h}\"), initial_velocity: ({}, 0.0),
+              friction: {}, correction: J, cfl: 0.9, order: {order}, t_end: 10.0)",
+            -u0,
+            glass_beads()
+        ))
+    }
+
+    /// The cells with 3.5 ≤ x ≤ 4.5 (2.5 m from either end).
+    fn middle(s: &Solver) -> Vec<usize> {
+        (0..s.grid.cells())
+            .filter(|&k| {
+                let x = s.grid.x(k % s.grid.nx);
+                (3.5..=4.5).contains(&x)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn steady_uniform_flow_has_the_closed_form_froude_number() {
+        // 25°, 5 mm on 2 cm cells: relaxation rate 2.9 /s, so by t = 6 s within e^-17 of
+        // the start; the ends' disturbances reach 6 × 0.37 = 2.2 m in, short of the middle.
+        // 24°, 3 mm on 8 cm cells: rate 8.8 /s against Δt ≈ 0.34 s, where friction taken
+        // explicitly ends in a two-step cycle (`solver::rp`, "Friction"). The tolerance,
+        // 1e-6, is the decay's tail, not a fit.
+        for (theta, h, nx) in [(25.0, 5e-3, 400), (24.0, 3e-3, 100)] {
+            let exact = steady_speed(h, theta, G);
+            for two_d in [false, true] {
+                for order in [1, 2] {
+                    for start in [0.5, 2.0] {
+                        let mut s = layer_on(theta, h, start * exact, two_d, order, nx);
+                        s.advance_to(6.0).unwrap();
+                        for k in middle(&s) {
+                            let u = s.speed(k);
+                            assert!(
+                                (u - exact).abs() < 1e-6 * exact,
+                                "θ = {theta}, 2D {two_d}, order {order}, from {start} u: \
+                                 cell {k} at {u} m/s, closed form {exact} m/s"
+                            );
+                            assert!(
+                                (s.state.h[k] - h).abs() < 1e-12,
+                                "cell {k}: H {}",
+                                s.state.h[k]
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn thin_layers_stop_and_layers_above_delta2_accelerate() {
+        // h = h_stop(25°)/2 at 0.1 m/s stops by u0 / (g (μ_stop(h) cos θ − sin θ)).
+        let (_, l, _, d1, d2, _) = GLASS_BEADS;
+        let (t1, t2) = (d1.to_radians().tan(), d2.to_radians().tan());
+        let th = 25f64.to_radians();
+        let h = 0.5 * h_stop(25.0);
+        let mu_stop = t1 + (t2 - t1) / (1.0 + h / l);
+        let bound = 0.1 / (G * (mu_stop * th.cos() - th.sin()));
+        let mut s = layer(25.0, h, 0.1, false, 1);
+        s.advance_to(bound).unwrap();
+        for k in middle(&s) {
+            assert_eq!(s.speed(k), 0.0, "cell {k} still moving at t = {bound}");
+        }
+        s.advance_to(bound + 1.0).unwrap();
+        for k in middle(&s) {
+            assert_eq!(s.speed(k), 0.0, "cell {k} started again");
+        }
+        // 33° > δ2: over 1 s the speed gains between g (sin θ − tan δ2 cos θ) and
+        // g (sin θ − tan δ1 cos θ) per second.
+        let th = 33f64.to_radians();
+        let mut s = layer(33.0, 5e-3, 0.2, false, 2);
+        s.advance_to(1.0).unwrap();
+        let (least, most) = (
+            0.2 + G * (th.sin() - t2 * th.cos()),
+            0.2 + G * (th.sin() - t1 * th.cos()),
+        );
+        for k in middle(&s) {
+            let u = s.speed(k);
+            assert!(
+                u >= least && u <= most,
+                "cell {k}: {u} m/s, bounds {least}..{most}"
+            );
+        }
+    }
+}

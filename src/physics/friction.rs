@@ -84,6 +84,32 @@ impl FrictionLaw {
         }
     }
 
+    /// μ_b and its rate ∂μ_b/∂|u| on the branch where friction grows with speed (Pouliquen's
+    /// Fr > β, where μ = μ_stop(z), z = hβ/Fr: ∂μ/∂|u| = (tan δ2 − tan δ1)(z/L)/((1 + z/L)² |u|));
+    /// 0 for Coulomb and on Pouliquen's weakening branch Fr ≤ β. The schemes use the rate to
+    /// take the friction implicitly where it damps (`solver::rp`, "Friction"), so that a
+    /// steady flow is reached without a limit cycle at any Δt.
+    pub fn mu_and_rate(&self, h: f64, speed: f64, g: f64) -> (f64, f64) {
+        match self {
+            FrictionLaw::Coulomb { delta0 } => (delta0.tan(), 0.0),
+            FrictionLaw::Pouliquen(p) => {
+                if h <= 0.0 || speed == 0.0 {
+                    return (p.mu_start(h.max(0.0)), 0.0);
+                }
+                let froude = speed / (g * h).sqrt();
+                let mu = p.mu(h, froude);
+                if froude > p.beta {
+                    let z = h * p.beta / froude / p.l;
+                    let rate =
+                        (p.delta2.tan() - p.delta1.tan()) * z / ((1.0 + z) * (1.0 + z) * speed);
+                    (mu, rate)
+                } else {
+                    (mu, 0.0)
+                }
+            }
+        }
+    }
+
     /// The constant μ = tan δ0 of Coulomb friction; `None` for a law whose μ depends on the
     /// flow. The schemes take it once per stage rather than once per cell.
     pub fn coulomb_mu(&self) -> Option<f64> {
@@ -120,6 +146,30 @@ mod tests {
         assert!((p.mu_start(1e3) - 22.2f64.to_radians().tan()).abs() < 1e-5);
         // Thin layers are harder to set in motion.
         assert!(p.mu_start(1e-4) > p.mu_start(1e-2));
+    }
+
+    #[test]
+    fn the_rate_is_the_derivative_of_mu_in_speed_where_friction_grows() {
+        let f = FrictionLaw::Pouliquen(Pouliquen::glass_beads());
+        let (h, g) = (4e-3f64, 9.81f64);
+        let beta_speed = 0.136 * (g * h).sqrt();
+        for speed in [1.5 * beta_speed, 3.0 * beta_speed, 20.0 * beta_speed] {
+            let (mu, rate) = f.mu_and_rate(h, speed, g);
+            assert_eq!(mu, f.mu(h, speed, g), "the same μ bit for bit");
+            let d = 1e-6 * speed;
+            let fd = (f.mu(h, speed + d, g) - f.mu(h, speed - d, g)) / (2.0 * d);
+            assert!(
+                rate > 0.0 && (rate - fd).abs() < 1e-6 * rate,
+                "{rate} vs {fd}"
+            );
+        }
+        // Weakening branch, rest and Coulomb: no rate.
+        assert_eq!(f.mu_and_rate(h, 0.5 * beta_speed, g).1, 0.0);
+        assert_eq!(f.mu_and_rate(h, 0.0, g), (f.mu_start(h), 0.0));
+        let c = FrictionLaw::Coulomb {
+            delta0: 30f64.to_radians(),
+        };
+        assert_eq!(c.mu_and_rate(h, 1.0, g), (30f64.to_radians().tan(), 0.0));
     }
 
     #[test]

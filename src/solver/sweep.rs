@@ -296,10 +296,10 @@ pub(crate) trait Rows: Sync {
     fn rest_jacobian<'a>(k: &'a Self::Consts, row: &'a Self::Row) -> impl Fn(usize) -> f64 + 'a;
     /// Row `j`'s residual from its X faces `xf` and the Y faces below and above it `yf`,
     /// the update and the friction projection into `out` (this row's slices), `mu_of`
-    /// giving μ_b(H, |U|), for the cells `cells` (not empty); the driver has written the
+    /// giving μ_b(H, |U|) and its rate ∂μ_b/∂|U| (`FrictionLaw::mu_and_rate`), for the cells `cells` (not empty); the driver has written the
     /// others, which stay dry and at rest.
     #[allow(clippy::too_many_arguments)]
-    fn update<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
+    fn update<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64)>(
         &self,
         k: &Self::Consts,
         j: usize,
@@ -387,11 +387,13 @@ fn band_order<K: Rows, const TWO_D: bool>(
     let g = s.ph.g;
     let friction = s.ph.friction;
     match (s.second, s.coulomb_mu) {
-        (true, Some(m)) => band::<K, TWO_D, true, _>(k, j0, out, b, move |_, _| m),
-        (false, Some(m)) => band::<K, TWO_D, false, _>(k, j0, out, b, move |_, _| m),
-        (true, None) => band::<K, TWO_D, true, _>(k, j0, out, b, move |h, u| friction.mu(h, u, g)),
+        (true, Some(m)) => band::<K, TWO_D, true, _>(k, j0, out, b, move |_, _| (m, 0.0)),
+        (false, Some(m)) => band::<K, TWO_D, false, _>(k, j0, out, b, move |_, _| (m, 0.0)),
+        (true, None) => {
+            band::<K, TWO_D, true, _>(k, j0, out, b, move |h, u| friction.mu_and_rate(h, u, g))
+        }
         (false, None) => {
-            band::<K, TWO_D, false, _>(k, j0, out, b, move |h, u| friction.mu(h, u, g))
+            band::<K, TWO_D, false, _>(k, j0, out, b, move |h, u| friction.mu_and_rate(h, u, g))
         }
     }
 }
@@ -413,7 +415,7 @@ fn active<K: Rows, const TWO_D: bool>(rows: &[K::Row; RING], j: isize, nx: usize
 /// One stage on the rows j0.. of `out` (a band of whole rows), sweeping them in order with
 /// the ring of padded rows: each row's X faces, and each Y face once.
 #[inline(always)]
-fn band<K: Rows, const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> f64 + Copy>(
+fn band<K: Rows, const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> (f64, f64) + Copy>(
     k: &K,
     j0: usize,
     out: RowOut,

@@ -79,3 +79,31 @@ pub fn assert_exact_rest(mut s: Solver, n: usize) {
     }
     assert_eq!(s.steps as usize, n);
 }
+
+/// Pouliquen–Forterre's glass beads (the paper's section 1): (β, L, γ, δ1, δ2, δ3), angles in
+/// degrees, as a scene's `friction:` value.
+pub const GLASS_BEADS: (f64, f64, f64, f64, f64, f64) = (0.136, 0.65e-3, 1e-3, 21.0, 30.7, 22.2);
+
+/// The scene text of `GLASS_BEADS`.
+pub fn glass_beads() -> String {
+    let (b, l, g, d1, d2, d3) = GLASS_BEADS;
+    format!("Pouliquen(beta: {b}, L: {l}, gamma: {g}, delta1: {d1}, delta2: {d2}, delta3: {d3})")
+}
+
+/// h_stop(θ) of `GLASS_BEADS`: the thickness at which μ_stop(h) = tan θ, for δ1 < θ < δ2.
+pub fn h_stop(theta_deg: f64) -> f64 {
+    let (_, l, _, d1, d2, _) = GLASS_BEADS;
+    let (t, t1, t2) = (
+        theta_deg.to_radians().tan(),
+        d1.to_radians().tan(),
+        d2.to_radians().tan(),
+    );
+    l * (t2 - t) / (t - t1)
+}
+
+/// The speed of steady uniform flow of thickness `h` on a slope θ under `GLASS_BEADS`
+/// (Pouliquen 1999; Pouliquen & Forterre 2002): μ_stop(h β / Fr) = tan θ gives
+/// Fr = β h / h_stop(θ), so u = β h √(g h) / h_stop(θ), with Fr = |u| / √(g h) as eq. (3).
+pub fn steady_speed(h: f64, theta_deg: f64, g: f64) -> f64 {
+    GLASS_BEADS.0 * h * (g * h).sqrt() / h_stop(theta_deg)
+}

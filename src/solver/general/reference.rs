@@ -479,10 +479,10 @@ impl Kernel<'_> {
                 } else {
                     0.0
                 };
-                let mu = self
-                    .stage
-                    .coulomb_mu
-                    .unwrap_or_else(|| self.stage.ph.friction.mu(hn, speed_old, g));
+                let (mu, rate) = self.stage.coulomb_mu.map_or_else(
+                    || self.stage.ph.friction.mu_and_rate(hn, speed_old, g),
+                    |m| (m, 0.0),
+                );
                 corr = self.stage.ph.rule().factor(&Local {
                     j: jac,
                     j_b: 1.0,
@@ -497,9 +497,10 @@ impl Kernel<'_> {
                     1.0
                 };
                 let qn = topo_norm(c.c, c.sx, c.sy, qxs, qys);
-                let cap = dt * mu * corr * g * c.c * hn * curv;
+                // Linearly implicit where friction grows with speed (`solver::rp`).
+                let cap = dt * (mu - rate * speed_old) * corr * g * c.c * hn * curv;
                 if qn > cap {
-                    let f = 1.0 - cap / qn;
+                    let f = (1.0 - cap / qn) / (1.0 + dt * corr * g * c.c * curv * rate);
                     qx = qxs * f;
                     qy = qys * f;
                 }

@@ -726,7 +726,7 @@ impl Kernel<'_> {
     /// dry and at rest.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn sweep_update<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
+    fn sweep_update<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64)>(
         &self,
         k: &Consts,
         j: usize,
@@ -912,7 +912,7 @@ impl Rows for Swept<'_> {
     }
 
     #[inline(always)]
-    fn update<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
+    fn update<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64)>(
         &self,
         k: &Consts,
         j: usize,
@@ -983,7 +983,7 @@ struct CellsIn<'a> {
 /// speed] between the passes.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
+fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64), const NEED: u8>(
     k: &Consts,
     inp: &CellsIn,
     // Separate `&mut` parameters (see `face_loop`): the loop vectorises without run-time
@@ -1129,7 +1129,7 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
         let (u0, v0) = (u0s[p], v0s[p]);
         let (jac, speed_old) = (oj[i], tsp[i]);
         let wet = hn > H_DRY;
-        let mu = mu_of(hn, speed_old);
+        let (mu, rate) = mu_of(hn, speed_old);
         let corr = k.rule.factor(&Local {
             j: jac,
             j_b: 1.0,
@@ -1145,8 +1145,9 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
             1.0
         };
         let qn = topo_norm(c, sx, sy, qxs, qys);
-        let cap = dt * mu * corr * g * c * hn * curv;
-        let f = 1.0 - cap / qn;
+        // Linearly implicit where friction grows with speed (`solver::rp`, "Friction").
+        let cap = dt * (mu - rate * speed_old) * corr * g * c * hn * curv;
+        let f = (1.0 - cap / qn) / (1.0 + dt * corr * g * c * curv * rate);
         let keep = wet & (qn > cap);
         let nqx = if keep { qxs * f } else { 0.0 };
         let nqy = if keep { qys * f } else { 0.0 };

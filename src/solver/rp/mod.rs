@@ -160,12 +160,26 @@
 //! ```text
 //! H^{n+1}  = H^n + Δt R_H
 //! q*       = q^n + Δt R_q
-//! q^{n+1}  = q* · max(0, 1 − Δt μ_b C_k g_n H^{n+1} / |q*|)
+//! q^{n+1}  = q* · max(0, 1 − Δt μ̃ C_k g_n H^{n+1} / |q*|) / (1 + Δt C_k g_n μ′),
+//! μ̃ = μ_b − μ′ |u^n|
 //! ```
 //!
 //! The last line is the friction projection (an implicit Coulomb step): friction removes at
 //! most what would stop the cell, never reverses it, and stops it exactly. μ_b is evaluated
-//! with H^{n+1} and the speed at time n (so μ_start for material at rest); C_k is Table 1 at
+//! with H^{n+1} and the speed at time n (so μ_start for material at rest), and μ′ is its rate
+//! ∂μ_b/∂|u| there where friction grows with speed (Pouliquen's Fr > β; 0 for Coulomb and
+//! for Fr ≤ β, `FrictionLaw::mu_and_rate`).
+//!
+//! **Friction.** With μ′ = 0 the line is the explicit projection, bit for bit. Where μ′ > 0
+//! it takes μ_b(|u^{n+1}|) ≈ μ_b(|u^n|) + μ′ (|u^{n+1}| − |u^n|): linearly implicit in the
+//! speed. Found by the steady-flow test (`tests/physics.rs`, `pouliquen_flow`): friction
+//! relaxes a uniform Pouliquen flow to its steady speed at the rate λ = g_n C μ′, and taken
+//! explicitly it overshoots once Δt λ > 1 and settles into a two-step cycle once Δt λ > 2 (a
+//! 3 mm layer on 24° with 5 cm cells, Δt ≈ 0.24 s, λ = 8.8 /s: 0.032 and 0.061 m/s in turn,
+//! against the closed form 0.0445 m/s). Linearly implicit, the approach is monotone for any
+//! Δt and the fixed point is unchanged (at a steady state |u^{n+1}| = |u^n| and the line is
+//! the explicit one), so steady flows have exactly the closed-form Froude number.
+//! C_k is Table 1 at
 //! the cell with centred differences J_k = 1 − sinθ (ζ_{k+1} − ζ_{k−1})/(2ΔX) and
 //! |S_k| from centred differences, and |U|max the domain's maximum speed at the start of
 //! the stage.

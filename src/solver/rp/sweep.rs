@@ -912,7 +912,7 @@ impl Rows for Kernel<'_> {
     /// change (every face outside them has two dry sides): the others stay dry and at rest.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn update<const TWO_D: bool, M: Fn(f64, f64) -> f64>(
+    fn update<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64)>(
         &self,
         k: &Consts,
         j: usize,
@@ -1054,7 +1054,7 @@ struct StepConsts {
 /// `&mut` parameters (the general sweep's face loop needs those: `curved_sweep::face_loop`).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
+fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64), const NEED: u8>(
     k: &Consts,
     step: &StepConsts,
     inp: &CellsIn,
@@ -1164,7 +1164,7 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
         } else {
             0.0
         };
-        let mu = mu_of(hn, speed_old);
+        let (mu, rate) = mu_of(hn, speed_old);
         let s_y = if TWO_D {
             (zp[p] - zm[p]) * k.inv_2dy
         } else {
@@ -1180,8 +1180,11 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> f64, const NEED: u8>(
             speed_max,
         });
         let qn = norm(qxs, qys);
-        let cap = dt * mu * c * k.gn * hn;
-        let f = 1.0 - cap / qn;
+        // Friction, linearly implicit in the speed where it grows with it (module docs,
+        // "Friction"): with `rate` = 0 (Coulomb, Pouliquen's Fr ≤ β) the explicit
+        // projection, bit for bit.
+        let cap = dt * (mu - rate * speed_old) * c * k.gn * hn;
+        let f = (1.0 - cap / qn) / (1.0 + dt * c * k.gn * rate);
         let keep = wet && qn > cap;
         let nqx = if keep { qxs * f } else { 0.0 };
         let nqy = if keep { qys * f } else { 0.0 };
