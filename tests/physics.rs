@@ -1956,3 +1956,177 @@ mod pouliquen_flow {
         }
     }
 }
+
+/// Table 1 inside the solver (issue 22 item 3): in a run, the C that each of the nine
+/// corrections applies at every wet cell equals Table 1's definition, written out here on
+/// its own (not through `Rule`), from the run's state at the start of the step: J = 1 −
+/// sinθ ∂X(B̃ + H) and J_B̃ = 1 − sinθ ∂X B̃ by centred differences in X, the driving slope
+/// |S| = |(tanθ + ∂X̂ζ, ∂Yζ)| (ζ = B̃ + H, X̂ = X / cosθ), |U| at the start of the step and
+/// |U|max the largest of them, μ = tan δ0, J entering as J₊ (the default reading). The
+/// state is Test 2's built bed (B̃ of the corner between the 45° slope and the horizontal,
+/// so J_B̃ ≠ 1 on the horizontal) in 2D with a lateral tilt, its wedge moved down to the
+/// corner and run until it spreads across it, so that cells on both sides of every
+/// condition are checked.
+mod table1_in_solver {
+    use super::*;
+    use repose::physics::correction::Correction;
+
+    fn run(correction: &str) -> Solver {
+        let mut s = solver_from(&format!(
+            "Scene(name: \"t2-2d\", model: ReferencePlane(theta: 45.0),
+              domain: Plane(x: (-4.0, 4.0), y: (-2.0, 2.0), cells: (160, 40)),
+              bed: Cartesian(\"max(x, 0)\"),
+              mass: Surface(\"max(min(0.5 + 3*(x - 0.5) + 0.4*y, 2.0), max(x, 0))\"),
+              friction: Coulomb(delta0: 30.0), correction: {correction}, cfl: 0.7,
+              order: 1, t_end: 1.0)"
+        ));
+        s.advance_to(0.4).unwrap();
+        s
+    }
+
+    #[test]
+    fn every_correction_applies_table_1_at_every_cell() {
+        let mut seen = [0usize; 6];
+        for c in Correction::ALL {
+            let mut s = run(&format!("{c:?}"));
+            let (nx, ny) = (s.grid.nx, s.grid.ny);
+            let (sin, cos, tan) = (
+                s.physics.plane.sin,
+                s.physics.plane.cos,
+                s.physics.plane.tan,
+            );
+            let (dx, dy) = (s.grid.dx, s.grid.dy);
+            let mu = 30f64.to_radians().tan();
+            let h0 = s.state.h.clone();
+            let zeta: Vec<f64> = h0.iter().zip(s.bed()).map(|(h, b)| b + h).collect();
+            let b = s.bed().to_vec();
+            let speed0: Vec<f64> = (0..h0.len())
+                .map(|k| {
+                    if h0[k] > 1e-12 {
+                        s.state.velocity(k).0.hypot(s.state.velocity(k).1)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let umax = speed0.iter().cloned().fold(0.0, f64::max);
+            assert!(
+                (s.max_speed() - umax).abs() <= 1e-14 * umax,
+                "{c}: |U|max {} vs the state's {umax}",
+                s.max_speed()
+            );
+            s.step(f64::INFINITY).unwrap();
+            let (mut checked, mut near) = (0, 0);
+            for j in 1..ny - 1 {
+                for i in 1..nx - 1 {
+                    let k = s.grid.idx(i, j);
+                    if s.state.h[k] <= 1e-12 {
+                        continue;
+                    }
+                    let (l, r) = (s.grid.idx(i - 1, j), s.grid.idx(i + 1, j));
+                    let (d, u) = (s.grid.idx(i, j - 1), s.grid.idx(i, j + 1));
+                    // Written as the kernel rounds them (its 1/(2ΔX), 1/(2ΔX̂), 1/(2ΔY)),
+                    // so that cells on an edge are judged as the kernel judges them.
+                    let (i2dx, i2dxh, i2dy) = (0.5 / dx, 0.5 / (dx / cos), 0.5 / dy);
+                    let jac = 1.0 - sin * (zeta[r] - zeta[l]) * i2dx;
+                    let j_b = 1.0 - sin * (b[r] - b[l]) * i2dx;
+                    let (sx, sy) = (
+                        tan + (zeta[r] - zeta[l]) * i2dxh,
+                        (zeta[u] - zeta[d]) * i2dy,
+                    );
+                    let slope = (sx * sx + sy * sy).sqrt();
+                    // Cells within a few ulps of a condition's edge (not on it exactly, as J
+                    // is wherever ζ is level in X) are counted, not judged.
+                    let edge =
+                        |a: f64, b: f64| a != b && (a - b).abs() <= 1e-14 * (a.abs() + b.abs());
+                    if edge(speed0[k], 0.1 * umax) || edge(slope, mu) || edge(jac, 1.0) {
+                        println!(
+                            "near an edge: |U| {} of {}, |S| {slope}, J {jac}",
+                            speed0[k],
+                            0.1 * umax
+                        );
+                        near += 1;
+                        continue;
+                    }
+                    let slow = speed0[k] <= 0.1 * umax;
+                    let path = (jac < 1.0 && slope < mu) || (jac > 1.0 && slope > mu);
+                    let (jp, jb) = (jac.max(0.0), j_b.abs());
+                    let expected = match c {
+                        Correction::NC => 1.0,
+                        Correction::J => jp,
+                        Correction::JB => jb,
+                        Correction::Velocity => {
+                            if slow {
+                                jp
+                            } else {
+                                1.0
+                            }
+                        }
+                        Correction::VelocityStar => {
+                            if slow {
+                                jp
+                            } else {
+                                jb
+                            }
+                        }
+                        Correction::Slope => {
+                            if path {
+                                jp
+                            } else {
+                                1.0
+                            }
+                        }
+                        Correction::SlopeStar => {
+                            if path {
+                                jp
+                            } else {
+                                jb
+                            }
+                        }
+                        Correction::Mixed => {
+                            if slow && path {
+                                jp
+                            } else {
+                                1.0
+                            }
+                        }
+                        Correction::MixedStar => {
+                            if slow && path {
+                                jp
+                            } else {
+                                jb
+                            }
+                        }
+                    };
+                    let got = s.correction[k];
+                    assert!(
+                        (got - expected).abs() <= 1e-12 * expected.abs().max(1.0),
+                        "{c} at cell ({i}, {j}): C = {got}, Table 1 gives {expected} \
+                         (J {jac}, J_B̃ {j_b}, |S| {slope}, |U| {}, |U|max {umax})",
+                        speed0[k]
+                    );
+                    checked += 1;
+                    seen[0] += slow as usize;
+                    seen[1] += !slow as usize;
+                    seen[2] += path as usize;
+                    seen[3] += !path as usize;
+                    seen[4] += (j_b != 1.0) as usize;
+                    seen[5] += (jac > 1.0) as usize;
+                }
+            }
+            println!("{c}: {checked} wet cells checked, {near} within round-off of an edge");
+            assert!(
+                checked > 500 && near * 100 <= checked,
+                "{c}: {checked} checked, {near} near"
+            );
+        }
+        println!(
+            "slow {}, fast {}, pathological {}, not {}, J_B̃ ≠ 1 {}, J > 1 {}",
+            seen[0], seen[1], seen[2], seen[3], seen[4], seen[5]
+        );
+        assert!(
+            seen.iter().all(|&n| n > 50),
+            "the state must straddle every condition: {seen:?}"
+        );
+    }
+}
