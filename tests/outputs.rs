@@ -7,6 +7,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 use common::scene_path;
+use repose::output::asc::AscGrid;
 use repose::output::vtk;
 use repose::scene::raster::Raster;
 
@@ -133,7 +134,7 @@ fn vti_pvd_and_asc_read_back_the_csv_values() {
         let (h, u) = (column(rows, 3), column(rows, 4));
         for k in 0..2800 {
             assert!(
-                ph[k] >= h[k] && ps[k] >= u[k].abs() && pp[k] >= u[k] * u[k],
+                ph[k] >= h[k] && ps[k] >= u[k].abs() && pp[k] >= 1.5 * u[k] * u[k],
                 "cell {k}"
             );
         }
@@ -172,6 +173,88 @@ fn general_model_writes_the_bed_surface_as_a_structured_grid() {
     assert_eq!(array(&a, "H"), h.as_slice());
     let pvd = std::fs::read_to_string(out.join("surface.pvd")).unwrap();
     assert!(pvd.contains("file=\"snapshot-0.000000.vts\"") && pvd.contains("file=\"final.vts\""));
+}
+
+#[test]
+fn peak_fields_are_the_maxima_over_every_step_in_kpa() {
+    // The CLI's peak grids against the same run stepped here: each cell's largest H and |u|
+    // after any step, and ρ|u|² / 1000 kPa with the scene's density (2000 kg/m³ here), bit
+    // for bit (sampled every few steps, as before issue 23, they fell short). On a 1D pile
+    // (order 1), Test 5 in 2D at order 2 and the poured cone (a source, which pours after
+    // the flow step). One set of files, one naming, read back by the one reader; 1D is one
+    // row of square cells.
+    let dir = tempfile::tempdir().unwrap();
+    for (name, set, until) in [
+        ("teaching-rear-threshold.ron", "order=1", 0.1),
+        ("test5-parabola-45-2d.ron", "cells=120x80", 0.2),
+        ("lessons/pour-cone.ron", "order=2", 0.3),
+    ] {
+        let out = dir.path().join(name.replace('/', "-"));
+        let scene = scene_path(name);
+        let until_s = until.to_string();
+        run_ok(
+            scene.to_str().unwrap(),
+            &out,
+            &[
+                "--set",
+                "density=2000",
+                "--set",
+                set,
+                "--until",
+                &until_s,
+                "--quiet",
+            ],
+        );
+        let mut s = common::load(name, &["density=2000", set]).build().unwrap();
+        let n = s.grid.cells();
+        let (mut h, mut v) = (s.state.h.clone(), vec![0.0f64; n]);
+        while s.time() < until {
+            s.step(until - s.time()).unwrap();
+            if until - s.time() <= 1e-12 * until {
+                s.state.t = until;
+            }
+            for k in 0..n {
+                h[k] = h[k].max(s.state.h[k]);
+                v[k] = v[k].max(s.speed(k));
+            }
+        }
+        let read = |stem: &str| AscGrid::read(&out.join(format!("{stem}.asc"))).unwrap();
+        let (ph, ps, pp) = (
+            read("peak-thickness"),
+            read("peak-speed"),
+            read("peak-pressure"),
+        );
+        if !s.grid.is_2d() {
+            assert_eq!(
+                (ph.nx, ph.ny, ph.dx, ph.dy, ph.y0),
+                (n, 1, 0.005, 0.005, -0.0025)
+            );
+        }
+        let kpa: Vec<f64> = v.iter().map(|v| 2.0 * v * v).collect();
+        for (field, file, here) in [("H", &ph, &h), ("|u|", &ps, &v), ("ρ|u|²", &pp, &kpa)] {
+            let d = common::changed_bits(&file.values, here);
+            assert_eq!(
+                d, 0,
+                "{name}: peak {field}: {d} cells differ from every step's maximum"
+            );
+        }
+        assert!(v.iter().any(|&v| v > 0.1), "{name}: the material must move");
+        for old in ["peak_thickness.asc", "peak_speed.asc"] {
+            assert!(!out.join(old).exists(), "{old} is no longer written");
+        }
+    }
+    let scene = scene_path("teaching-rear-threshold.ron");
+    // A density that is not a density is refused with the scene's name.
+    let o = repose(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--set",
+        "density=-1",
+        "--out",
+        dir.path().join("bad").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("density"), "{err}");
 }
 
 #[test]

@@ -201,12 +201,12 @@ fn collect_writes_one_row_per_run_and_maps_across_2d_runs() {
     assert_eq!((reached.nx, reached.ny), (96, 64));
     assert!(reached.values.iter().all(|&f| (0.0..=1.0).contains(&f)));
     assert!(reached.values.contains(&1.0) && reached.values.contains(&0.25));
-    let env = AscGrid::read(&out.join("envelope_peak_thickness.asc")).unwrap();
+    let env = AscGrid::read(&out.join("envelope-peak-thickness.asc")).unwrap();
     for case in ["delta0-30_correction-J", "delta0-37_correction-NC"] {
-        let p = AscGrid::read(&out.join(case).join("peak_thickness.asc")).unwrap();
+        let p = AscGrid::read(&out.join(case).join("peak-thickness.asc")).unwrap();
         assert!(p.values.iter().zip(&env.values).all(|(a, b)| a <= b));
     }
-    let speed = AscGrid::read(&out.join("envelope_peak_speed.asc")).unwrap();
+    let speed = AscGrid::read(&out.join("envelope-peak-speed.asc")).unwrap();
     assert!(speed.values.iter().any(|&v| v > 1.0));
 }
 

@@ -2,7 +2,7 @@
 //! machine ran them) into `DIR/summary.csv`, one row per run: its folder, the varied and
 //! fixed overrides, and the figures of `study::metrics`. When the runs are 2D and share a
 //! grid it also writes `DIR/reached.asc` (fraction of runs reaching each cell),
-//! `DIR/envelope_peak_thickness.asc` and `DIR/envelope_peak_speed.asc`.
+//! `DIR/envelope-peak-thickness.asc` and `DIR/envelope-peak-speed.asc`.
 
 use std::path::{Path, PathBuf};
 
@@ -130,8 +130,8 @@ pub fn collect(dir: &Path, quiet: bool) -> Result<CollectReport, CliError> {
         (None, Some(m)) => {
             for (name, grid) in [
                 ("reached.asc", &m.reached),
-                ("envelope_peak_thickness.asc", &m.peak_thickness),
-                ("envelope_peak_speed.asc", &m.peak_speed),
+                ("envelope-peak-thickness.asc", &m.peak_thickness),
+                ("envelope-peak-speed.asc", &m.peak_speed),
             ] {
                 let path = dir.join(name);
                 grid.write(&path).map_err(|e| {

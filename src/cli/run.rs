@@ -1,7 +1,8 @@
 //! `repose run SCENE [--set KEY=VALUE]... [--until T] [--out DIR] [--format LIST]
 //! [--stop LIST] [--dt-min S]`: runs a scene headless and writes `DIR/final.csv`,
 //! `DIR/diagnostics.csv` and a snapshot per output time in each chosen format, the peak
-//! grids `peak_thickness.asc` and `peak_speed.asc` (one row in 1D), then its record
+//! grids `peak-thickness.asc`, `peak-speed.asc`, `peak-pressure.asc` and `deposit.asc`
+//! (`output::peaks`, one row in 1D; `.tif` too with `--format tif`), then its record
 //! `run.csv` and, last, the marker `done` (`output::record`), which `repose sweep` reads.
 //!
 //! A run that fails (a value no longer finite, a time step below the floor, positivity)
@@ -13,11 +14,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::CliError;
-use crate::output::asc::AscGrid;
 use crate::output::checkpoint::{self, Checkpoint};
+use crate::output::peaks::{self, Peaks};
 use crate::output::record::{self, RunRecord};
-use crate::output::{self, asc, vtk, write_atomic};
-use crate::scene::{Format, LoadedScene, Stop, geotiff, overrides};
+use crate::output::{self, vtk, write_atomic};
+use crate::scene::{Format, LoadedScene, Stop, overrides};
 use crate::solver::diagnostics::Diagnostics;
 use crate::solver::{Solver, State};
 
@@ -171,34 +172,6 @@ impl LastGood {
         s.jacobian = self.jacobian;
         s.correction = self.correction;
         s.moving = self.moving;
-    }
-}
-
-/// Maxima over the run, per cell, of the thickness, the speed and the pressure per unit
-/// density |u|² (updated with the kinetic-energy checks, every `STOP_CHECK_EVERY` steps and
-/// at output times).
-#[derive(Clone, Debug)]
-struct Peaks {
-    h: Vec<f64>,
-    speed: Vec<f64>,
-    pressure: Vec<f64>,
-}
-
-impl Peaks {
-    fn new(n: usize) -> Self {
-        Peaks {
-            h: vec![0.0; n],
-            speed: vec![0.0; n],
-            pressure: vec![0.0; n],
-        }
-    }
-    fn record(&mut self, s: &Solver) {
-        for k in 0..s.grid.cells() {
-            let v = s.speed(k);
-            self.h[k] = self.h[k].max(s.state.h[k]);
-            self.speed[k] = self.speed[k].max(v);
-            self.pressure[k] = self.pressure[k].max(v * v);
-        }
     }
 }
 
@@ -462,11 +435,11 @@ fn restore(c: &Checkpoint, s: &mut Solver, grids: bool) -> Result<Resumed, Strin
                 return Err(format!("the checkpoint's `{name}` does not have {n} cells"));
             }
         }
-        Some(Peaks {
-            h: c.array("peak_h")?.to_vec(),
-            speed: c.array("peak_speed")?.to_vec(),
-            pressure: c.array("peak_pressure")?.to_vec(),
-        })
+        Some(Peaks::resumed(
+            c.array("peak_h")?.to_vec(),
+            c.array("peak_speed")?.to_vec(),
+            c.array("peak_pressure")?.to_vec(),
+        ))
     } else {
         None
     };
@@ -507,10 +480,10 @@ fn run_from(
         .formats
         .clone()
         .unwrap_or_else(|| scene.formats.clone());
-    let (csv, vti, asc_grids, tif_grids) = (
+    // The ESRI grids are always written (`Format::Asc` asks for nothing more).
+    let (csv, vti, tif_grids) = (
         formats.contains(&Format::Csv),
         formats.contains(&Format::Vti),
-        formats.contains(&Format::Asc),
         formats.contains(&Format::Tif),
     );
     let rules = opts.stop.clone().unwrap_or_else(|| scene.stop.clone());
@@ -565,11 +538,10 @@ fn run_from(
 
     let mut diagnostics = vec![Diagnostics::of(&solver, scene.wet_threshold)];
     let mut watch = StopWatch::default();
-    // The peak fields are always kept (`peak_thickness.asc`, `peak_speed.asc` for `repose
-    // collect`), and written as the chosen grids too.
+    // The peak fields are always kept, taken after every step (`output::peaks`).
     let mut peaks = Some(Peaks::new(solver.grid.cells()));
     if let Some(p) = &mut peaks {
-        p.record(&solver);
+        p.record(&solver, scene.density);
     }
     let mut pvd: Vec<(f64, Vec<String>)> = Vec::new();
     if let Some(c) = from {
@@ -656,10 +628,10 @@ fn run_from(
             if stop - solver.time() <= 1e-12 * stop.max(1.0) {
                 solver.state.t = stop;
             }
+            if let Some(p) = &mut peaks {
+                p.record(&solver, scene.density);
+            }
             if solver.steps.is_multiple_of(STOP_CHECK_EVERY) || solver.time() >= stop {
-                if let Some(p) = &mut peaks {
-                    p.record(&solver);
-                }
                 let ke = kinetic_energy(&solver);
                 if !ke.is_finite() {
                     let message = not_finite(&solver);
@@ -740,28 +712,9 @@ fn run_from(
         }
     }
     if let Some(p) = &peaks {
-        let g = &solver.grid;
-        let (x0, y0) = (g.x_min, if g.is_2d() { g.y_min } else { -0.5 * g.dx });
-        let deposit = solver.state.h.clone();
-        let dy = if g.is_2d() { g.dy } else { g.dx };
-        for (name, values) in [
-            ("peak-thickness", &p.h),
-            ("peak-speed", &p.speed),
-            ("peak-pressure", &p.pressure),
-            ("deposit", &deposit),
-        ] {
-            if asc_grids {
-                let path = out.join(format!("{name}.asc"));
-                write_atomic(&path, |w| asc::write_asc(g, x0, y0, values, w))
-                    .map_err(|e| io_err(&path, e))?;
-            }
-            if tif_grids {
-                let path = out.join(format!("{name}.tif"));
-                let bytes = geotiff::encode(g.nx, g.ny, x0, y0, g.dx, dy, values, asc::NODATA)
-                    .map_err(|e| CliError::failure(format!("{}: {e}", path.display())))?;
-                write_atomic(&path, |w| w.write_all(&bytes)).map_err(|e| io_err(&path, e))?;
-            }
-        }
+        let mut fields = p.fields().to_vec();
+        fields.push((peaks::DEPOSIT, &solver.state.h));
+        peaks::write_grids(&solver.grid, &out, &fields, tif_grids).map_err(CliError::failure)?;
     }
     let path = out.join("diagnostics.csv");
     let with_reason = !rules.is_empty();
@@ -789,17 +742,6 @@ fn run_from(
         Ok(())
     })
     .map_err(|e| io_err(&path, e))?;
-    if let Some(p) = &peaks {
-        for (name, values) in [
-            ("peak_thickness.asc", p.h.clone()),
-            ("peak_speed.asc", p.speed.clone()),
-        ] {
-            let path = out.join(name);
-            AscGrid::of(&solver.grid, values)
-                .write(&path)
-                .map_err(|e| io_err(&path, e))?;
-        }
-    }
     // The largest speed of the run, from the peak fields (kept across a resume).
     let max_speed = peaks
         .as_ref()

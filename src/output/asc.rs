@@ -1,11 +1,11 @@
-//! ESRI ASCII grids of per-cell fields (`peak_thickness.asc`, the maps of `repose collect`,
-//! the peak fields and deposit of `--format asc`): writing one from a grid's values and
-//! reading one back.
+//! ESRI ASCII grids of per-cell fields (the peak fields and deposit of a run,
+//! `output::peaks`, and the maps of `repose collect`): writing one from a grid's values and
+//! reading one back. The one writer of Repose's grids.
 //!
 //! The grid is the model's: X, Y of the cell centres as in `final.csv` (the reference-plane
 //! coordinates for RPθ, the horizontal coordinates of the bed point for the general model).
 //! Square cells are written with `cellsize`; others with `dx` and `dy` (the extension that
-//! GDAL reads).
+//! GDAL reads). A 1D run is one row of square cells, centred on Y = 0.
 
 use std::io::{self, Write};
 use std::path::Path;
@@ -136,15 +136,21 @@ impl AscGrid {
         })
     }
 
-    /// A grid with the solver grid's cells and these values (`values[g.idx(i, j)]`).
+    /// A grid with the solver grid's cells and these values (`values[g.idx(i, j)]`); in
+    /// 1D one row of square cells of ΔX centred on Y = 0 (so that a GIS draws it to scale).
     pub fn of(g: &Grid, values: Vec<f64>) -> AscGrid {
+        let (y0, dy) = if g.is_2d() {
+            (g.y_min, g.dy)
+        } else {
+            (-0.5 * g.dx, g.dx)
+        };
         AscGrid {
             nx: g.nx,
             ny: g.ny,
             x0: g.x_min,
-            y0: g.y_min,
+            y0,
             dx: g.dx,
-            dy: g.dy,
+            dy,
             values,
         }
     }
@@ -172,37 +178,6 @@ fn write_grid(w: &mut dyn Write, a: &AscGrid) -> io::Result<()> {
             line.push_str(&if v.is_finite() { num(v) } else { num(NODATA) });
         }
         writeln!(w, "{line}")?;
-    }
-    Ok(())
-}
-
-/// Writes `values` (row-major from the southern row, `grid.idx` order) as an ESRI ASCII grid
-/// whose lower-left corner is (`x0`, `y0`). A grid whose cells are not square gets `dx` and
-/// `dy` instead of `cellsize` (as GDAL reads and writes them).
-pub fn write_asc(
-    grid: &Grid,
-    x0: f64,
-    y0: f64,
-    values: &[f64],
-    w: &mut dyn Write,
-) -> io::Result<()> {
-    let dy = if grid.is_2d() { grid.dy } else { grid.dx };
-    writeln!(w, "ncols {}", grid.nx)?;
-    writeln!(w, "nrows {}", grid.ny)?;
-    writeln!(w, "xllcorner {x0:?}")?;
-    writeln!(w, "yllcorner {y0:?}")?;
-    if (grid.dx - dy).abs() <= 1e-12 * grid.dx {
-        writeln!(w, "cellsize {:?}", grid.dx)?;
-    } else {
-        writeln!(w, "dx {:?}", grid.dx)?;
-        writeln!(w, "dy {dy:?}")?;
-    }
-    writeln!(w, "NODATA_value {NODATA}")?;
-    for j in (0..grid.ny).rev() {
-        let row: Vec<String> = (0..grid.nx)
-            .map(|i| format!("{:?}", values[grid.idx(i, j)]))
-            .collect();
-        writeln!(w, "{}", row.join(" "))?;
     }
     Ok(())
 }

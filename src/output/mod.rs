@@ -1,5 +1,5 @@
 //! Output files: per-cell CSV (`final.csv`, snapshots), ParaView files ([`vtk`]), ESRI ASCII
-//! grids ([`asc`]) and the diagnostics table, written
+//! grids ([`asc`]) of the peak fields ([`peaks`]) and the diagnostics table, written
 //! atomically (to a temporary file renamed into place), so that an interrupted run never
 //! leaves a half-written file under the final name.
 
@@ -7,6 +7,7 @@ pub mod asc;
 pub mod checkpoint;
 #[cfg(feature = "gui")]
 pub mod clip;
+pub mod peaks;
 pub mod record;
 pub mod vtk;
 

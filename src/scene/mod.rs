@@ -80,6 +80,11 @@ pub struct Scene {
     /// Thickness above which a cell counts as wet in the diagnostics, m.
     #[serde(default = "default_wet")]
     pub wet_threshold: f64,
+    /// Bulk density of the flowing material, kg/m³ (default 1500, dry glass beads or sand
+    /// at rest); it enters only the peak pressure ρ|u|² of `peak-pressure.asc`, in kPa as
+    /// AvaFrame's `ppr` (whose snow default is 200 kg/m³). The flow itself does not depend on it.
+    #[serde(default = "default_density")]
+    pub density: f64,
     /// The files written (default `[Csv]`): per-cell CSV snapshots, ParaView files, ESRI
     /// ASCII grids of the peak fields and the deposit. `final.csv` and `diagnostics.csv`
     /// are always written.
@@ -143,7 +148,8 @@ pub enum Format {
     /// `run.pvd`; for the general model also `.vts` surfaces and `surface.pvd`.
     Vti,
     /// ESRI ASCII grids: `peak-thickness.asc`, `peak-speed.asc`, `peak-pressure.asc`,
-    /// `deposit.asc`.
+    /// `deposit.asc` (`output::peaks`). Every run writes them now; the name is kept so that
+    /// scenes and command lines that ask for it still read.
     Asc,
     /// The same grids as Float64 GeoTIFF (`.tif`).
     Tif,
@@ -289,6 +295,10 @@ fn default_gravity() -> f64 {
 }
 fn default_wet() -> f64 {
     1e-6
+}
+
+fn default_density() -> f64 {
+    1500.0
 }
 
 /// A Cartesian elevation z(x, y).
@@ -685,6 +695,12 @@ impl LoadedScene {
             return Err(self.error_at(
                 "gravity",
                 format!("expected gravity > 0, found {}", s.gravity),
+            ));
+        }
+        if !(s.density > 0.0 && s.density.is_finite()) {
+            return Err(self.error_at(
+                "density",
+                format!("expected a density > 0 in kg/m³, found {}", s.density),
             ));
         }
         if s.wet_threshold.is_nan() || s.wet_threshold < 0.0 {

@@ -19,6 +19,7 @@
 //! | `j_factor` | `positive` (default), `abs` or `wetside` (RPθ): how J enters C |
 //! | `rest_criterion` | `centred` (RPθ's default) or `onesided` (the general model's only one): the discrete rest criterion beside a held face (`solver::RestCriterion`) |
 //! | `gravity`, `wet_threshold` | m/s², m |
+//! | `density` | kg/m³: the peak pressure ρ\|u\|² in kPa (`peak-pressure.asc`) |
 //! | `output_every` | DT: output times DT, 2 DT, … before the scene's end time, instead of its `outputs` (set `t_end` first) |
 
 use super::{Domain, Friction, Model, Scene};
@@ -50,6 +51,7 @@ pub const KEYS: &[&str] = &[
     "rest_criterion",
     "gravity",
     "wet_threshold",
+    "density",
     "output_every",
 ];
 
@@ -201,6 +203,7 @@ pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
         }
         "gravity" => scene.gravity = num()?,
         "wet_threshold" => scene.wet_threshold = num()?,
+        "density" => scene.density = num()?,
         "output_every" => {
             let dt = num()?;
             if dt <= 0.0 || scene.t_end / dt > MAX_OUTPUTS as f64 {

@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::output::asc::AscGrid;
+use crate::output::peaks;
 use crate::output::record::{self, RunRecord};
 use crate::solver::diagnostics::Diagnostics;
 
@@ -162,15 +163,12 @@ impl RunFolder {
         Cells::read(&self.dir.join(format!("snapshot-{t:.6}.csv")))
     }
 
-    /// `peak_thickness.asc` and `peak_speed.asc`, if there.
+    /// `peak-thickness.asc` and `peak-speed.asc` (`output::peaks`), if there.
     pub fn peaks(&self) -> Option<Result<(AscGrid, AscGrid), String>> {
-        let t = self.dir.join("peak_thickness.asc");
-        t.is_file().then(|| {
-            Ok((
-                AscGrid::read(&t)?,
-                AscGrid::read(&self.dir.join("peak_speed.asc"))?,
-            ))
-        })
+        let file = |stem: &str| self.dir.join(format!("{stem}.asc"));
+        let t = file(peaks::PEAK_THICKNESS);
+        t.is_file()
+            .then(|| Ok((AscGrid::read(&t)?, AscGrid::read(&file(peaks::PEAK_SPEED))?)))
     }
 
     /// The value of override `key` in this run (the last one given wins).
