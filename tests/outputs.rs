@@ -96,12 +96,14 @@ fn vti_pvd_and_asc_read_back_the_csv_values() {
         assert!(u.iter().any(|&u| u != 0.0));
     }
     let text = std::fs::read_to_string(out.join("snapshot-0.100000.vti")).unwrap();
+    // 2800 cells in one row of square cells, their corners from (50, −ΔX/2).
     assert!(
-        text.contains("WholeExtent=\"0 2799 0 0 0 0\""),
+        text.contains("WholeExtent=\"0 2800 0 1 0 0\""),
         "{}",
         &text[..300]
     );
-    assert!(text.contains("Origin=\"50.0025 0.0 0\" Spacing=\"0.005 1.0 1\""));
+    assert!(text.contains("Origin=\"50.0 -0.0025 0\" Spacing=\"0.005 0.005 1\""));
+    assert!(text.contains("<CellData Scalars=\"H\">") && !text.contains("<PointData"));
     let pvd = std::fs::read_to_string(out.join("run.pvd")).unwrap();
     let mut files = Vec::new();
     for (t, f) in [
@@ -156,19 +158,36 @@ fn general_model_writes_the_bed_surface_as_a_structured_grid() {
     let (_, rows) = read_csv(&out.join("final.csv"));
     let a = arrays(&out.join("final.vts"));
     let p = array(&a, "Points");
-    assert_eq!(p.len(), 3 * rows.len());
+    // Cell data on the cells' corners: (nx + 1) × (ny + 1) points, each interior corner the
+    // mean of its four cells' bed points (x, y, b of final.csv).
+    let text = std::fs::read_to_string(out.join("final.vts")).unwrap();
+    let extent = text
+        .split("WholeExtent=\"")
+        .nth(1)
+        .and_then(|t| t.split('"').next())
+        .unwrap();
+    let e: Vec<usize> = extent.split(' ').map(|v| v.parse().unwrap()).collect();
+    let (nx, ny) = (e[1], e[3]);
+    assert_eq!(nx * ny, rows.len(), "cells = rows of final.csv");
+    assert_eq!(p.len(), 3 * (nx + 1) * (ny + 1));
+    assert!(text.contains("<CellData Scalars=\"H\">") && !text.contains("<PointData"));
     let (x, y, b, h) = (
         column(&rows, 0),
         column(&rows, 1),
         column(&rows, 2),
         column(&rows, 3),
     );
-    for k in 0..rows.len() {
-        assert_eq!(
-            (p[3 * k], p[3 * k + 1], p[3 * k + 2]),
-            (x[k], y[k], b[k]),
-            "cell {k}"
-        );
+    for (ci, cj) in [(1, 1), (nx / 2, ny / 3), (nx - 1, ny - 1)] {
+        let q = 3 * (cj * (nx + 1) + ci);
+        let around = [(ci - 1, cj - 1), (ci, cj - 1), (ci - 1, cj), (ci, cj)];
+        for (c, col) in [&x, &y, &b].into_iter().enumerate() {
+            let mean = around.iter().map(|&(i, j)| col[j * nx + i]).sum::<f64>() / 4.0;
+            assert!(
+                (p[q + c] - mean).abs() <= 1e-12 * mean.abs().max(1.0),
+                "corner ({ci}, {cj}), coordinate {c}: {} vs {mean}",
+                p[q + c]
+            );
+        }
     }
     assert_eq!(array(&a, "H"), h.as_slice());
     let pvd = std::fs::read_to_string(out.join("surface.pvd")).unwrap();

@@ -2,12 +2,17 @@
 //! grid (`.vts`) of the bed surface with the fields for the general model, and the `.pvd`
 //! collection that makes ParaView open a run as an animation. The data arrays are Float64,
 //! little endian, inline base64 (`format="binary"`, a UInt64 byte count before the values).
+//!
+//! The fields are *cell* data on a grid of cell corners, as finite volumes hold them: an
+//! nx × ny run is nx × ny VTK cells over (nx + 1) × (ny + 1) points, so ParaView draws the
+//! whole domain, each cell one flat colour, without interpolating between cell averages. A
+//! 1D run is one row of square cells of ΔX centred on Y = 0 (as its ESRI grids).
 
 use std::io::{self, Write};
 
 use crate::solver::Solver;
 
-/// The fields written per point (the cell centres), in order.
+/// The fields written per cell, in order.
 pub const FIELDS: [&str; 9] = ["H", "U", "V", "speed", "b", "eta", "J", "C", "moving"];
 
 /// The fields of cell `k` = (i, j), in the order of [`FIELDS`].
@@ -102,7 +107,7 @@ fn header(w: &mut dyn Write, kind: &str) -> io::Result<()> {
     )
 }
 
-fn point_data(s: &Solver, w: &mut dyn Write) -> io::Result<()> {
+fn cell_data(s: &Solver, w: &mut dyn Write) -> io::Result<()> {
     let g = &s.grid;
     let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(g.cells()); FIELDS.len()];
     for j in 0..g.ny {
@@ -112,41 +117,82 @@ fn point_data(s: &Solver, w: &mut dyn Write) -> io::Result<()> {
             }
         }
     }
-    writeln!(w, "      <PointData Scalars=\"H\">")?;
+    writeln!(w, "      <CellData Scalars=\"H\">")?;
     for (name, c) in FIELDS.iter().zip(&columns) {
         data_array(w, name, 1, c)?;
     }
-    writeln!(w, "      </PointData>")
+    writeln!(w, "      </CellData>")
 }
 
+/// Cells along Y in the VTK files: the grid's, or one in 1D.
+fn rows(s: &Solver) -> usize {
+    if s.grid.is_2d() { s.grid.ny } else { 1 }
+}
+
+/// The point extent: cell corners 0..=nx by 0..=rows.
 fn extent(s: &Solver) -> String {
-    format!("0 {} 0 {} 0 0", s.grid.nx - 1, s.grid.ny - 1)
+    format!("0 {} 0 {} 0 0", s.grid.nx, rows(s))
 }
 
-/// Image data over the model coordinates (X, Y), one point per cell centre, with every
-/// field of [`FIELDS`] and the time in the field data.
+/// Image data over the model coordinates (X, Y): the cells' corners from (X_min, Y_min)
+/// (Y = −ΔX/2 in 1D) with every field of [`FIELDS`] as cell data and the time in the field
+/// data.
 pub fn write_vti(s: &Solver, w: &mut dyn Write) -> io::Result<()> {
     let g = &s.grid;
     header(w, "ImageData")?;
     let e = extent(s);
+    let (y0, dy) = if g.is_2d() {
+        (g.y_min, g.dy)
+    } else {
+        (-0.5 * g.dx, g.dx)
+    };
     writeln!(
         w,
         "  <ImageData WholeExtent=\"{e}\" Origin=\"{:?} {:?} 0\" Spacing=\"{:?} {:?} 1\">",
-        g.x(0),
-        g.y(0),
-        g.dx,
-        if g.is_2d() { g.dy } else { 1.0 }
+        g.x_min, y0, g.dx, dy
     )?;
     writeln!(w, "    <FieldData>")?;
     data_array(w, "TimeValue", 1, &[s.time()])?;
     writeln!(w, "    </FieldData>")?;
     writeln!(w, "    <Piece Extent=\"{e}\">")?;
-    point_data(s, w)?;
+    cell_data(s, w)?;
     writeln!(w, "    </Piece>\n  </ImageData>\n</VTKFile>")
 }
 
-/// A structured grid of the bed surface in Cartesian coordinates (x, y, z up), one point per
-/// cell centre, with every field of [`FIELDS`].
+/// The bed surface point (x, y, z up) at fractional cell indices (`fi`, `fj`) (cell centres
+/// at whole numbers): bilinear between the four nearest centres' points (`Solver::point`),
+/// extrapolated half a cell beyond the outer ones; in 1D the row is extended ±ΔX/2 in y.
+fn surface_point(s: &Solver, fi: f64, fj: f64) -> [f64; 3] {
+    let g = &s.grid;
+    let at = |i: usize, j: usize| {
+        let (x, z, y) = s.point(i, j, 0.0);
+        [x, y, z]
+    };
+    let span = |f: f64, n: usize| {
+        if n < 2 {
+            return (0, 0, 0.0);
+        }
+        let i0 = (f.floor().max(0.0) as usize).min(n - 2);
+        (i0, i0 + 1, f - i0 as f64)
+    };
+    let (i0, i1, ti) = span(fi, g.nx);
+    let lerp = |a: [f64; 3], b: [f64; 3], t: f64| [0, 1, 2].map(|c| a[c] + t * (b[c] - a[c]));
+    if !g.is_2d() {
+        let mut p = lerp(at(i0, 0), at(i1, 0), ti);
+        p[1] += fj * g.dx;
+        return p;
+    }
+    let (j0, j1, tj) = span(fj, g.ny);
+    lerp(
+        lerp(at(i0, j0), at(i1, j0), ti),
+        lerp(at(i0, j1), at(i1, j1), ti),
+        tj,
+    )
+}
+
+/// A structured grid of the bed surface in Cartesian coordinates (x, y, z up): its points
+/// the cells' corners ([`surface_point`] at half indices), every field of [`FIELDS`] as cell
+/// data.
 pub fn write_vts(s: &Solver, w: &mut dyn Write) -> io::Result<()> {
     let g = &s.grid;
     header(w, "StructuredGrid")?;
@@ -156,12 +202,11 @@ pub fn write_vts(s: &Solver, w: &mut dyn Write) -> io::Result<()> {
     data_array(w, "TimeValue", 1, &[s.time()])?;
     writeln!(w, "    </FieldData>")?;
     writeln!(w, "    <Piece Extent=\"{e}\">")?;
-    point_data(s, w)?;
-    let mut points = Vec::with_capacity(3 * g.cells());
-    for j in 0..g.ny {
-        for i in 0..g.nx {
-            let (x, z, y) = s.point(i, j, 0.0);
-            points.extend([x, y, z]);
+    cell_data(s, w)?;
+    let mut points = Vec::with_capacity(3 * (g.nx + 1) * (rows(s) + 1));
+    for j in 0..=rows(s) {
+        for i in 0..=g.nx {
+            points.extend(surface_point(s, i as f64 - 0.5, j as f64 - 0.5));
         }
     }
     writeln!(w, "      <Points>")?;
