@@ -277,6 +277,58 @@ fn peak_fields_are_the_maxima_over_every_step_in_kpa() {
 }
 
 #[test]
+fn a_run_folder_reruns_what_ran_from_its_scene_ron() {
+    // `scene.ron` is the scene as it ran: the overrides applied, the run's end time, formats
+    // and stop rules, every default named, raster paths absolute. Run again from it, from
+    // another folder, it gives the same final.csv and diagnostics.csv byte for byte.
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let scene = scene_path("test8-gray99-rp40.ron");
+    run_ok(
+        scene.to_str().unwrap(),
+        &a,
+        &[
+            "--set",
+            "order=2",
+            "--set",
+            "delta0=28",
+            "--until",
+            "0.05",
+            "--quiet",
+        ],
+    );
+    let text = std::fs::read_to_string(a.join("scene.ron")).unwrap();
+    for want in [
+        "order: 2",
+        "delta0: 28.0",
+        "t_end: 0.05",
+        "rest_criterion: Centred",
+        "density: 1500.0",
+    ] {
+        assert!(text.contains(want), "{want} in {text}");
+    }
+    let o = Command::new(env!("CARGO_BIN_EXE_repose"))
+        .current_dir(dir.path())
+        .args([
+            "run",
+            a.join("scene.ron").to_str().unwrap(),
+            "--quiet",
+            "--out",
+        ])
+        .arg(&b)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["final.csv", "diagnostics.csv", "scene.ron"] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+}
+
+#[test]
 fn stop_criteria_end_the_run_with_their_reason() {
     let dir = tempfile::tempdir().unwrap();
     // Well below its threshold (δ0 = 85° on 45°) the pile rests: at rest within the first

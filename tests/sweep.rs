@@ -181,11 +181,34 @@ fn collect_writes_one_row_per_run_and_maps_across_2d_runs() {
         "run,scene,cells,delta0,correction,stop_time,front,rear,runout,deposit_area,\
          deposit_volume,max_speed,mass_error,stop_time_rest,stop_time_front"
     );
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // CSV fields: the scene's name (as it ran, `scene.ron`) is quoted where it has commas.
+    let split = |l: &str| {
+        let (mut out, mut field, mut quoted) = (Vec::new(), String::new(), false);
+        for ch in l.chars() {
+            match ch {
+                '"' => quoted = !quoted,
+                ',' if !quoted => out.push(std::mem::take(&mut field)),
+                c => field.push(c),
+            }
+        }
+        out.push(field);
+        out
+    };
+    let rows: Vec<Vec<String>> = lines.map(split).collect();
     assert_eq!(rows.len(), 4);
+    let name = repose::scene::LoadedScene::load(&scene_path("test5-parabola-45-2d.ron"))
+        .unwrap()
+        .scene
+        .name;
     assert_eq!(
         &rows[1][..5],
-        ["delta0-30_correction-NC", rows[1][1], "96x64", "30", "NC"]
+        [
+            "delta0-30_correction-NC",
+            name.as_str(),
+            "96x64",
+            "30",
+            "NC"
+        ]
     );
     for row in &rows {
         let mass_error: f64 = row[12].parse().unwrap();

@@ -77,7 +77,10 @@ pub fn collect(dir: &Path, quiet: bool) -> Result<CollectReport, CliError> {
                 .map(|p| p.display().to_string())
                 .filter(|s| !s.is_empty())
                 .unwrap_or_else(|| ".".into());
-            let mut row = vec![csv_field(&name), csv_field(&r.record.scene)];
+            // The scene's name as it ran (`scene.ron`), not the file's present content;
+            // the path for a folder written before runs kept their scene.
+            let scene = r.scene.as_ref().map_or(&r.record.scene, |s| &s.name);
+            let mut row = vec![csv_field(&name), csv_field(scene)];
             row.extend(keys.iter().map(|k| csv_field(r.param(k).unwrap_or(""))));
             row.extend(
                 [

@@ -524,6 +524,12 @@ fn run_from(
         }
         _ => {}
     }
+    // What runs, written out first (`LoadedScene::resolved`): the folder alone reruns it.
+    let text = loaded
+        .resolved(t_end, &formats, &rules)
+        .map_err(CliError::failure)?;
+    let path = out.join(record::SCENE);
+    write_atomic(&path, |w| w.write_all(text.as_bytes())).map_err(|e| io_err(&path, e))?;
 
     let bar = (!opts.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(1000);

@@ -11,6 +11,8 @@ use super::{num, write_atomic};
 
 /// Name of the completion marker.
 pub const DONE: &str = "done";
+/// The resolved scene of a run (`LoadedScene::resolved`), written before it starts.
+pub const SCENE: &str = "scene.ron";
 /// Name of the record.
 pub const RECORD: &str = "run.csv";
 

@@ -484,6 +484,45 @@ pub struct LoadedScene {
 }
 
 impl LoadedScene {
+    /// The scene as it runs, written out as RON: every default filled in (the rest
+    /// criterion named), the overrides already applied, raster paths made absolute so that
+    /// the text runs from any folder (`repose run DIR/scene.ron` reruns a run from its
+    /// folder alone). `t_end`, `formats` and `stop` are the run's (`--until`, `--format`,
+    /// `--stop` replace the scene's), the output times past `t_end` dropped. Parsing it
+    /// gives the same scene back, and the same run.
+    pub fn resolved(
+        &self,
+        t_end: f64,
+        formats: &[Format],
+        stop: &[Stop],
+    ) -> Result<String, String> {
+        let mut s = self.scene.clone();
+        s.rest_criterion = Some(s.rest());
+        s.t_end = t_end;
+        s.outputs.retain(|&t| t <= t_end);
+        s.formats = formats.to_vec();
+        s.stop = stop.to_vec();
+        let base = Path::new(&self.file).parent().unwrap_or(Path::new(""));
+        let absolute = |p: &mut String| {
+            let full = base.join(&*p);
+            *p = full.canonicalize().unwrap_or(full).display().to_string();
+        };
+        match &mut s.bed {
+            Bed::Raster(p) | Bed::RasterExtended(p) => absolute(p),
+            _ => {}
+        }
+        if let Mass::Raster { path, .. } = &mut s.mass {
+            absolute(path);
+        }
+        let config = ron::ser::PrettyConfig::new()
+            .struct_names(true)
+            .extensions(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
+        ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES)
+            .to_string_pretty(&s, config)
+            .map_err(|e| format!("the resolved scene cannot be written as RON: {e}"))
+    }
+
     /// Reads and parses a scene file.
     pub fn load(path: &Path) -> Result<LoadedScene, SceneError> {
         let file = path.display().to_string();

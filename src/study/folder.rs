@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use crate::output::asc::AscGrid;
 use crate::output::peaks;
 use crate::output::record::{self, RunRecord};
+use crate::scene::{LoadedScene, Scene};
 use crate::solver::diagnostics::Diagnostics;
 
 /// The per-cell columns of `final.csv` or a snapshot.
@@ -136,6 +137,9 @@ pub struct RunFolder {
     pub diagnostics: Vec<Diagnostics>,
     /// The volume poured by the run's sources by its end (0 without sources).
     pub poured: f64,
+    /// The scene as it ran (`scene.ron`, `LoadedScene::resolved`); None in a folder
+    /// written before runs kept it.
+    pub scene: Option<Scene>,
 }
 
 impl RunFolder {
@@ -145,11 +149,18 @@ impl RunFolder {
             return Err(format!("{}: not a finished run (no 'done')", dir.display()));
         }
         let (diagnostics, poured) = read_diagnostics(&dir.join("diagnostics.csv"))?;
+        let path = dir.join(record::SCENE);
+        let scene = if path.is_file() {
+            Some(LoadedScene::load(&path).map_err(|e| e.to_string())?.scene)
+        } else {
+            None
+        };
         Ok(RunFolder {
             dir: dir.to_path_buf(),
             record: RunRecord::read(dir)?,
             diagnostics,
             poured,
+            scene,
         })
     }
 
