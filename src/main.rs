@@ -31,8 +31,9 @@ enum Command {
         #[arg(required_unless_present = "resume")]
         scene: Option<PathBuf>,
         /// Continue the run whose output folder is DIR from its checkpoint (written at each
-        /// output time), with the scene and options it was started with.
-        #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "set", "until", "out", "format", "stop", "dt_min"])]
+        /// output time, every few minutes of wall time and at the end), with the scene and
+        /// options it was started with; with --until, to that later time.
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "set", "out", "format", "stop", "dt_min"])]
         resume: Option<PathBuf>,
         /// Override a scene value, e.g. --set correction=NC --set delta0=37 (see README).
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -483,7 +484,7 @@ fn main() -> ExitCode {
             resume,
         }) => (|| {
             if let Some(dir) = resume {
-                return cli::run::resume(&dir, quiet).map(|_| ());
+                return cli::run::resume(&dir, until, quiet).map(|_| ());
             }
             let scene = scene.unwrap_or_default();
             let formats = format
@@ -504,6 +505,7 @@ fn main() -> ExitCode {
                 stop,
                 dt_min,
                 on_step: None,
+                checkpoint_every: None,
             })
             .map(|_| ())
         })(),

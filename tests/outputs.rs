@@ -472,17 +472,56 @@ fn resume_from_a_checkpoint_gives_the_same_files_byte_for_byte() {
         let mut l2 = l.clone();
         repose::scene::overrides::apply(&mut l2.scene, "order=2").unwrap();
         run_loaded(&l2, &opts(&whole)).unwrap();
-        let e = run_loaded(
+        // Killed after its checkpoint at the output time 0.25 s; killed after a checkpoint
+        // between output times (every step here: every few minutes by default); finished
+        // at the output time 0.25 s and extended with --until to the scene's end time.
+        let (wall, extended) = (
+            dir.path().join(format!("wall-{name}")),
+            dir.path().join(format!("extended-{name}")),
+        );
+        // (The checkpoint after every step only on the 1D scene: Test 5's is 11 MB.)
+        let one_d = name.starts_with("teaching");
+        let kills: &[(&Path, Option<f64>)] = if one_d {
+            &[(&cut, None), (&wall, Some(0.0))]
+        } else {
+            &[(&cut, None)]
+        };
+        for &(folder, every) in kills {
+            let e = run_loaded(
+                &l2,
+                &RunOptions {
+                    on_step: Some(interrupt),
+                    checkpoint_every: every,
+                    ..opts(folder)
+                },
+            )
+            .unwrap_err();
+            assert!(e.message.contains("interrupted"), "{}", e.message);
+            assert!(!folder.join("final.csv").exists());
+            let c = repose::output::checkpoint::Checkpoint::load(&folder.join("checkpoint.bin"))
+                .unwrap();
+            let t = c.array("scalars").unwrap()[0];
+            assert!(
+                if every.is_some() { t > 0.29 } else { t == 0.25 },
+                "checkpoint at t = {t}"
+            );
+            resume(folder, None, true).unwrap();
+        }
+        run_loaded(
             &l2,
             &RunOptions {
-                on_step: Some(interrupt),
-                ..opts(&cut)
+                until: Some(0.25),
+                ..opts(&extended)
             },
         )
-        .unwrap_err();
-        assert!(e.message.contains("interrupted"), "{}", e.message);
-        assert!(!cut.join("final.csv").exists());
-        resume(&cut, true).unwrap();
+        .unwrap();
+        let e = resume(&extended, None, true).unwrap_err();
+        assert!(
+            e.message.contains("give --until a later time"),
+            "{}",
+            e.message
+        );
+        resume(&extended, Some(l2.scene.t_end), true).unwrap();
         let mut names: Vec<String> = std::fs::read_dir(&whole)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -504,12 +543,19 @@ fn resume_from_a_checkpoint_gives_the_same_files_byte_for_byte() {
                 b
             }
         };
-        for n in &names {
-            assert_eq!(
-                without_wall(&whole.join(n)),
-                without_wall(&cut.join(n)),
-                "{name}: {n} differs after the resume"
-            );
+        let folders: Vec<&Path> = if one_d {
+            vec![&cut, &wall, &extended]
+        } else {
+            vec![&cut, &extended]
+        };
+        for folder in folders {
+            for n in &names {
+                assert!(
+                    without_wall(&whole.join(n)) == without_wall(&folder.join(n)),
+                    "{name}: {n} differs in {} after the resume",
+                    folder.display()
+                );
+            }
         }
     }
     // Through the command, and a missing checkpoint is a clear error.

@@ -40,7 +40,14 @@ pub struct RunOptions {
     /// Called after every step (tests inject faults with it); `false` interrupts the run
     /// there, as a kill would.
     pub on_step: Option<fn(&mut Solver) -> bool>,
+    /// Seconds of wall time between checkpoints inside an output interval, instead of
+    /// [`CHECKPOINT_EVERY_S`] (0: after every step).
+    pub checkpoint_every: Option<f64>,
 }
+
+/// Wall time between the checkpoints a run writes between its output times, s: a run
+/// killed between them loses at most this much.
+pub const CHECKPOINT_EVERY_S: f64 = 120.0;
 
 /// Why a run ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -235,9 +242,13 @@ pub fn run_solver(
 /// The checkpoint file of an output folder.
 pub const CHECKPOINT: &str = "checkpoint.bin";
 
-/// `repose run --resume DIR`: continues the run whose checkpoint is in `dir` (written at its
-/// last output time) with the scene and options it was started with.
-pub fn resume(dir: &Path, quiet: bool) -> Result<RunSummary, CliError> {
+/// `repose run --resume DIR [--until T]`: continues the run whose checkpoint is in `dir`
+/// (written at each output time, every [`CHECKPOINT_EVERY_S`] of wall time between them and
+/// at its end) with the scene and options it was started with, to its end time or to `until`.
+/// An interrupted run continued so gives the files of the uninterrupted run byte for byte;
+/// a finished one extended to T gives those of a run to T whose output times include its
+/// first end.
+pub fn resume(dir: &Path, until: Option<f64>, quiet: bool) -> Result<RunSummary, CliError> {
     let path = dir.join(CHECKPOINT);
     let c = Checkpoint::load(&path).map_err(CliError::input)?;
     let bad = |what: &str| {
@@ -260,13 +271,20 @@ pub fn resume(dir: &Path, quiet: bool) -> Result<RunSummary, CliError> {
     let opts = RunOptions {
         scene: scene.clone(),
         set: set.clone(),
-        until: Some(num("until")?),
+        until: Some(match until {
+            Some(t) => t,
+            None => num("until")?,
+        }),
         out: Some(dir.to_path_buf()),
         quiet,
         formats: Some(formats),
         stop: Some(stop),
-        dt_min: Some(num("dt_min")?),
+        dt_min: match c.get("dt_min") {
+            Some("default") => None,
+            _ => Some(num("dt_min")?),
+        },
         on_step: None,
+        checkpoint_every: None,
     };
     let loaded = load_with_overrides(&scene, &set)?;
     if c.get("scene_fingerprint") != Some(&checkpoint::fingerprint(&loaded.text).to_string()) {
@@ -297,7 +315,6 @@ fn checkpoint_of(
     t_end: f64,
     formats: &[Format],
     rules: &[Stop],
-    dt_floor: f64,
     s: &Solver,
     watch: &StopWatch,
     diagnostics: &[Diagnostics],
@@ -333,7 +350,13 @@ fn checkpoint_of(
                 stops.join(",")
             },
         ),
-        ("dt_min".into(), format!("{dt_floor:?}")),
+        // As given, or `default` (DT_FLOOR × the end time, so that a run extended to a
+        // later time gets the floor a run to that time would have).
+        (
+            "dt_min".into(),
+            opts.dt_min
+                .map_or_else(|| "default".to_string(), |d| format!("{d:?}")),
+        ),
     ]);
     for (t, files) in pvd {
         meta.push(("pvd".into(), format!("{t:?} {}", files.join(" "))));
@@ -582,6 +605,37 @@ fn run_from(
     let cells = solver.grid.cells();
     let mut last_good = LastGood::of(&solver);
     let mut reason = StopReason::EndTime;
+    if from.is_some() && t_end <= t0 {
+        return Err(CliError::input(format!(
+            "{}: the checkpoint is at t = {t0} s, the end of this run: give --until a later \
+             time to continue it",
+            out.display()
+        )));
+    }
+    // Checkpoints (`CHECKPOINT`): at every output time but the last, every `every` seconds
+    // of wall time between them (at the end of a step that is not an output time, so that
+    // the run continues from it exactly as it would have), and at the end.
+    let every = opts.checkpoint_every.unwrap_or(CHECKPOINT_EVERY_S);
+    let mut saved_at = Instant::now();
+    macro_rules! save_checkpoint {
+        () => {{
+            let c = checkpoint_of(
+                loaded,
+                opts,
+                t_end,
+                &formats,
+                &rules,
+                &solver,
+                &watch,
+                &diagnostics,
+                peaks.as_ref(),
+                &pvd,
+            );
+            let path = out.join(CHECKPOINT);
+            write_atomic(&path, |w| c.write(w)).map_err(|e| io_err(&path, e))?;
+            saved_at = Instant::now();
+        }};
+    }
     // On a failure: the last good state to `last-good.*`, the diagnostics so far, the error.
     let fail = |solver: &mut Solver,
                 last_good: LastGood,
@@ -652,6 +706,9 @@ fn run_from(
                     break 'run;
                 }
             }
+            if solver.time() < stop && saved_at.elapsed().as_secs_f64() >= every {
+                save_checkpoint!();
+            }
             if let Some(b) = &bar {
                 b.set_position((1000.0 * solver.time() / t_end.max(f64::MIN_POSITIVE)) as u64);
                 b.set_message(format!(
@@ -673,23 +730,12 @@ fn run_from(
             diagnostics.push(Diagnostics::of(&solver, scene.wet_threshold));
         }
         if !is_last {
-            let c = checkpoint_of(
-                loaded,
-                opts,
-                t_end,
-                &formats,
-                &rules,
-                dt_floor,
-                &solver,
-                &watch,
-                &diagnostics,
-                peaks.as_ref(),
-                &pvd,
-            );
-            let path = out.join(CHECKPOINT);
-            write_atomic(&path, |w| c.write(w)).map_err(|e| io_err(&path, e))?;
+            save_checkpoint!();
         }
     }
+    // The end: a run finished or stopped can be continued to a later time (`resume`).
+    save_checkpoint!();
+    let _ = saved_at;
     if reason != StopReason::EndTime {
         diagnostics.push(Diagnostics::of(&solver, scene.wet_threshold));
     }
