@@ -304,6 +304,112 @@ fn mutated_rasters_give_clear_errors_long() {
     rasters(200_000);
 }
 
+/// A real run's checkpoint and `.vti` (the teaching pile on 200 cells to 0.05 s).
+fn run_files() -> (Vec<u8>, String) {
+    use repose::cli::run::{RunOptions, run_loaded};
+    let dir = tempfile::tempdir().unwrap();
+    let scene = scene_path("teaching-rear-threshold.ron");
+    let mut l = LoadedScene::load(&scene).unwrap();
+    repose::scene::overrides::apply(&mut l.scene, "cells=200").unwrap();
+    run_loaded(
+        &l,
+        &RunOptions {
+            scene,
+            set: vec!["cells=200".into()],
+            until: Some(0.05),
+            out: Some(dir.path().to_path_buf()),
+            quiet: true,
+            formats: Some(vec![repose::scene::Format::Vti]),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    (
+        std::fs::read(dir.path().join("checkpoint.bin")).unwrap(),
+        std::fs::read_to_string(dir.path().join("final.vti")).unwrap(),
+    )
+}
+
+#[derive(Clone, Debug)]
+enum Damage {
+    /// Cut the file at this byte.
+    Cut(usize),
+    /// Change the byte at this place by xor with this (non-zero) value.
+    Flip(usize, u8),
+    /// Insert these bytes here.
+    Insert(usize, Vec<u8>),
+}
+
+/// A checkpoint cut short, with one byte changed or with bytes inserted is refused with an
+/// error (its checksum), never read as a state and never a panic; the `.vti` reader, given
+/// the same damage, returns an error or arrays and never panics.
+fn damaged_files(cases: u32) {
+    use repose::output::checkpoint::Checkpoint;
+    let (ck, vti) = run_files();
+    assert!(
+        Checkpoint::parse(&ck).is_ok(),
+        "the undamaged checkpoint reads"
+    );
+    let mut runner = TestRunner::new(Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let damage = prop_oneof![
+        any::<usize>().prop_map(Damage::Cut),
+        (any::<usize>(), 1..=255u8).prop_map(|(a, x)| Damage::Flip(a, x)),
+        (any::<usize>(), prop::collection::vec(any::<u8>(), 1..16))
+            .prop_map(|(a, b)| Damage::Insert(a, b)),
+    ];
+    let apply = |bytes: &[u8], d: &Damage| -> Vec<u8> {
+        let mut b = bytes.to_vec();
+        match d {
+            Damage::Cut(a) => b.truncate(a % b.len()),
+            Damage::Flip(a, x) => {
+                let a = a % b.len();
+                b[a] ^= x;
+            }
+            Damage::Insert(a, ins) => {
+                let a = a % (b.len() + 1);
+                b.splice(a..a, ins.iter().copied());
+            }
+        }
+        b
+    };
+    runner
+        .run(&damage, |d| {
+            let bad = apply(&ck, &d);
+            match catch_unwind(|| Checkpoint::parse(&bad)) {
+                Err(_) => return Err(TestCaseError::fail(format!("panicked on {d:?}"))),
+                Ok(Ok(_)) => {
+                    return Err(TestCaseError::fail(format!(
+                        "read a damaged checkpoint: {d:?}"
+                    )));
+                }
+                Ok(Err(e)) => prop_assert!(!e.is_empty()),
+            }
+            let text = String::from_utf8_lossy(&apply(vti.as_bytes(), &d)).into_owned();
+            prop_assert!(
+                catch_unwind(|| repose::output::vtk::read_arrays(&text)).is_ok(),
+                "the .vti reader panicked on {:?}",
+                d
+            );
+            Ok(())
+        })
+        .unwrap();
+}
+
+#[test]
+fn damaged_checkpoints_are_refused_and_vti_reading_never_panics() {
+    damaged_files(1500);
+}
+
+#[test]
+#[ignore]
+fn damaged_checkpoints_are_refused_and_vti_reading_never_panics_long() {
+    damaged_files(100_000);
+}
+
 /// A 1D mound on a plane of slope θ with δ0 a few degrees above its steepest Cartesian
 /// free-surface slope.
 fn mound(theta: f64, amplitude: f64, radius: f64, order: u8, margin: f64) -> (String, f64) {

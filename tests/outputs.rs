@@ -448,14 +448,55 @@ fn resume_from_a_checkpoint_gives_the_same_files_byte_for_byte() {
     use repose::cli::run::{RunOptions, resume, run_loaded};
     use repose::scene::{Format, LoadedScene};
     let dir = tempfile::tempdir().unwrap();
-    for (name, formats) in [
+    // A 2D general-model scene (a bowl with a bump), written here: resume reads the scene
+    // file again.
+    let bowl = dir.path().join("bowl-general.ron");
+    std::fs::write(
+        &bowl,
+        "Scene(name: \"bowl\", model: Topography(curvature: true),
+           domain: Plane(x: (-2.0, 2.0), y: (-1.5, 1.5), cells: (40, 30)),
+           bed: Cartesian(\"0.5 * (x * x + 0.5 * y * y) + 0.2 * sin(2 * x) * cos(3 * y)\"),
+           mass: Paraboloid(center: (0.8, 0.3), amplitude: 0.4, radius: 0.7),
+           friction: Coulomb(delta0: 8.0), correction: J, cfl: 0.8, t_end: 0.5,
+           outputs: [0.25])",
+    )
+    .unwrap();
+    let short = ["t_end=0.5", "output_every=0.25"];
+    for (name, formats, set) in [
         (
             "teaching-rear-threshold.ron",
             vec![Format::Csv, Format::Vti, Format::Asc],
+            vec!["order=2"],
         ),
-        ("test5-parabola-45-2d.ron", vec![Format::Csv]),
+        (
+            "test5-parabola-45-2d.ron",
+            vec![Format::Csv],
+            vec!["order=2"],
+        ),
+        // A pour (sources), Pouliquen–Forterre friction, the general model in 2D.
+        (
+            "lessons/pour-cone.ron",
+            vec![Format::Csv],
+            [&["cells=50x50"][..], &short].concat(),
+        ),
+        (
+            "test7-pouliquen-cap-23.ron",
+            vec![Format::Csv],
+            [&["cells=96x30", "order=2"][..], &short].concat(),
+        ),
+        (
+            "bowl-general.ron",
+            vec![Format::Csv, Format::Vti],
+            vec!["order=2"],
+        ),
     ] {
-        let scene = scene_path(name);
+        let scene = if name.starts_with("bowl") {
+            bowl.clone()
+        } else {
+            scene_path(name)
+        };
+        let name = name.replace('/', "-");
+        let name = name.as_str();
         let l = LoadedScene::load(&scene).unwrap();
         let (whole, cut) = (
             dir.path().join(format!("whole-{name}")),
@@ -466,11 +507,13 @@ fn resume_from_a_checkpoint_gives_the_same_files_byte_for_byte() {
             out: Some(out.to_path_buf()),
             quiet: true,
             formats: Some(formats.clone()),
-            set: vec!["order=2".into()],
+            set: set.iter().map(|s| s.to_string()).collect(),
             ..Default::default()
         };
         let mut l2 = l.clone();
-        repose::scene::overrides::apply(&mut l2.scene, "order=2").unwrap();
+        for a in &set {
+            repose::scene::overrides::apply(&mut l2.scene, a).unwrap();
+        }
         run_loaded(&l2, &opts(&whole)).unwrap();
         // Killed after its checkpoint at the output time 0.25 s; killed after a checkpoint
         // between output times (every step here: every few minutes by default); finished
@@ -564,6 +607,19 @@ fn resume_from_a_checkpoint_gives_the_same_files_byte_for_byte() {
     assert!(
         String::from_utf8_lossy(&o.stderr).contains("checkpoint.bin: cannot read the checkpoint")
     );
+    // A damaged checkpoint (one byte changed) is refused, naming the file; nothing is run.
+    let folder = dir.path().join("cut-teaching-rear-threshold.ron");
+    let path = folder.join("checkpoint.bin");
+    let mut bytes = std::fs::read(&path).unwrap();
+    let k = bytes.len() / 2;
+    bytes[k] ^= 1;
+    std::fs::write(&path, &bytes).unwrap();
+    let before = std::fs::read(folder.join("final.csv")).unwrap();
+    let o = repose(&["run", "--resume", folder.to_str().unwrap(), "--until", "1"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("checkpoint.bin: damaged"), "{err}");
+    assert_eq!(std::fs::read(folder.join("final.csv")).unwrap(), before);
 }
 
 #[test]

@@ -1,11 +1,17 @@
 //! Checkpoints: the full state of a run, bit for bit, so that `repose run --resume DIR`
 //! continues it exactly. A checkpoint is text metadata (`key value` lines) followed by
-//! named arrays of little-endian f64 (`name length` and the raw bytes).
+//! named arrays of little-endian f64 (`name length` and the raw bytes), and a last line
+//! `checksum H`, H the FNV-1a hash (16 hex digits) of every byte before it: a checkpoint cut
+//! short or changed by even one byte is refused, never resumed from. (Version 1 files,
+//! without the checksum, are still read.)
 
 use std::io::{self, Write};
 use std::path::Path;
 
-const MAGIC: &str = "REPOSE CHECKPOINT 1";
+const MAGIC: &str = "REPOSE CHECKPOINT 2";
+const MAGIC_1: &str = "REPOSE CHECKPOINT 1";
+/// `checksum ` + 16 hex digits + newline.
+const CHECKSUM_LINE: usize = 9 + 16 + 1;
 
 /// The content of a checkpoint file.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -44,20 +50,22 @@ impl Checkpoint {
 
     /// Writes the checkpoint.
     pub fn write(&self, w: &mut dyn Write) -> io::Result<()> {
-        writeln!(w, "{MAGIC}")?;
+        let mut b: Vec<u8> = Vec::new();
+        writeln!(b, "{MAGIC}")?;
         for (k, v) in &self.meta {
-            writeln!(w, "{k} {v}")?;
+            writeln!(b, "{k} {v}")?;
         }
-        writeln!(w, "arrays {}", self.arrays.len())?;
+        writeln!(b, "arrays {}", self.arrays.len())?;
         for (name, values) in &self.arrays {
-            writeln!(w, "{name} {}", values.len())?;
-            let mut bytes = Vec::with_capacity(8 * values.len());
+            writeln!(b, "{name} {}", values.len())?;
+            b.reserve(8 * values.len());
             for v in values {
-                bytes.extend_from_slice(&v.to_le_bytes());
+                b.extend_from_slice(&v.to_le_bytes());
             }
-            w.write_all(&bytes)?;
         }
-        Ok(())
+        let sum = fnv(&b);
+        writeln!(b, "checksum {sum:016x}")?;
+        w.write_all(&b)
     }
 
     /// Reads a checkpoint file; errors name the file and what is wrong.
@@ -70,6 +78,29 @@ impl Checkpoint {
 
     /// Parses checkpoint bytes.
     pub fn parse(bytes: &[u8]) -> Result<Checkpoint, String> {
+        let bytes = if bytes.starts_with(MAGIC.as_bytes()) {
+            let body = bytes
+                .len()
+                .checked_sub(CHECKSUM_LINE)
+                .map(|n| bytes.split_at(n))
+                .filter(|(_, tail)| tail.starts_with(b"checksum ") && tail.ends_with(b"\n"))
+                .ok_or("truncated: expected the checksum line at the end")?;
+            let (body, tail) = body;
+            let written = std::str::from_utf8(&tail[9..25])
+                .ok()
+                .and_then(|h| u64::from_str_radix(h, 16).ok())
+                .ok_or("expected a checksum of 16 hex digits")?;
+            if fnv(body) != written {
+                return Err(
+                    "damaged: its checksum does not match its content (a file cut \
+                            short or changed); rerun the run from its scene"
+                        .into(),
+                );
+            }
+            body
+        } else {
+            bytes
+        };
         let mut pos = 0;
         let line = |pos: &mut usize, what: &str| -> Result<String, String> {
             let rest = &bytes[(*pos).min(bytes.len())..];
@@ -80,7 +111,8 @@ impl Checkpoint {
             *pos += end + 1;
             String::from_utf8(rest[..end].to_vec()).map_err(|_| format!("expected {what}"))
         };
-        if line(&mut pos, "the header")? != MAGIC {
+        let header = line(&mut pos, "the header")?;
+        if header != MAGIC && header != MAGIC_1 {
             return Err(format!("not a checkpoint (expected `{MAGIC}`)"));
         }
         let mut c = Checkpoint::default();
@@ -120,7 +152,12 @@ impl Checkpoint {
 
 /// FNV-1a of some text (to tell whether a scene file changed since its checkpoint).
 pub fn fingerprint(text: &str) -> u64 {
-    text.bytes().fold(0xcbf29ce484222325, |h, b| {
+    fnv(text.as_bytes())
+}
+
+/// FNV-1a, 64 bits: any single changed byte changes it (each step is a bijection).
+fn fnv(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf29ce484222325, |h, &b| {
         (h ^ b as u64).wrapping_mul(0x100000001b3)
     })
 }
