@@ -379,8 +379,12 @@ fn test3_rear_stays_with_j_climbs_with_nc_and_j_front_is_ahead() {
 /// stops later
 /// by kinetic energy and spreads further, to the domain's end, where its front still moves
 /// as material leaves. The tolerances are the study's spreads, not the distance to 1.79 s.
+///
+/// A regression test, named as such: it pins what this code computes (so that a change of
+/// the stop is seen and explained), not the paper's 1.79 s, which it does not reproduce
+/// (T8.stop-coulomb-J, "not reproduced", README and docs/test8-stop.md).
 #[test]
-fn test8_rp40_stop_time_and_run_out() {
+fn test8_rp40_stop_time_regression_paper_1_79_s_not_reproduced() {
     use repose::cli::run::{RunOptions, run_loaded};
     // From the study (docs/test8-stop.md), 335 × 101 cells, θ = −40°, z0 = 1.2589 m.
     const STOP_KE_J: f64 = 2.464;
@@ -430,12 +434,8 @@ fn test8_rp40_stop_time_and_run_out() {
         (fj - STOP_FRONT_J).abs() <= FRONT_SPREAD,
         "RP40-J's front stops at {fj} s"
     );
-    // The experiment's 1.79 s: this code's RP40-J stops (KE) 0.7 s later; recorded, so that
-    // a change that brings it closer is seen.
-    assert!(
-        tj - 1.79 > 0.5,
-        "RP40-J now stops at {tj} s: update docs/test8-stop.md"
-    );
+    // The experiment's (and the paper's RP40-J's) 1.79 s is not asserted: this code's
+    // RP40-J stops (KE) about 0.7 s later (docs/test8-stop.md).
     // Every wet cell of RP40-J comes to rest, after its kinetic energy has fallen.
     let rj = j.stop_time_rest.expect("every wet cell of RP40-J at rest");
     assert!(
@@ -460,4 +460,87 @@ fn test8_rp40_stop_time_and_run_out() {
     );
     // Walls on three sides and the run-out beyond the raster: no mass leaves.
     assert!((dj.mass / j.diagnostics[0].mass - 1.0).abs() < 1e-12);
+}
+
+/// Test 8's general-model claims (§5.8, Figs. 32, 33; T8.general-moving, T8.curvature) at
+/// the scene's raster cells (363 × 141; the general model takes the raster's own cells): the
+/// general model (SHALTOP-like, C = 1) is still moving at the experiment's stop time, 1.79
+/// s (its kinetic energy above 0.1 % of its peak so far, the stop rule of `repose run`, and
+/// cells moving), and at t = 1 s its front (the largest X with H > 1 mm) is further with
+/// 𝓗 = 0 than with the curvature term, which adds friction where ∂²B > 0.
+#[test]
+fn test8_general_model_moves_at_1_79_s_and_curvature_slows_its_front() {
+    use repose::solver::diagnostics::Diagnostics;
+    let mut with = solver("test8-gray99-general.ron", &[]);
+    let mut without = solver("test8-gray99-general.ron", &["curvature=false"]);
+    let mut peak = 0.0f64;
+    let mut step_to = |s: &mut Solver, t: f64, peak: &mut f64| {
+        while s.time() < t {
+            s.step(t - s.time()).unwrap();
+            *peak = peak.max(Diagnostics::of(s, 1e-6).kinetic_energy);
+        }
+    };
+    step_to(&mut with, 1.0, &mut peak);
+    without.advance_to(1.0).unwrap();
+    let (fw, fo) = (
+        Diagnostics::of(&with, 1e-3).x_max_wet,
+        Diagnostics::of(&without, 1e-3).x_max_wet,
+    );
+    println!("Test 8, general model, fronts at t = 1 s: with 𝓗 {fw:.3}, 𝓗 = 0 {fo:.3}");
+    assert!(fo > fw, "T8.curvature: 𝓗 = 0 front {fo} not ahead of {fw}");
+    step_to(&mut with, 1.79, &mut peak);
+    let d = Diagnostics::of(&with, 1e-6);
+    println!(
+        "at 1.79 s: kinetic energy {:.3e} of peak {peak:.3e}, {} cells moving",
+        d.kinetic_energy, d.moving_cells
+    );
+    assert!(
+        d.kinetic_energy > 1e-3 * peak && d.moving_cells > 0,
+        "T8.general-moving: the general model has stopped by 1.79 s"
+    );
+}
+
+/// Test 7 (§5.7, Figs. 27–29) on a coarse grid (240 × 75, a quarter of the paper's cells per
+/// side): the initial cap holds the volume of a spherical cap of footprint radius R =
+/// 0.06 m and height r = 0.031 m (the paper's "r = 0.031 m and R = 0.06 m" of Fig. 27, read
+/// as the scene reads them; the other reading, R the sphere's radius and r the footprint's,
+/// would give a cap 8.6 mm high holding 1.34e-5 m³), π r (3R² + r²)/6 = 1.9090e-4 m³, to the
+/// quadrature of the cap's edge (measured 9e-6 relative at the paper's 960 × 300; bound
+/// 2e-3 here); and during the flow the front of RP23-J runs ahead of RP23-NC's (T7.front),
+/// RP23-Mixed's within a cell of NC's.
+#[test]
+fn test7_cap_volume_and_j_front_ahead() {
+    use repose::solver::diagnostics::Diagnostics;
+    let (big_r, r) = (0.06f64, 0.031f64);
+    let exact = std::f64::consts::PI * r * (3.0 * big_r * big_r + r * r) / 6.0;
+    let go = |c: &str| {
+        solver(
+            "test7-pouliquen-cap-23.ron",
+            &["cells=240x75", &format!("correction={c}")],
+        )
+    };
+    let (mut j, mut nc, mut mixed) = (go("J"), go("NC"), go("Mixed"));
+    let v = j.mass();
+    println!("Test 7 cap: volume {v:.6e} m³, π r (3R² + r²)/6 = {exact:.6e} m³");
+    assert!(
+        (v - exact).abs() < 2e-3 * exact,
+        "cap volume {v} vs {exact}"
+    );
+    let dx = j.grid.dx;
+    for t in [0.5, 1.0] {
+        let front = |s: &mut Solver| {
+            s.advance_to(t).unwrap();
+            Diagnostics::of(s, 1e-4).x_min_wet
+        };
+        let (fj, fnc, fm) = (front(&mut j), front(&mut nc), front(&mut mixed));
+        println!("t = {t}: fronts (X, H > 0.1 mm) J {fj:.4}, NC {fnc:.4}, Mixed {fm:.4}");
+        assert!(
+            fj < fnc - dx,
+            "t = {t}: J's front {fj} not ahead of NC's {fnc}"
+        );
+        assert!(
+            (fm - fnc).abs() <= dx * 1.01,
+            "t = {t}: Mixed {fm} vs NC {fnc}"
+        );
+    }
 }
