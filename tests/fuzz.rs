@@ -486,8 +486,8 @@ fn random_runs_keep_h_non_negative_and_conserve_mass() {
 
 fn geotiffs(cases: u32) {
     let values: Vec<f64> = (0..20).map(|k| k as f64 * 0.5 - 3.0).collect();
-    let base =
-        repose::scene::geotiff::encode(5, 4, 100.0, 200.0, 2.0, 2.0, &values, -9999.0).unwrap();
+    let base = repose::scene::geotiff::encode(5, 4, 100.0, 200.0, 2.0, 2.0, &values, -9999.0, None)
+        .unwrap();
     let mut runner = TestRunner::new(Config {
         cases,
         failure_persistence: None,

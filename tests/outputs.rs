@@ -641,6 +641,7 @@ fn geotiff_round_trip_and_errors() {
         2.5,
         &with_nodata,
         -9999.0,
+        None,
     )
     .unwrap();
     let r = geotiff::parse(&bytes, "t.tif").unwrap();
@@ -692,6 +693,109 @@ fn geotiff_round_trip_and_errors() {
 }
 
 #[test]
+fn the_beds_crs_goes_with_the_general_models_grids() {
+    // Test 8's general scene on copies of its rasters: with a `.prj` beside the ESRI bed,
+    // every output `.asc` gets that `.prj` and every `.tif` its EPSG code; with the bed as a
+    // GeoTIFF carrying EPSG:2056 the outputs carry 2056 (and no `.prj`: no WKT is known); a
+    // formula bed takes the scene's `crs`; an RPθ run on the same bed carries none (its
+    // grids are in the reference plane's coordinates). A bad `crs` names its line.
+    use repose::scene::crs::Crs;
+    let dir = tempfile::tempdir().unwrap();
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/gray99");
+    for n in ["gray99_topography", "gray99_mass"] {
+        std::fs::copy(
+            assets.join(format!("{n}.asc")),
+            dir.path().join(format!("{n}.asc")),
+        )
+        .unwrap();
+    }
+    let prj = "PROJCS[\"CH1903+ / LV95\",GEOGCS[\"CH1903+\",AUTHORITY[\"EPSG\",\"4150\"]],\
+               AUTHORITY[\"EPSG\",\"2056\"]]";
+    std::fs::write(dir.path().join("gray99_topography.prj"), prj).unwrap();
+    let r = Raster::load(&dir.path().join("gray99_topography.asc")).unwrap();
+    let nodata = r.nodata.unwrap_or(-9999.0);
+    let v: Vec<f64> = r.values.iter().map(|v| v.unwrap_or(nodata)).collect();
+    let tif = repose::scene::geotiff::encode(
+        r.ncols,
+        r.nrows,
+        r.x0,
+        r.y0,
+        r.cellsize,
+        r.cellsize,
+        &v,
+        nodata,
+        Some(&Crs::parse("EPSG:2056").unwrap()),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("bed.tif"), tif).unwrap();
+    let text = std::fs::read_to_string(scene_path("test8-gray99-general.ron"))
+        .unwrap()
+        .replace("../assets/gray99/", &format!("{}/", dir.path().display()));
+    let go = |name: &str, text: &str| -> std::path::PathBuf {
+        let scene = dir.path().join(format!("{name}.ron"));
+        std::fs::write(&scene, text).unwrap();
+        let out = dir.path().join(name);
+        run_ok(
+            scene.to_str().unwrap(),
+            &out,
+            &["--until", "0.005", "--quiet", "--format", "tif"],
+        );
+        out
+    };
+    // The GeoKeys of an output GeoTIFF, read with the `tiff` crate (an RPθ grid's cells
+    // need not be square, which `Raster` refuses).
+    let code = |out: &Path| {
+        let bytes = std::fs::read(out.join("peak-speed.tif")).unwrap();
+        let mut d = tiff::decoder::Decoder::new(std::io::Cursor::new(bytes)).unwrap();
+        let keys = d
+            .find_tag(tiff::tags::Tag::GeoKeyDirectoryTag)
+            .unwrap()
+            .unwrap()
+            .into_u16_vec()
+            .unwrap();
+        Crs::from_geokeys(&keys[4..])
+    };
+    let out = go("asc-prj", &text);
+    for n in ["peak-thickness", "peak-speed", "peak-pressure", "deposit"] {
+        assert_eq!(
+            std::fs::read_to_string(out.join(format!("{n}.prj"))).unwrap(),
+            prj
+        );
+    }
+    assert_eq!(code(&out).and_then(|c| c.epsg), Some(2056));
+    let out = go("tif-bed", &text.replace("gray99_topography.asc", "bed.tif"));
+    assert_eq!(code(&out).and_then(|c| c.epsg), Some(2056));
+    assert!(!out.join("peak-speed.prj").exists());
+    let formula = "Scene(name: \"bowl\", model: Topography(curvature: true),
+        domain: Plane(x: (-2.0, 2.0), y: (-1.5, 1.5), cells: (20, 15)),
+        bed: Cartesian(\"0.5 * x * x\"), crs: \"EPSG:32632\",
+        mass: Paraboloid(center: (0.8, 0.3), amplitude: 0.4, radius: 0.7),
+        friction: Coulomb(delta0: 8.0), correction: J, cfl: 0.8, t_end: 0.1)";
+    let out = go("formula", formula);
+    assert_eq!(code(&out).and_then(|c| c.epsg), Some(32632));
+    let rp = std::fs::read_to_string(scene_path("test8-gray99-rp40.ron"))
+        .unwrap()
+        .replace("../assets/gray99/", &format!("{}/", dir.path().display()));
+    let out = go("rp40", &rp);
+    assert_eq!(code(&out), None);
+    assert!(!out.join("peak-speed.prj").exists());
+    // A CRS that is not one.
+    let scene = dir.path().join("bad.ron");
+    std::fs::write(&scene, formula.replace("EPSG:32632", "2056")).unwrap();
+    let o = repose(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        dir.path().join("bad").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("bad.ron:3:") && err.contains("EPSG:n"),
+        "{err}"
+    );
+}
+
+#[test]
 fn geotiff_grids_out_and_beds_in() {
     let dir = tempfile::tempdir().unwrap();
     // The peak grids as GeoTIFF hold the ESRI grids' values.
@@ -718,7 +822,7 @@ fn geotiff_grids_out_and_beds_in() {
         let nodata = r.nodata.unwrap_or(-9999.0);
         let v: Vec<f64> = r.values.iter().map(|v| v.unwrap_or(nodata)).collect();
         let bytes = repose::scene::geotiff::encode(
-            r.ncols, r.nrows, r.x0, r.y0, r.cellsize, r.cellsize, &v, nodata,
+            r.ncols, r.nrows, r.x0, r.y0, r.cellsize, r.cellsize, &v, nodata, None,
         )
         .unwrap();
         std::fs::write(dir.path().join(format!("{n}.tif")), bytes).unwrap();

@@ -766,7 +766,11 @@ fn run_from(
     if let Some(p) = &peaks {
         let mut fields = p.fields().to_vec();
         fields.push((peaks::DEPOSIT, &solver.state.h));
-        peaks::write_grids(&solver.grid, &out, &fields, tif_grids).map_err(CliError::failure)?;
+        let crs = loaded
+            .output_crs()
+            .map_err(|e| CliError::input(e.to_string()))?;
+        peaks::write_grids(&solver.grid, &out, &fields, tif_grids, crs.as_ref())
+            .map_err(CliError::failure)?;
     }
     let path = out.join("diagnostics.csv");
     let with_reason = !rules.is_empty();

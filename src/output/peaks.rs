@@ -13,6 +13,7 @@ use rayon::prelude::*;
 
 use super::asc::{AscGrid, NODATA};
 use super::write_atomic;
+use crate::scene::crs::Crs;
 use crate::scene::geotiff;
 use crate::solver::grid::Grid;
 use crate::solver::{H_DRY, Solver};
@@ -99,24 +100,29 @@ impl Peaks {
 
 /// Writes each field as `DIR/STEM.asc`, and as `DIR/STEM.tif` too when `tif`, on the
 /// solver's grid ([`AscGrid::of`]: the cells' corner and size, square cells of ΔX in 1D);
-/// each file atomically. Errors name the file.
+/// each file atomically. With a CRS (`LoadedScene::output_crs`) the GeoTIFFs carry its
+/// GeoKeys and each `.asc` a `.prj` beside it where its WKT is known. Errors name the file.
 pub fn write_grids(
     g: &Grid,
     dir: &Path,
     fields: &[(&str, &[f64])],
     tif: bool,
+    crs: Option<&Crs>,
 ) -> Result<(), String> {
+    let cannot = |path: &Path, e: std::io::Error| format!("{}: cannot write: {e}", path.display());
     for &(stem, values) in fields {
         let a = AscGrid::of(g, values.to_vec());
         let path = dir.join(format!("{stem}.asc"));
-        a.write(&path)
-            .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+        a.write(&path).map_err(|e| cannot(&path, e))?;
+        if let Some(wkt) = crs.and_then(|c| c.wkt.as_ref()) {
+            let path = dir.join(format!("{stem}.prj"));
+            write_atomic(&path, |w| w.write_all(wkt.as_bytes())).map_err(|e| cannot(&path, e))?;
+        }
         if tif {
             let path = dir.join(format!("{stem}.tif"));
-            let bytes = geotiff::encode(a.nx, a.ny, a.x0, a.y0, a.dx, a.dy, &a.values, NODATA)
+            let bytes = geotiff::encode(a.nx, a.ny, a.x0, a.y0, a.dx, a.dy, &a.values, NODATA, crs)
                 .map_err(|e| format!("{}: {e}", path.display()))?;
-            write_atomic(&path, |w| w.write_all(&bytes))
-                .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+            write_atomic(&path, |w| w.write_all(&bytes)).map_err(|e| cannot(&path, e))?;
         }
     }
     Ok(())

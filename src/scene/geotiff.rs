@@ -12,6 +12,7 @@ use tiff::decoder::{Decoder, DecodingResult};
 use tiff::encoder::{TiffEncoder, colortype::Gray64Float};
 use tiff::tags::Tag;
 
+use super::crs::{Crs, MODEL_TYPE_KEY};
 use super::raster::{Raster, RasterError};
 
 /// GTRasterTypeGeoKey and its value for "pixel is point".
@@ -109,17 +110,19 @@ fn parse_unchecked(bytes: &[u8], file: &str) -> Result<Raster, RasterError> {
             "unsupported: pixels of {sx} × {sy} (the rasters take square cells)"
         )));
     }
-    let point = match d.find_tag(Tag::GeoKeyDirectoryTag) {
+    let (point, crs) = match d.find_tag(Tag::GeoKeyDirectoryTag) {
         Ok(Some(v)) => {
             let keys = v
                 .into_u16_vec()
                 .map_err(|e| tiff("tag GeoKeyDirectory", e))?;
-            keys.get(4..)
-                .unwrap_or(&[])
-                .chunks_exact(4)
-                .any(|k| k[0] == RASTER_TYPE_KEY && k[1] == 0 && k[3] == PIXEL_IS_POINT)
+            let keys = keys.get(4..).unwrap_or(&[]);
+            (
+                keys.chunks_exact(4)
+                    .any(|k| k[0] == RASTER_TYPE_KEY && k[1] == 0 && k[3] == PIXEL_IS_POINT),
+                Crs::from_geokeys(keys),
+            )
         }
-        Ok(None) => false,
+        Ok(None) => (false, None),
         Err(e) => return Err(tiff("tag GeoKeyDirectory", e)),
     };
     let nodata = match d.find_tag(Tag::GdalNodata) {
@@ -192,11 +195,13 @@ fn parse_unchecked(bytes: &[u8], file: &str) -> Result<Raster, RasterError> {
         cellsize: sx,
         nodata,
         values,
+        crs,
     })
 }
 
 /// Encodes `values` (row-major from the southern row) as a Float64 GeoTIFF with lower-left
-/// corner (`x0`, `y0`), pixels `dx` × `dy`, pixel-is-area, and `nodata` in GDAL's tag.
+/// corner (`x0`, `y0`), pixels `dx` × `dy`, pixel-is-area, `nodata` in GDAL's tag and the
+/// CRS's GeoKeys (`crs`; none: "projected", no code).
 #[allow(clippy::too_many_arguments)]
 pub fn encode(
     ncols: usize,
@@ -207,6 +212,7 @@ pub fn encode(
     dy: f64,
     values: &[f64],
     nodata: f64,
+    crs: Option<&Crs>,
 ) -> Result<Vec<u8>, String> {
     let mut north_first = Vec::with_capacity(values.len());
     for j in (0..nrows).rev() {
@@ -227,12 +233,17 @@ pub fn encode(
             &[0.0, 0.0, 0.0, x0, y0 + nrows as f64 * dy, 0.0][..],
         )
         .map_err(e)?;
-        // Version 1.1.0, two keys: GTModelType projected (1), GTRasterType pixel is area (1).
-        dir.write_tag(
-            Tag::GeoKeyDirectoryTag,
-            &[1u16, 1, 0, 2, 1024, 0, 1, 1, RASTER_TYPE_KEY, 0, 1, 1][..],
-        )
-        .map_err(e)?;
+        // Version 1.1.0; GTModelType (projected, 1, unless the CRS is geographic),
+        // GTRasterType pixel is area (1), the CRS's EPSG code; keys in ascending order.
+        let mut keys = crs.map_or_else(|| vec![(MODEL_TYPE_KEY, 1)], Crs::geokeys);
+        keys.push((RASTER_TYPE_KEY, 1));
+        keys.sort();
+        let mut dirv = vec![1u16, 1, 0, keys.len() as u16];
+        for (k, v) in keys {
+            dirv.extend([k, 0, 1, v]);
+        }
+        dir.write_tag(Tag::GeoKeyDirectoryTag, &dirv[..])
+            .map_err(e)?;
         dir.write_tag(Tag::GdalNodata, &*format!("{nodata:?}"))
             .map_err(e)?;
         img.write_data(&north_first).map_err(e)?;

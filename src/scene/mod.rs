@@ -12,6 +12,7 @@
 //! raster), converted by geometry along the normals ([`crate::physics::reference_plane`],
 //! [`crate::physics::topography`]).
 
+pub mod crs;
 pub mod expr;
 pub mod geotiff;
 pub mod overrides;
@@ -80,6 +81,16 @@ pub struct Scene {
     /// Thickness above which a cell counts as wet in the diagnostics, m.
     #[serde(default = "default_wet")]
     pub wet_threshold: f64,
+    /// The coordinate reference system of the bed's x, y (`"EPSG:2056"`), for a bed given
+    /// as a formula; a raster bed brings its own (`scene::crs`). Written with the general
+    /// model's output grids (default none).
+    #[serde(
+        default,
+        deserialize_with = "given",
+        serialize_with = "plain",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub crs: Option<String>,
     /// Bulk density of the flowing material, kg/m³ (default 1500, dry glass beads or sand
     /// at rest); it enters only the peak pressure ρ|u|² of `peak-pressure.asc`, in kPa as
     /// AvaFrame's `ppr` (whose snow default is 200 kg/m³). The flow itself does not depend on it.
@@ -523,6 +534,23 @@ impl LoadedScene {
             .map_err(|e| format!("the resolved scene cannot be written as RON: {e}"))
     }
 
+    /// The CRS of the run's output grids (`scene::crs`): the scene's `crs`, else the bed
+    /// raster's; none for RPθ, whose grids are in the reference plane's coordinates.
+    pub fn output_crs(&self) -> Result<Option<crs::Crs>, SceneError> {
+        if !matches!(self.scene.model, Model::Topography { .. }) {
+            return Ok(None);
+        }
+        if let Some(c) = &self.scene.crs {
+            return crs::Crs::parse(c)
+                .map(Some)
+                .map_err(|e| self.error_at("crs", e));
+        }
+        match &self.scene.bed {
+            Bed::Raster(p) | Bed::RasterExtended(p) => Ok(self.raster(p)?.crs),
+            _ => Ok(None),
+        }
+    }
+
     /// Reads and parses a scene file.
     pub fn load(path: &Path) -> Result<LoadedScene, SceneError> {
         let file = path.display().to_string();
@@ -735,6 +763,11 @@ impl LoadedScene {
                 "gravity",
                 format!("expected gravity > 0, found {}", s.gravity),
             ));
+        }
+        if let Some(c) = &s.crs
+            && let Err(e) = crs::Crs::parse(c)
+        {
+            return Err(self.error_at("crs", e));
         }
         if !(s.density > 0.0 && s.density.is_finite()) {
             return Err(self.error_at(

@@ -23,6 +23,8 @@ pub struct Raster {
     /// Row-major from the *southern* row: value(i, j) = values[j * ncols + i], j = 0 at the
     /// smallest y. No-data cells are `None`.
     pub values: Vec<Option<f64>>,
+    /// Its CRS: a GeoTIFF's EPSG GeoKeys, or the `.prj` beside an ESRI grid (`scene::crs`).
+    pub crs: Option<super::crs::Crs>,
 }
 
 /// An error in a raster file.
@@ -62,7 +64,12 @@ impl Raster {
             line: 0,
             message: format!("cannot read the raster: {e}"),
         })?;
-        Self::parse(&text, &file)
+        let mut r = Self::parse(&text, &file)?;
+        // A `.prj` beside the grid (GDAL's and ArcGIS's convention) gives its CRS.
+        if let Ok(prj) = std::fs::read_to_string(path.with_extension("prj")) {
+            r.crs = Some(super::crs::Crs::from_prj(&prj));
+        }
+        Ok(r)
     }
 
     /// Parses raster text; `file` names it in errors.
@@ -192,6 +199,7 @@ impl Raster {
         }
         rows.reverse();
         Ok(Raster {
+            crs: None,
             file: file.to_string(),
             ncols,
             nrows,
