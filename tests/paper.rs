@@ -474,7 +474,7 @@ fn test8_general_model_moves_at_1_79_s_and_curvature_slows_its_front() {
     let mut with = solver("test8-gray99-general.ron", &[]);
     let mut without = solver("test8-gray99-general.ron", &["curvature=false"]);
     let mut peak = 0.0f64;
-    let mut step_to = |s: &mut Solver, t: f64, peak: &mut f64| {
+    let step_to = |s: &mut Solver, t: f64, peak: &mut f64| {
         while s.time() < t {
             s.step(t - s.time()).unwrap();
             *peak = peak.max(Diagnostics::of(s, 1e-6).kinetic_energy);
