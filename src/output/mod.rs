@@ -7,6 +7,7 @@ pub mod asc;
 pub mod checkpoint;
 #[cfg(feature = "gui")]
 pub mod clip;
+pub mod colormap;
 pub mod peaks;
 pub mod record;
 pub mod vtk;

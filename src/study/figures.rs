@@ -167,21 +167,11 @@ where
     Ok(())
 }
 
-/// A colour from white-ish blue (0) to dark red (1).
+/// The colour of `f` in [0, 1] on the sequential map the visualiser draws thickness and
+/// speed with (viridis, `output::colormap`).
 fn heat(f: f64) -> RGBColor {
-    let stops = [
-        (0.0, (230.0, 240.0, 255.0)),
-        (0.25, (100.0, 170.0, 230.0)),
-        (0.5, (40.0, 160.0, 90.0)),
-        (0.75, (240.0, 200.0, 40.0)),
-        (1.0, (180.0, 20.0, 20.0)),
-    ];
-    let f = f.clamp(0.0, 1.0);
-    let k = stops.iter().position(|s| s.0 >= f).unwrap_or(4).max(1);
-    let (a, b) = (stops[k - 1], stops[k]);
-    let w = (f - a.0) / (b.0 - a.0);
-    let mix = |p: f64, q: f64| (p + w * (q - p)) as u8;
-    RGBColor(mix(a.1.0, b.1.0), mix(a.1.1, b.1.1), mix(a.1.2, b.1.2))
+    let [r, g, b] = crate::output::colormap::sequential(f);
+    RGBColor(r, g, b)
 }
 
 /// Writes `stem.png` and `stem.svg` of a map (blocks of cells averaged to at most 240 × 160).
