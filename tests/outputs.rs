@@ -564,6 +564,10 @@ fn resume_from_a_checkpoint_gives_the_same_files_byte_for_byte() {
             "{}",
             e.message
         );
+        assert!(
+            extended.join("done").exists(),
+            "a refused resume leaves the run whole"
+        );
         resume(&extended, Some(l2.scene.t_end), true).unwrap();
         let mut names: Vec<String> = std::fs::read_dir(&whole)
             .unwrap()

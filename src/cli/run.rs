@@ -262,6 +262,21 @@ pub fn resume(dir: &Path, until: Option<f64>, quiet: bool) -> Result<RunSummary,
             .and_then(|v| v.parse::<f64>().ok())
             .ok_or_else(|| bad(key))
     };
+    // A finished run is continued only to a later time, refused before anything in `dir`
+    // is touched.
+    let until = match until {
+        Some(t) => t,
+        None => num("until")?,
+    };
+    let t0 = c.array("scalars").map_err(|_| bad("scalars"))?;
+    let t0 = *t0.first().ok_or_else(|| bad("scalars"))?;
+    if until <= t0 {
+        return Err(CliError::input(format!(
+            "{}: the checkpoint is at t = {t0} s, the end of this run: give --until a later \
+             time to continue it",
+            dir.display()
+        )));
+    }
     let scene = PathBuf::from(c.get("scene").ok_or_else(|| bad("scene"))?);
     let set: Vec<String> = c.all("set").into_iter().map(str::to_string).collect();
     let formats = Format::parse_list(c.get("formats").ok_or_else(|| bad("formats"))?)
@@ -271,10 +286,7 @@ pub fn resume(dir: &Path, until: Option<f64>, quiet: bool) -> Result<RunSummary,
     let opts = RunOptions {
         scene: scene.clone(),
         set: set.clone(),
-        until: Some(match until {
-            Some(t) => t,
-            None => num("until")?,
-        }),
+        until: Some(until),
         out: Some(dir.to_path_buf()),
         quiet,
         formats: Some(formats),
@@ -547,6 +559,11 @@ fn run_from(
         }
         _ => {}
     }
+    // The grids' CRS (the bed raster read again, for a general-model run on one), before
+    // any work: a failure then costs nothing.
+    let crs = loaded
+        .output_crs()
+        .map_err(|e| CliError::input(e.to_string()))?;
     // What runs, written out first (`LoadedScene::resolved`): the folder alone reruns it.
     let text = loaded
         .resolved(t_end, &formats, &rules)
@@ -605,13 +622,6 @@ fn run_from(
     let cells = solver.grid.cells();
     let mut last_good = LastGood::of(&solver);
     let mut reason = StopReason::EndTime;
-    if from.is_some() && t_end <= t0 {
-        return Err(CliError::input(format!(
-            "{}: the checkpoint is at t = {t0} s, the end of this run: give --until a later \
-             time to continue it",
-            out.display()
-        )));
-    }
     // Checkpoints (`CHECKPOINT`): at every output time but the last, every `every` seconds
     // of wall time between them (at the end of a step that is not an output time, so that
     // the run continues from it exactly as it would have), and at the end.
@@ -766,9 +776,6 @@ fn run_from(
     if let Some(p) = &peaks {
         let mut fields = p.fields().to_vec();
         fields.push((peaks::DEPOSIT, &solver.state.h));
-        let crs = loaded
-            .output_crs()
-            .map_err(|e| CliError::input(e.to_string()))?;
         peaks::write_grids(&solver.grid, &out, &fields, tif_grids, crs.as_ref())
             .map_err(CliError::failure)?;
     }

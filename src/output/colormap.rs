@@ -38,26 +38,18 @@ mod tests {
         // (to 2 units of the byte: colorous interpolates its own samples). The visualiser's
         // old table, 9 uneven samples spread evenly, gave viridis(0.6) at 0.75.
         let close = |a: [u8; 3], b: [u8; 3]| a.iter().zip(b).all(|(&x, y)| x.abs_diff(y) <= 2);
-        assert!(
-            close(sequential(0.0), [0x44, 0x01, 0x54]),
-            "{:?}",
-            sequential(0.0)
-        );
-        assert!(
-            close(sequential(0.5), [0x21, 0x91, 0x8c]),
-            "{:?}",
-            sequential(0.5)
-        );
-        assert!(
-            close(sequential(1.0), [0xfd, 0xe7, 0x25]),
-            "{:?}",
-            sequential(1.0)
-        );
-        assert!(
-            close(sequential(0.75), [0x5e, 0xc9, 0x62]),
-            "{:?}",
-            sequential(0.75)
-        );
+        for (t, rgb) in [
+            (0.0, [0x44, 0x01, 0x54]),
+            (0.5, [0x21, 0x91, 0x8c]),
+            (0.75, [0x5e, 0xc9, 0x62]),
+            (1.0, [0xfd, 0xe7, 0x25]),
+        ] {
+            assert!(
+                close(sequential(t), rgb),
+                "viridis({t}): {:?}",
+                sequential(t)
+            );
+        }
         assert_eq!(sequential(f64::NAN), sequential(0.0));
         assert_eq!(sequential(2.0), sequential(1.0));
         let (lo, mid, hi) = (diverging(0.0), diverging(0.5), diverging(1.0));

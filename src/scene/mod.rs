@@ -65,8 +65,7 @@ pub struct Scene {
     /// which has no centred form (`Scene::rest`).
     #[serde(
         default,
-        deserialize_with = "given",
-        serialize_with = "plain",
+        with = "plain_option",
         skip_serializing_if = "Option::is_none"
     )]
     pub rest_criterion: Option<RestCriterion>,
@@ -86,8 +85,7 @@ pub struct Scene {
     /// model's output grids (default none).
     #[serde(
         default,
-        deserialize_with = "given",
-        serialize_with = "plain",
+        with = "plain_option",
         skip_serializing_if = "Option::is_none"
     )]
     pub crs: Option<String>,
@@ -167,18 +165,22 @@ pub enum Format {
 }
 
 /// An optional field written as its plain value (`rest_criterion: Centred`, not
-/// `Some(Centred)`); absent, it is None.
-fn given<'de, D: serde::Deserializer<'de>, T: Deserialize<'de>>(
-    d: D,
-) -> Result<Option<T>, D::Error> {
-    T::deserialize(d).map(Some)
-}
+/// `Some(Centred)`); absent, it is None (with `#[serde(default, with = "plain_option",
+/// skip_serializing_if = "Option::is_none")]`).
+mod plain_option {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-/// The other half of `given` (None is skipped: `skip_serializing_if`).
-fn plain<S: serde::Serializer, T: Serialize>(v: &Option<T>, s: S) -> Result<S::Ok, S::Error> {
-    match v {
-        Some(t) => t.serialize(s),
-        None => s.serialize_none(),
+    pub fn deserialize<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+        d: D,
+    ) -> Result<Option<T>, D::Error> {
+        T::deserialize(d).map(Some)
+    }
+
+    pub fn serialize<S: Serializer, T: Serialize>(v: &Option<T>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(t) => t.serialize(s),
+            None => s.serialize_none(),
+        }
     }
 }
 
