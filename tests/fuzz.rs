@@ -10,10 +10,35 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use common::{assert_exact_rest, scene_path, solver_from};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, RngSeed, TestRunner};
 use repose::scene::LoadedScene;
 use repose::scene::expr::Expr;
 use repose::scene::raster::Raster;
+
+/// The runner of the cases `cargo test` runs: a fixed seed, so a failure in CI is the same
+/// failure on the next machine (`PROPTEST_RNG_SEED=n` picks another).
+fn ci_runner(cases: u32) -> TestRunner {
+    let rng_seed = match std::env::var("PROPTEST_RNG_SEED") {
+        Ok(_) => Config::default().rng_seed,
+        Err(_) => RngSeed::Fixed(0x5eed_2026),
+    };
+    TestRunner::new(Config {
+        cases,
+        failure_persistence: None,
+        rng_seed,
+        ..Config::default()
+    })
+}
+
+/// The runner of the `--ignored` long runs: a fresh random seed each time, to find what the
+/// fixed one does not (the failing case is printed; add it to the test that missed it).
+fn long_runner(cases: u32) -> TestRunner {
+    TestRunner::new(Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    })
+}
 
 const SCENES: [&str; 6] = [
     "teaching-rear-threshold.ron",
@@ -141,16 +166,11 @@ fn check_scene(text: &str) -> Result<(), TestCaseError> {
     }
 }
 
-fn scenes(cases: u32) {
+fn scenes(mut runner: TestRunner) {
     let texts: Vec<String> = SCENES
         .iter()
         .map(|n| std::fs::read_to_string(scene_path(n)).unwrap())
         .collect();
-    let mut runner = TestRunner::new(Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    });
     runner
         .run(
             &(0..texts.len(), prop::collection::vec(mutation(), 1..4)),
@@ -161,13 +181,13 @@ fn scenes(cases: u32) {
 
 #[test]
 fn mutated_scene_files_give_clear_errors() {
-    scenes(1500);
+    scenes(ci_runner(1500));
 }
 
 #[test]
 #[ignore]
 fn mutated_scene_files_give_clear_errors_long() {
-    scenes(150_000);
+    scenes(long_runner(150_000));
 }
 
 const TOKENS: [&str; 30] = [
@@ -175,12 +195,7 @@ const TOKENS: [&str; 30] = [
     "min", ",", "<", "==", "pi", "sqrt", "abs", " ", "rad", "if", "exp", "tan", "!", ".",
 ];
 
-fn formulas(cases: u32) {
-    let mut runner = TestRunner::new(Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    });
+fn formulas(mut runner: TestRunner) {
     runner
         .run(&prop::collection::vec(0..TOKENS.len(), 0..40), |toks| {
             let src: String = toks.iter().map(|&t| TOKENS[t]).collect();
@@ -205,7 +220,7 @@ fn formulas(cases: u32) {
 
 #[test]
 fn random_formulas_parse_or_fail_with_a_column() {
-    formulas(3000);
+    formulas(ci_runner(3000));
     // Nesting and length that would overflow a recursive parser's stack.
     for src in [
         "(".repeat(100_000) + "1",
@@ -228,7 +243,7 @@ fn random_formulas_parse_or_fail_with_a_column() {
 #[test]
 #[ignore]
 fn random_formulas_parse_or_fail_with_a_column_long() {
-    formulas(300_000);
+    formulas(long_runner(300_000));
 }
 
 const RASTER: &str = "ncols 4\nnrows 3\nxllcorner 0.0\nyllcorner 10.0\ncellsize 0.5\nNODATA_value -9999\n1 2 3 4\n5 -9999 7 8\n9 10 11 12\n";
@@ -248,12 +263,7 @@ const RASTER_PIECES: [&str; 12] = [
     "4",
 ];
 
-fn rasters(cases: u32) {
-    let mut runner = TestRunner::new(Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    });
+fn rasters(mut runner: TestRunner) {
     let m = prop_oneof![
         (any::<usize>(), 1..8usize).prop_map(|(a, n)| Mutation::Delete(a, n)),
         (any::<usize>(), 0..RASTER_PIECES.len()).prop_map(|(a, p)| Mutation::Insert(a, p)),
@@ -295,13 +305,13 @@ fn rasters(cases: u32) {
 
 #[test]
 fn mutated_rasters_give_clear_errors() {
-    rasters(2000);
+    rasters(ci_runner(2000));
 }
 
 #[test]
 #[ignore]
 fn mutated_rasters_give_clear_errors_long() {
-    rasters(200_000);
+    rasters(long_runner(200_000));
 }
 
 /// A real run's checkpoint and `.vti` (the teaching pile on 200 cells to 0.05 s).
@@ -343,18 +353,13 @@ enum Damage {
 /// A checkpoint cut short, with one byte changed or with bytes inserted is refused with an
 /// error (its checksum), never read as a state and never a panic; the `.vti` reader, given
 /// the same damage, returns an error or arrays and never panics.
-fn damaged_files(cases: u32) {
+fn damaged_files(mut runner: TestRunner) {
     use repose::output::checkpoint::Checkpoint;
     let (ck, vti) = run_files();
     assert!(
         Checkpoint::parse(&ck).is_ok(),
         "the undamaged checkpoint reads"
     );
-    let mut runner = TestRunner::new(Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    });
     let damage = prop_oneof![
         any::<usize>().prop_map(Damage::Cut),
         (any::<usize>(), 1..=255u8).prop_map(|(a, x)| Damage::Flip(a, x)),
@@ -399,15 +404,45 @@ fn damaged_files(cases: u32) {
         .unwrap();
 }
 
+/// Every single-byte change of a `.vti` to one of the characters its reader looks for, and
+/// every cut, returns arrays or an error, never a panic (CI once found a flipped `>` that
+/// made the reader slice backwards; this covers that whole family, not one seed's draw).
+#[test]
+fn vti_reader_survives_every_cut_and_every_structural_byte() {
+    let (_, vti) = run_files();
+    let bytes = vti.as_bytes();
+    let read = |b: &[u8]| {
+        let text = String::from_utf8_lossy(b).into_owned();
+        catch_unwind(|| repose::output::vtk::read_arrays(&text)).is_ok()
+    };
+    for a in 0..=bytes.len() {
+        assert!(
+            read(&bytes[..a]),
+            "the .vti reader panicked cut at byte {a}"
+        );
+    }
+    for a in 0..bytes.len() {
+        for &c in b"<>\"=/ A\n" {
+            let mut b = bytes.to_vec();
+            b[a] = c;
+            assert!(
+                read(&b),
+                "the .vti reader panicked with {:?} at byte {a}",
+                c as char
+            );
+        }
+    }
+}
+
 #[test]
 fn damaged_checkpoints_are_refused_and_vti_reading_never_panics() {
-    damaged_files(1500);
+    damaged_files(ci_runner(1500));
 }
 
 #[test]
 #[ignore]
 fn damaged_checkpoints_are_refused_and_vti_reading_never_panics_long() {
-    damaged_files(100_000);
+    damaged_files(long_runner(100_000));
 }
 
 /// A 1D mound on a plane of slope θ with δ0 a few degrees above its steepest Cartesian
@@ -433,11 +468,7 @@ fn mound(theta: f64, amplitude: f64, radius: f64, order: u8, margin: f64) -> (St
 
 #[test]
 fn random_piles_below_their_threshold_stay_at_rest_bit_for_bit() {
-    let mut runner = TestRunner::new(Config {
-        cases: 48,
-        failure_persistence: None,
-        ..Config::default()
-    });
+    let mut runner = ci_runner(48);
     runner
         .run(
             &(0.0..50.0f64, 0.01..0.2f64, 1.0..3.0f64, 1..=2u8),
@@ -453,11 +484,7 @@ fn random_piles_below_their_threshold_stay_at_rest_bit_for_bit() {
 
 #[test]
 fn random_runs_keep_h_non_negative_and_conserve_mass() {
-    let mut runner = TestRunner::new(Config {
-        cases: 48,
-        failure_persistence: None,
-        ..Config::default()
-    });
+    let mut runner = ci_runner(48);
     runner
         .run(
             &(
@@ -484,15 +511,10 @@ fn random_runs_keep_h_non_negative_and_conserve_mass() {
         .unwrap();
 }
 
-fn geotiffs(cases: u32) {
+fn geotiffs(mut runner: TestRunner) {
     let values: Vec<f64> = (0..20).map(|k| k as f64 * 0.5 - 3.0).collect();
     let base = repose::scene::geotiff::encode(5, 4, 100.0, 200.0, 2.0, 2.0, &values, -9999.0, None)
         .unwrap();
-    let mut runner = TestRunner::new(Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    });
     let edit = (any::<usize>(), any::<u8>(), 0..3u8);
     runner
         .run(&prop::collection::vec(edit, 1..6), |edits| {
@@ -523,11 +545,11 @@ fn geotiffs(cases: u32) {
 
 #[test]
 fn mutated_geotiffs_give_clear_errors() {
-    geotiffs(2000);
+    geotiffs(ci_runner(2000));
 }
 
 #[test]
 #[ignore]
 fn mutated_geotiffs_give_clear_errors_long() {
-    geotiffs(200_000);
+    geotiffs(long_runner(200_000));
 }

@@ -250,7 +250,13 @@ pub fn read_arrays(text: &str) -> Result<Vec<(String, Vec<f64>)>, String> {
             .and_then(|t| t.split('"').next())
             .unwrap_or("")
             .to_string();
-        let close = rest.find("</DataArray>").ok_or("missing </DataArray>")?;
+        // The closing tag is sought after the opening one: a damaged '>' must not make the
+        // body's slice run backwards.
+        let close = open_end
+            + 1
+            + rest[open_end + 1..]
+                .find("</DataArray>")
+                .ok_or("missing </DataArray>")?;
         let bytes = unbase64(&rest[open_end + 1..close]).ok_or("bad base64")?;
         if bytes.len() < 8 {
             return Err(format!("{name}: no byte count"));
