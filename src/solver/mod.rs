@@ -31,6 +31,7 @@ pub mod flux;
 pub mod general;
 pub mod grid;
 mod heun;
+pub(crate) mod hold;
 pub mod model;
 pub mod params;
 pub mod rp;

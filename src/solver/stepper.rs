@@ -409,8 +409,29 @@ impl Solver {
         source::poured_until(&self.sources, self.state.t)
     }
 
-    /// Advances by one time step of at most `dt_cap`; returns the step taken. With sources,
-    /// the flow step is followed by the pour over the same interval (`solver::source`).
+    /// Advances by one time step of at most `dt_cap`; returns the step taken. A step is, in
+    /// order (`flow_step`, then the pour):
+    ///
+    /// 1. **CFL.** Δt = CFL / a_max, a_max = max_k((|U| + c)/ΔX̂ + (|V| + c)/ΔY) of the state
+    ///    as the last step left it (`Model::wave_bound` at the start), capped by `dt_cap`;
+    ///    refused below `dt_floor` ([`SolverError::TimeStepCollapse`]). Nothing wet: time
+    ///    passes and nothing else happens.
+    /// 2. **Companion run.** Where Table 1's |U|max is read from the run without correction
+    ///    (`SpeedMax::Uncorrected`, `UncorrectedPeak`), the NC companion is advanced to this
+    ///    run's time and gives |U|max for both stages; otherwise each stage uses the largest
+    ///    speed at its start.
+    /// 3. **Stage 1.** The model's stage from the state into `stage1`: faces (reconstruction,
+    ///    flux, the hold of faces between cells at rest, `solver::hold`), then each cell's
+    ///    update and friction projection (`Family::stage`).
+    /// 4. **Order 2: stage 2 and Heun.** The same stage from `stage1` into `stage2`, then the
+    ///    average of the initial state and `stage2`, cells that friction held at both stages
+    ///    ending at rest (`solver::heun`).
+    /// 5. **Halving.** A stage that would make a thickness negative beyond round-off is
+    ///    redone with Δt/2 (up to 40 times, then [`SolverError::Positivity`]).
+    /// 6. **Finish.** The state is checked finite; the outflow through open sides, the wave
+    ///    bound of the next step, the step count and Δt are kept.
+    /// 7. **Sources.** The volume the sources pour over [t, t + Δt] is added
+    ///    (`solver::source`); on a dry bed the step is the pour's own CFL step.
     pub fn step(&mut self, dt_cap: f64) -> Result<f64, SolverError> {
         if self.sources.is_empty() {
             return self.flow_step(dt_cap);

@@ -18,6 +18,24 @@
 //! vectorised: this changes no result, since vector square roots and divisions are
 //! correctly rounded like scalar ones and no operation is fused.
 //!
+//! # Index convention
+//!
+//! ```text
+//!              ghosts │          cells of row j           │ ghosts
+//!   padded p:   0   1 │  2     3     …     nx     nx + 1  │ nx + 2  nx + 3
+//!   column i:  −2  −1 │  0     1     …   nx − 2   nx − 1  │  nx     nx + 1     (i = p − G)
+//!   X face f:         0     1     2    …        nx − 1     nx
+//!
+//!   X face f lies between columns f − 1 and f (padded f + 1 and f + 2): cell i has its
+//!   low face i and its high face i + 1 (faces 0..=nx of a row).
+//!   Y face (fj, i) lies between rows fj − 1 and fj in column i (fj in 0..=ny): row j has
+//!   the Y faces (j, ·) below it and (j + 1, ·) above it, `yf[0]` and `yf[1]` of its update.
+//!   Rows j − 2..=j + 2 sit in the ring at `slot(r)`; rows beyond the domain are mapped
+//!   through its Y sides (`grid::map`) as columns beyond it are through its X sides.
+//!   A face's low side is L and its high side R; at second order the stencil of a face is
+//!   (LL, L, R, RR), the outer cells reaching the ghosts.
+//! ```
+//!
 //! Also here, shared by the models' row buffers: [`Span`] (a range of columns),
 //! [`pad_row`] (a row with `G` ghost cells a side mapped through the X boundaries) and
 //! [`RowOut`] (a band's or a row's slices of the stage's outputs).

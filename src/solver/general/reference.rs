@@ -16,6 +16,7 @@ use crate::physics::topography::{curvature_acceleration, pressure_factor};
 use crate::solver::H_DRY;
 use crate::solver::flux::{Side, hydrostatic_hll, minmod};
 use crate::solver::grid::{Boundary, map};
+use crate::solver::hold::{self, Cone, FaceSlope, Wall};
 use crate::solver::stage::{Out, Stats};
 use crate::solver::sweep::{Span, rest_outside, wet_span};
 
@@ -243,8 +244,8 @@ impl Kernel<'_> {
         let inv_ad = inv_d / alpha;
         if cl.at_rest() && cr.at_rest() {
             // A wall holds unless its ghost's bed rises (continued beyond an upslope wall).
-            let rises = wall && cl.b != cr.b;
-            let held = (wall && !rises) || {
+            let side = Wall::of(wall, cl.b != cr.b);
+            let held = {
                 let (el, hl) = self.tangential::<TWO_D>(along_x, i, j);
                 let (i2, j2) = if along_x { (i + 1, j) } else { (i, j + 1) };
                 let (er, hr) = self.tangential::<TWO_D>(along_x, i2, j2);
@@ -256,27 +257,22 @@ impl Kernel<'_> {
                 let jac = 1.0
                     - j_part(paper, s_at, (sn(&cl), cl.h), (sn(&cr), cr.h)) * inv_d
                     - 0.5 * (hl + hr);
-                let mu = self
-                    .stage
-                    .coulomb_mu
-                    .unwrap_or_else(|| self.stage.ph.friction.mu_start(0.5 * (cl.h + cr.h)));
-                let corr = self.stage.ph.rule().factor(&Local {
-                    j: jac,
-                    j_b: 1.0,
-                    slope,
-                    mu,
-                    speed: 0.0,
-                    speed_max: self.stage.speed_max,
-                });
-                let (g, inv_dt) = (self.stage.grid, 0.0);
+                let cone = Cone::at(&self.stage, 0.5 * (cl.h + cr.h));
+                let g = self.stage.grid;
                 let inv_dt = if !TWO_D {
-                    inv_dt
+                    0.0
                 } else if along_x {
                     1.0 / g.dy
                 } else {
                     1.0 / g.dx
                 };
-                slope <= mu * corr + round_off_allowance(cl.eta(), cr.eta(), inv_d, inv_dt)
+                let face = FaceSlope {
+                    slope,
+                    j: jac,
+                    j_b: 1.0,
+                };
+                let allowance = round_off_allowance(cl.eta(), cr.eta(), inv_d, inv_dt);
+                hold::curved_face_held(&cone, side, face, allowance)
             };
             if held {
                 return ([0.0; 6], 0.0);

@@ -24,6 +24,7 @@ use crate::physics::topography::{Topography, curvature_acceleration, pressure_fa
 use crate::solver::H_DRY;
 use crate::solver::flux::{Side, hydrostatic_hll, minmod};
 use crate::solver::grid::{Boundaries, Boundary, Grid, map};
+use crate::solver::hold::{self, Cone, FaceSlope, Wall};
 use crate::solver::stage::{NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs, Stage, Stats};
 use crate::solver::sweep::{G, RING, RowOut, Rows, Span, pad_row, slot, wet_span};
 
@@ -517,13 +518,15 @@ impl Kernel<'_> {
     }
 
     /// Whether the face between padded cells `pl` of row `l` and `pr` of row `r` (both at
-    /// rest) is held: `reference::Kernel::face`'s static test. `(m, p)` are the rows (X faces:
+    /// rest), a domain side `wall` or not, is held: `reference::Kernel::face`'s static test
+    /// (`hold::curved_face_held`). `(m, p)` are the rows (X faces:
     /// below and above) or the row (Y faces) that give the tangential differences.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn held_face<const TWO_D: bool>(
         &self,
         k: &Consts,
+        wall: Wall,
         along_x: bool,
         (l, pl): (&GRow<'_>, usize),
         (r, pr): (&GRow<'_>, usize),
@@ -555,18 +558,7 @@ impl Kernel<'_> {
         let s_at = 0.5 * (sn.0 + sn.1);
         let jac =
             1.0 - j_part(k.paper, s_at, (sn.0, l.h[pl]), (sn.1, r.h[pr])) * inv_d - 0.5 * (hl + hr);
-        let mu = self
-            .stage
-            .coulomb_mu
-            .unwrap_or_else(|| self.stage.ph.friction.mu_start(0.5 * (l.h[pl] + r.h[pr])));
-        let corr = k.rule.factor(&Local {
-            j: jac,
-            j_b: 1.0,
-            slope,
-            mu,
-            speed: 0.0,
-            speed_max: k.speed_max,
-        });
+        let cone = Cone::at(&self.stage, 0.5 * (l.h[pl] + r.h[pr]));
         let inv_dt = if !TWO_D {
             0.0
         } else if along_x {
@@ -574,7 +566,13 @@ impl Kernel<'_> {
         } else {
             k.inv_dx
         };
-        slope <= mu * corr + round_off_allowance(l.eta[pl], r.eta[pr], inv_d, inv_dt)
+        let face = FaceSlope {
+            slope,
+            j: jac,
+            j_b: 1.0,
+        };
+        let allowance = round_off_allowance(l.eta[pl], r.eta[pr], inv_d, inv_dt);
+        hold::curved_face_held(&cone, wall, face, allowance)
     }
 
     /// The X faces of row `j` touching `cells` (faces cells.lo..=cells.hi), held faces
@@ -627,10 +625,8 @@ impl Kernel<'_> {
             let wall = (f == 0 && self.stage.bc.x_min == Boundary::Wall)
                 || (f == nx && self.stage.bc.x_max == Boundary::Wall);
             // A wall holds unless its ghost's bed rises (continued beyond an upslope wall).
-            let rises = wall && row.b[pl] != row.b[pr];
-            if (wall && !rises)
-                || self.held_face::<TWO_D>(k, true, (row, pl), (row, pr), &tangential)
-            {
+            let side = Wall::of(wall, row.b[pl] != row.b[pr]);
+            if self.held_face::<TWO_D>(k, side, true, (row, pl), (row, pr), &tangential) {
                 out.clear(f);
             }
         }
@@ -696,8 +692,8 @@ impl Kernel<'_> {
             if !(rl.rest[p] && rr.rest[p]) || (rl.h[p] <= 0.0 && rr.h[p] <= 0.0) {
                 continue;
             }
-            let rises = wall && rl.b[p] != rr.b[p];
-            if (wall && !rises) || self.held_face::<true>(k, false, (rl, p), (rr, p), &tangential) {
+            let side = Wall::of(wall, rl.b[p] != rr.b[p]);
+            if self.held_face::<true>(k, side, false, (rl, p), (rr, p), &tangential) {
                 out.clear(i);
             }
         }

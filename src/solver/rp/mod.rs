@@ -29,7 +29,8 @@
 //! Cells k of size ΔX̂ × ΔY hold H_k, (HU)_k, (HV)_k and B̃_k. For every face f between a
 //! left cell L and a right cell R (in the face's normal direction, of spacing d = ΔX̂ or ΔY):
 //!
-//! 1. **Static hold.** If both cells are at rest (momentum exactly zero), the face is
+//! 1. **Static hold** (`solver::hold`, one pure function for X and Y faces and both models).
+//!    If both cells are at rest (momentum exactly zero), the face is
 //!    *held* when the discrete driving slope across it is inside the friction cone:
 //!    |S_f| ≤ μ_start(h̄_f) · C_f, with, for an X face,
 //!    S_f = (tanθ + (ζ_R − ζ_L)/ΔX̂, ½(∂Yζ_L + ∂Yζ_R)), J_f = 1 − sinθ (ζ_R − ζ_L)/ΔX,
@@ -222,13 +223,12 @@
 
 mod sweep;
 
-use crate::physics::correction::Local;
 use crate::solver::H_DRY;
 use crate::solver::family::Family;
 use crate::solver::grid::Grid;
 use crate::solver::heun::{self, CellBound};
 use crate::solver::params::Physics;
-use crate::solver::stage::{Out, ROUND_OFF, Stage, Stats};
+use crate::solver::stage::{Out, Stage, Stats};
 use crate::solver::state::State;
 use crate::solver::sweep::{self as driver, Band, Cache};
 
@@ -390,67 +390,6 @@ impl Consts {
             tan_dxh: p.tan * dxh,
         }
     }
-}
-
-impl Kernel<'_> {
-    /// Whether a face between two cells at rest is held (see module docs): its driving
-    /// slope (s_n, s_t) within the friction cone μ C_f, up to the round-off of the slope's
-    /// own computation (`ROUND_OFF` × `scale`, the sum of the magnitudes it is computed
-    /// from). At a shoreline, one side dry with its bed not below the other side's free
-    /// surface continued along a level surface (s_n ≤ 0 with the low side dry, s_n ≥ 0 with
-    /// the high side dry), nothing can flow across, and the wet cell's own surface decides,
-    /// as in the continuum: `far` = (the normal slope of the wet cell's face on its far side,
-    /// the wet cell's own tangential slope, whether that far face is a shoreline too, which
-    /// holds it whatever the friction). A lake's shoreline is then held; a thin layer on a slope steeper than its
-    /// friction is not, and slides.
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn held(
-        &self,
-        hl: f64,
-        hr: f64,
-        s_n: f64,
-        s_t: f64,
-        j: f64,
-        j_b: f64,
-        scale: f64,
-        far: impl Fn() -> Far,
-    ) -> bool {
-        let mu = self
-            .stage
-            .coulomb_mu
-            .unwrap_or_else(|| self.stage.ph.friction.mu_start(0.5 * (hl + hr)));
-        let within = |s_n: f64, s_t: f64, j: f64, j_b: f64| {
-            let slope = norm(s_n, s_t);
-            let c = self.stage.ph.rule().factor(&Local {
-                j,
-                j_b,
-                slope,
-                mu,
-                speed: 0.0,
-                speed_max: self.stage.speed_max,
-            });
-            slope <= mu * c + ROUND_OFF * scale
-        };
-        if within(s_n, s_t, j, j_b) {
-            return true;
-        }
-        let shore = (hl <= H_DRY && s_n <= 0.0) || (hr <= H_DRY && s_n >= 0.0);
-        shore && {
-            let f = far();
-            f.shore || within(f.s_n, f.s_t, f.j, f.j_b)
-        }
-    }
-}
-
-/// The wet cell's face on the far side of a shoreline face: its driving slope (normal, and the
-/// wet cell's own tangential), its J and J_B̃, and whether it is a shoreline too.
-pub(crate) struct Far {
-    pub s_n: f64,
-    pub s_t: f64,
-    pub j: f64,
-    pub j_b: f64,
-    pub shore: bool,
 }
 
 /// The wave-speed bound and speed of one cell, as `wave_bound` takes them.

@@ -10,12 +10,14 @@
 //! The arithmetic is that of the discrete equations of `solver::rp`, operation for
 //! operation: this file only lays them out lane by lane.
 
-use super::{Consts, Far, Kernel, norm};
+use super::{Consts, Kernel, norm};
 use crate::physics::correction::{Local, Rule};
 use crate::physics::readings::JFactor;
 use crate::solver::H_DRY;
 use crate::solver::flux::{Side, hydrostatic_hll, minmod};
 use crate::solver::grid::{Boundary, map};
+use crate::solver::hold::{self, Cone, Far, PlaneFace, RestStencil, Wall};
+use crate::solver::stage::ROUND_OFF;
 use crate::solver::stage::{NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs, Stage, Stats};
 use crate::solver::sweep::{G, RING, RowOut, Rows, Span, pad_row, slot, wet_span};
 
@@ -359,7 +361,7 @@ pub(crate) struct Faces {
     pub tang: Vec<f64>,
     /// The centred rest criterion only (`RestCriterion::Centred`): whether each face is
     /// held, and the half of the driving force that a held face gives its low and high
-    /// cells at rest, −½ g_n H_k S_f (`rest_terms`).
+    /// cells at rest, −½ g_n H_k S_f (`hold::rest_terms`).
     pub held: Vec<bool>,
     pub rest_low: Vec<f64>,
     pub rest_high: Vec<f64>,
@@ -395,10 +397,35 @@ impl Faces {
         self.held[from..to].fill(false);
     }
 
+    /// Face `f` lies between two cells at rest: `held` (`hold`), it exchanges nothing and,
+    /// under the `centred` criterion, keeps what it gives its cells at rest (`rest`, the
+    /// pair (to low, to high) of `hold::rest_terms`); not held, under the centred criterion
+    /// it passes no mass and gives those terms (`at_rest`); under the one-sided criterion it
+    /// keeps its flux.
+    #[inline(always)]
+    pub(crate) fn settle(
+        &mut self,
+        f: usize,
+        held: bool,
+        centred: bool,
+        rest: impl FnOnce() -> (f64, f64),
+    ) {
+        if held {
+            if centred {
+                let (lo, hi) = rest();
+                self.keep_held(f, lo, hi);
+            }
+            self.clear(f);
+        } else if centred {
+            let (lo, hi) = rest();
+            self.at_rest(f, lo, hi);
+        }
+    }
+
     /// Face `f` is held (centred rest criterion): what it gives its low and high cells at
     /// rest when one of their other faces is open.
     #[inline(always)]
-    pub(crate) fn keep_held(&mut self, f: usize, low: f64, high: f64) {
+    fn keep_held(&mut self, f: usize, low: f64, high: f64) {
         self.held[f] = true;
         self.rest_low[f] = low;
         self.rest_high[f] = high;
@@ -406,10 +433,10 @@ impl Faces {
 
     /// Face `f` lies between two cells at rest and is not held, under the centred criterion:
     /// it passes no mass (and so no tangential momentum), and gives its low and high cells
-    /// the driving force at their own thickness, `low` and `high` (`rest_terms`), instead of
+    /// the driving force at their own thickness, `low` and `high` (`hold::rest_terms`), instead of
     /// its pressure and bed terms (`solver::rp`, "No transport at zero velocity").
     #[inline(always)]
-    pub(crate) fn at_rest(&mut self, f: usize, low: f64, high: f64) {
+    fn at_rest(&mut self, f: usize, low: f64, high: f64) {
         self.mass[f] = 0.0;
         self.tang[f] = 0.0;
         self.to_low[f] = low;
@@ -418,7 +445,7 @@ impl Faces {
 
     /// Face `f` exchanges nothing (held by friction or a wall).
     #[inline(always)]
-    pub(crate) fn clear(&mut self, f: usize) {
+    fn clear(&mut self, f: usize) {
         self.mass[f] = 0.0;
         self.to_low[f] = 0.0;
         self.to_high[f] = 0.0;
@@ -436,41 +463,6 @@ impl Faces {
 pub(crate) fn surface_seen(z: f64, h: f64, zc: f64, drop: f64) -> f64 {
     let level = zc + drop;
     if h <= H_DRY && z >= level { level } else { z }
-}
-
-/// What a face between two cells at rest, of thickness `hl`, `hr` and relative surfaces
-/// `zl`, `zr`, gives each under the centred criterion: half of the driving force of the
-/// continuum at the cell's own thickness, −½ g_n H_k S_f, with the face's driving slope
-/// S_f = `tan` + (ζ_R − ζ_L)/d (`tan` = tanθ for X faces, 0 for Y faces; `inv_d` = 1/d).
-/// Across a shore (one side dry, its bed at or above the wet side's surface continued
-/// level, `drop` the level surface's fall over one cell towards R) the dry bed bounds the
-/// layer without being part of its surface: the wet cell's surface is continued with its
-/// own slope, that of its face on the far side, `far` = (L's, R's). A lake's shore then gives
-/// its cell nothing (its far slope is level), and a layer's upslope edge on a slope its
-/// whole weight, as in the continuum. The force is the cell's own H times a slope, not a
-/// pressure difference, so a thin cell beside a thick one gets an acceleration of the size
-/// of g_n S_f.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn rest_terms(
-    hl: f64,
-    hr: f64,
-    zl: f64,
-    zr: f64,
-    far: [f64; 2],
-    tan: f64,
-    drop: f64,
-    inv_d: f64,
-    half_gn: f64,
-) -> (f64, f64) {
-    let s_f = tan + (zr - zl) * inv_d;
-    let shore_r = hr <= H_DRY && zr >= zl + drop;
-    let shore_l = hl <= H_DRY && zl >= zr - drop;
-    let (sl, sr) = (
-        if shore_r { far[0] } else { s_f },
-        if shore_l { far[1] } else { s_f },
-    );
-    (-half_gn * hl * sl, -half_gn * hr * sr)
 }
 
 /// The update's buffers of a row.
@@ -679,8 +671,8 @@ impl Rows for Kernel<'_> {
             }
             // A wall holds unless B̃ rises beyond it (`continue_y_wall`): then the static
             // test decides.
-            let rises = wall && rl.b[p] != rr.b[p];
-            let held = (wall && !rises) || {
+            let side = Wall::of(wall, rl.b[p] != rr.b[p]);
+            let held = {
                 // Centred X differences of ζ (the free surface as the cell sees it,
                 // `surface_seen`) and of B̃ on both rows.
                 let dzx = |r: &Padded| {
@@ -713,35 +705,29 @@ impl Rows for Kernel<'_> {
                         shore,
                     }
                 };
-                self.held(
-                    rl.h[p],
-                    rr.h[p],
+                let face = PlaneFace {
+                    h: [rl.h[p], rr.h[p]],
                     s_n,
                     s_t,
-                    1.0 - k.sin * dz * k.inv_2dx,
-                    1.0 - k.sin * db * k.inv_2dx,
-                    scale,
-                    far,
-                )
+                    j: 1.0 - k.sin * dz * k.inv_2dx,
+                    j_b: 1.0 - k.sin * db * k.inv_2dx,
+                    allowance: ROUND_OFF * scale,
+                };
+                let cone = Cone::at(&self.stage, 0.5 * (face.h[0] + face.h[1]));
+                hold::plane_face_held(&cone, side, &face, far)
             };
             let rest = || {
-                let (l, r) = (rl.h[p], rr.h[p]);
-                let far = [
-                    (rl.z[p] - rows[slot(jl - 1)].z[p]) * k.inv_dy,
-                    (rows[slot(jr + 1)].z[p] - rr.z[p]) * k.inv_dy,
-                ];
-                rest_terms(l, r, rl.z[p], rr.z[p], far, 0.0, 0.0, k.inv_dy, 0.5 * k.gn)
+                let stencil = RestStencil {
+                    h: [rl.h[p], rr.h[p]],
+                    z: [rl.z[p], rr.z[p]],
+                    far: [
+                        (rl.z[p] - rows[slot(jl - 1)].z[p]) * k.inv_dy,
+                        (rows[slot(jr + 1)].z[p] - rr.z[p]) * k.inv_dy,
+                    ],
+                };
+                hold::rest_terms(&stencil, 0.0, 0.0, k.inv_dy, 0.5 * k.gn)
             };
-            if held {
-                if centred {
-                    let (lo, hi) = rest();
-                    out.keep_held(i, lo, hi);
-                }
-                out.clear(i);
-            } else if centred {
-                let (lo, hi) = rest();
-                out.at_rest(i, lo, hi);
-            }
+            out.settle(i, held, centred, rest);
         }
         // A wall passes no mass (a mirrored ghost gives none by symmetry, so this changes no
         // bit there; a continued one would).
@@ -821,7 +807,11 @@ impl Rows for Kernel<'_> {
             // rises beyond it (`wall_ghosts`); then the static test decides, as for any face.
             let low_wall = f == 0 && self.stage.bc.x_min == Boundary::Wall;
             let high_wall = f == nx && self.stage.bc.x_max == Boundary::Wall;
-            let held = (low_wall && !row.rises[0]) || (high_wall && !row.rises[1]) || {
+            let wall = Wall::of(
+                low_wall || high_wall,
+                if low_wall { row.rises[0] } else { row.rises[1] },
+            );
+            let held = {
                 let dz = row.z[pr] - row.z[pl];
                 let s_t = if TWO_D {
                     0.5 * (dyz(pl) + dyz(pr))
@@ -856,36 +846,30 @@ impl Rows for Kernel<'_> {
                         shore: dry <= H_DRY && if low_dry { s <= 0.0 } else { s >= 0.0 },
                     }
                 };
-                self.held(
-                    row.h[pl],
-                    row.h[pr],
-                    k.tan + dz * k.inv_dxh,
+                let face = PlaneFace {
+                    h: [row.h[pl], row.h[pr]],
+                    s_n: k.tan + dz * k.inv_dxh,
                     s_t,
-                    1.0 - k.sin * dz * k.inv_dx,
-                    1.0 - k.sin * (row.b[pr] - row.b[pl]) * k.inv_dx,
-                    scale,
-                    far,
-                )
+                    j: 1.0 - k.sin * dz * k.inv_dx,
+                    j_b: 1.0 - k.sin * (row.b[pr] - row.b[pl]) * k.inv_dx,
+                    allowance: ROUND_OFF * scale,
+                };
+                let cone = Cone::at(&self.stage, 0.5 * (face.h[0] + face.h[1]));
+                hold::plane_face_held(&cone, wall, &face, far)
             };
             let rest = || {
-                let (l, r) = (row.h[pl], row.h[pr]);
                 let (zl, zr) = (row.z[pl], row.z[pr]);
-                let far = [
-                    k.tan + (zl - row.z[pl - 1]) * k.inv_dxh,
-                    k.tan + (row.z[pr + 1] - zr) * k.inv_dxh,
-                ];
-                rest_terms(l, r, zl, zr, far, k.tan, -k.tan_dxh, k.inv_dxh, 0.5 * k.gn)
+                let stencil = RestStencil {
+                    h: [row.h[pl], row.h[pr]],
+                    z: [zl, zr],
+                    far: [
+                        k.tan + (zl - row.z[pl - 1]) * k.inv_dxh,
+                        k.tan + (row.z[pr + 1] - zr) * k.inv_dxh,
+                    ],
+                };
+                hold::rest_terms(&stencil, k.tan, -k.tan_dxh, k.inv_dxh, 0.5 * k.gn)
             };
-            if held {
-                if centred {
-                    let (lo, hi) = rest();
-                    out.keep_held(f, lo, hi);
-                }
-                out.clear(f);
-            } else if centred {
-                let (lo, hi) = rest();
-                out.at_rest(f, lo, hi);
-            }
+            out.settle(f, held, centred, rest);
         }
         // A wall passes no mass: an exactly mirrored ghost gives none by symmetry (so this
         // changes no bit there), a continued one (a rising potential) would, and so would the
@@ -938,7 +922,7 @@ impl Rows for Kernel<'_> {
         } = out;
         let (lo, hi) = (cells.lo, cells.hi);
         // ζ of the rows below and above (this row's in 1D, where they are not used).
-        let (zm, zp) = if TWO_D {
+        let (z_below, z_above) = if TWO_D {
             (&rows[slot(ji - 1)].z, &rows[slot(ji + 1)].z)
         } else {
             (&row.z, &row.z)
@@ -954,10 +938,15 @@ impl Rows for Kernel<'_> {
         fn y<const TWO_D: bool>(a: &[f64], lo: usize) -> &[f64] {
             if TWO_D { &a[lo..] } else { &[] }
         }
-        let (xl, xh, lh, hl) = if self.stage.centred {
+        let (x_to_low, x_to_high, below_to_high, above_to_low) = if self.stage.centred {
             centred_terms::<TWO_D>(lo, hi, xf, yf, centred);
-            let [xl, xh, lh, hl] = &*centred;
-            (&xl[..], &xh[..], &lh[..], &hl[..])
+            let [x_to_low, x_to_high, below_to_high, above_to_low] = &*centred;
+            (
+                &x_to_low[..],
+                &x_to_high[..],
+                &below_to_high[..],
+                &above_to_low[..],
+            )
         } else {
             (
                 &xf.to_low[lo..],
@@ -967,23 +956,23 @@ impl Rows for Kernel<'_> {
             )
         };
         let inp = CellsIn {
-            xm: &xf.mass[lo..],
-            xl,
-            xh,
-            xt: &xf.tang[lo..],
-            lm: y::<TWO_D>(&low.mass, lo),
-            lh,
-            hm: y::<TWO_D>(&high.mass, lo),
-            hl,
-            lt: y::<TWO_D>(&low.tang, lo),
-            ht: y::<TWO_D>(&high.tang, lo),
-            h0: &row.h[lo..],
-            qx0: &row.qx[lo..],
-            qy0: &row.qy[lo..],
-            z0: &row.z[lo..],
-            b0: &row.b[lo..],
-            zm: &zm[lo..],
-            zp: &zp[lo..],
+            x_mass: &xf.mass[lo..],
+            x_to_low,
+            x_to_high,
+            x_tang: &xf.tang[lo..],
+            below_mass: y::<TWO_D>(&low.mass, lo),
+            below_to_high,
+            above_mass: y::<TWO_D>(&high.mass, lo),
+            above_to_low,
+            below_tang: y::<TWO_D>(&low.tang, lo),
+            above_tang: y::<TWO_D>(&high.tang, lo),
+            h_in: &row.h[lo..],
+            qx_in: &row.qx[lo..],
+            qy_in: &row.qy[lo..],
+            z_in: &row.z[lo..],
+            b_in: &row.b[lo..],
+            z_below: &z_below[lo..],
+            z_above: &z_above[lo..],
         };
         let step = StepConsts {
             dt: self.stage.dt,
@@ -1019,23 +1008,30 @@ impl Rows for Kernel<'_> {
 /// What `update_cells` reads: one row's face contributions (X faces 0..=nx, and in 2D the
 /// Y faces below and above) and its padded cells with the ζ of the rows around it.
 struct CellsIn<'a> {
-    xm: &'a [f64],
-    xl: &'a [f64],
-    xh: &'a [f64],
-    xt: &'a [f64],
-    lm: &'a [f64],
-    lh: &'a [f64],
-    hm: &'a [f64],
-    hl: &'a [f64],
-    lt: &'a [f64],
-    ht: &'a [f64],
-    h0: &'a [f64],
-    qx0: &'a [f64],
-    qy0: &'a [f64],
-    z0: &'a [f64],
-    b0: &'a [f64],
-    zm: &'a [f64],
-    zp: &'a [f64],
+    /// X faces 0..=nx of the row (`FaceOut`): mass flux, what the low and the high cell
+    /// receive, tangential flux. Cell i reads faces i (its low face, as the high side) and
+    /// i + 1 (its high face, as the low side).
+    x_mass: &'a [f64],
+    x_to_low: &'a [f64],
+    x_to_high: &'a [f64],
+    x_tang: &'a [f64],
+    /// Y faces below the row (the row is their high side) and above it (their low side),
+    /// one per column; empty in 1D.
+    below_mass: &'a [f64],
+    below_to_high: &'a [f64],
+    above_mass: &'a [f64],
+    above_to_low: &'a [f64],
+    below_tang: &'a [f64],
+    above_tang: &'a [f64],
+    /// The row's padded input cells (padded index p = i + G): H, qx, qy, ζ, B̃.
+    h_in: &'a [f64],
+    qx_in: &'a [f64],
+    qy_in: &'a [f64],
+    z_in: &'a [f64],
+    b_in: &'a [f64],
+    /// ζ of the padded rows below and above (the centred ∂Yζ of C's slope).
+    z_below: &'a [f64],
+    z_above: &'a [f64],
 }
 
 /// The time step's constants of the update.
@@ -1051,7 +1047,7 @@ struct StepConsts {
 /// `Kernel::update`). Returns whether a cell would become negative. `NEED` says which of the
 /// wave bound and the speed are written to `wa`, `ws` (`Needs`). The outputs [H, qx, qy, J,
 /// C] come as an array: here that measured 10–20 % faster at second order than separate
-/// `&mut` parameters (the general sweep's face loop needs those: `curved_sweep::face_loop`).
+/// `&mut` parameters (the general sweep's face loop needs those: `general::sweep::face_loop`).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64), const NEED: u8>(
@@ -1066,23 +1062,23 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64), const NEED: u8
 ) -> bool {
     let nx = oh.len();
     let CellsIn {
-        xm,
-        xl,
-        xh,
-        xt,
-        lm,
-        lh,
-        hm,
-        hl,
-        lt,
-        ht,
-        h0,
-        qx0,
-        qy0,
-        z0,
-        b0,
-        zm,
-        zp,
+        x_mass,
+        x_to_low,
+        x_to_high,
+        x_tang,
+        below_mass,
+        below_to_high,
+        above_mass,
+        above_to_low,
+        below_tang,
+        above_tang,
+        h_in,
+        qx_in,
+        qy_in,
+        z_in,
+        b_in,
+        z_below,
+        z_above,
     } = *inp;
     let StepConsts {
         dt,
@@ -1094,23 +1090,28 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64), const NEED: u8
     // (an early exit keeps a loop scalar).
     let w = nx + 2 * G;
     let ny_ = if TWO_D { nx } else { 0 };
-    let (xm, xl, xh, xt) = (&xm[..nx + 1], &xl[..nx + 1], &xh[..nx + 1], &xt[..nx + 1]);
-    let (lm, lh, hm, hl, lt, ht) = (
-        &lm[..ny_],
-        &lh[..ny_],
-        &hm[..ny_],
-        &hl[..ny_],
-        &lt[..ny_],
-        &ht[..ny_],
+    let (x_mass, x_to_low, x_to_high, x_tang) = (
+        &x_mass[..nx + 1],
+        &x_to_low[..nx + 1],
+        &x_to_high[..nx + 1],
+        &x_tang[..nx + 1],
     );
-    let (h0, qx0, qy0, z0, b0, zm, zp) = (
-        &h0[..w],
-        &qx0[..w],
-        &qy0[..w],
-        &z0[..w],
-        &b0[..w],
-        &zm[..w],
-        &zp[..w],
+    let (below_mass, below_to_high, above_mass, above_to_low, below_tang, above_tang) = (
+        &below_mass[..ny_],
+        &below_to_high[..ny_],
+        &above_mass[..ny_],
+        &above_to_low[..ny_],
+        &below_tang[..ny_],
+        &above_tang[..ny_],
+    );
+    let (h_in, qx_in, qy_in, z_in, b_in, z_below, z_above) = (
+        &h_in[..w],
+        &qx_in[..w],
+        &qy_in[..w],
+        &z_in[..w],
+        &b_in[..w],
+        &z_below[..w],
+        &z_above[..w],
     );
     let oqy = if TWO_D { &mut oqy[..nx] } else { oqy };
     let (oqx, oj, oc, om, wa, ws) = (
@@ -1124,16 +1125,16 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64), const NEED: u8
     let mut negative = 0u32;
     for i in 0..nx {
         let p = i + G;
-        let mut rh = xm[i] * k.inv_dxh - xm[i + 1] * k.inv_dxh;
-        let mut rqx = xh[i] + xl[i + 1];
-        let mut rqy = xt[i] - xt[i + 1];
+        let mut rh = x_mass[i] * k.inv_dxh - x_mass[i + 1] * k.inv_dxh;
+        let mut rqx = x_to_high[i] + x_to_low[i + 1];
+        let mut rqy = x_tang[i] - x_tang[i + 1];
         if TWO_D {
             // Low face: this cell is its high side; high face: its low side.
-            rh = rh + lm[i] * k.inv_dy - hm[i] * k.inv_dy;
-            rqy = rqy + lh[i] + hl[i];
-            rqx = rqx + lt[i] - ht[i];
+            rh = rh + below_mass[i] * k.inv_dy - above_mass[i] * k.inv_dy;
+            rqy = rqy + below_to_high[i] + above_to_low[i];
+            rqx = rqx + below_tang[i] - above_tang[i];
         }
-        let (h, qx, qy) = (h0[p], qx0[p], qy0[p]);
+        let (h, qx, qy) = (h_in[p], qx_in[p], qy_in[p]);
         let hn0 = h + dt * rh;
         // Round-off below zero is zero; anything more makes the step be redone.
         let round_off = hn0 < 0.0 && hn0 > -1e-13 * h.max(1e-3);
@@ -1142,16 +1143,16 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64), const NEED: u8
         let hn = if round_off { 0.0 } else { hn0 };
         let qxs = qx + dt * rqx;
         let qys = if TWO_D { qy + dt * rqy } else { 0.0 };
-        let dzx = z0[p + 1] - z0[p - 1];
-        let dbx = b0[p + 1] - b0[p - 1];
+        let dzx = z_in[p + 1] - z_in[p - 1];
+        let dbx = b_in[p + 1] - b_in[p - 1];
         // J's difference of ζ: centred, or with `wet_side` one-sided within the material at a
         // wet/dry neighbour (2 × the half-difference, so that inv_2dx applies), the bed's
         // where both neighbours are dry.
         let dj = if wet_side {
-            match (h0[p - 1] <= H_DRY, h0[p + 1] <= H_DRY) {
+            match (h_in[p - 1] <= H_DRY, h_in[p + 1] <= H_DRY) {
                 (false, false) => dzx,
-                (false, true) => 2.0 * (z0[p] - z0[p - 1]),
-                (true, false) => 2.0 * (z0[p + 1] - z0[p]),
+                (false, true) => 2.0 * (z_in[p] - z_in[p - 1]),
+                (true, false) => 2.0 * (z_in[p + 1] - z_in[p]),
                 (true, true) => dbx,
             }
         } else {
@@ -1166,7 +1167,7 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64), const NEED: u8
         };
         let (mu, rate) = mu_of(hn, speed_old);
         let s_y = if TWO_D {
-            (zp[p] - zm[p]) * k.inv_2dy
+            (z_above[p] - z_below[p]) * k.inv_2dy
         } else {
             0.0
         };
