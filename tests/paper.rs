@@ -87,7 +87,7 @@ fn test1_delta37_rear_rests_with_j_and_climbs_with_nc() {
         d.x_max_wet, start.x_max_wet
     );
     // Margin from this code's output, not the paper (which shows the climb in Fig. 8 without
-    // a number): measured 61.16 − 61.00 = 0.16 by t = 0.1 s (README, "What the tests check").
+    // a number): measured 61.16 − 61.00 = 0.16 by t = 0.1 s (docs/tests.md, Test 1).
     assert!(
         d.x_max_wet > start.x_max_wet + 0.1,
         "RP45-NC rear should climb upslope: {}",
@@ -115,7 +115,7 @@ fn test1_delta30_both_rears_climb_nc_further() {
         rears.push(d.x_max_wet);
     }
     // Margins from this code's output (the paper's Fig. 7 gives the ordering, no numbers):
-    // measured at t = 0.25 s J 61.21, NC 61.66 (README, "What the tests check").
+    // measured at t = 0.25 s J 61.21, NC 61.66 (docs/tests.md, Test 1).
     assert!(
         rears[1] > rears[0] + 0.2,
         "NC rear {} should be well above J rear {}",
@@ -234,8 +234,7 @@ fn test5_delta37_rear_stops_with_j_and_climbs_with_nc() {
         "Test 5 centre-line rear at t = {times:?}: RP45-J {j:?}, RP45-NC {nc:?} (initial {x0})"
     );
     // Margins from this code's output (Fig. 24 gives the behaviour, no numbers): measured J
-    // 20.975 → 21.025, 21.075, 21.075 and NC 21.175, 21.325, 21.525 (README, "What the tests
-    // check"; before issue 21, J 21.275 from t = 0.1 s, NC 21.425, 21.725, 21.975).
+    // 20.975 → 21.025, 21.075, 21.075 and NC 21.175, 21.325, 21.525 (docs/tests.md, Test 5; before issue 21, J 21.275 from t = 0.1 s, NC 21.425, 21.725, 21.975).
     assert_eq!(j[1], j[2], "RP45-J rear should have stopped by t = 0.2");
     assert!(j[2] - x0 < 0.35, "RP45-J rear moved {}", j[2] - x0);
     assert!(
@@ -265,7 +264,7 @@ fn test6_delta58_j_moves_at_front_nc_at_rear() {
         );
         // The zero counts are the paper's claim (Fig. 26: only the front, or only the
         // rear, moves); the 1000 cells are a floor under this code's output (measured 20 366
-        // and 8 032 cells, README), so that a few moving cells do not pass.
+        // and 8 032 cells before issue 21, 37 076 and 10 076 since: docs/tests.md, Test 6), so that a few moving cells do not pass.
         if c == "J" {
             assert!(front > 1000 && rear == 0, "J: front {front} rear {rear}");
         } else {
@@ -316,7 +315,7 @@ fn test2_rp45_j_deposit_is_close_to_the_reference_and_nc_is_not() {
         nc.mass() + nc.outflow
     );
     // Margins from this code's output (Fig. 13 shows the deposits, no numbers): measured
-    // RP45-J 0.35 m from the reference, RP45-NC 6.5 m beyond it (README).
+    // RP45-J 0.35 m from the reference, RP45-NC 6.5 m beyond it (before issue 21; docs/tests.md, Test 2).
     assert!((fj - fr).abs() < 0.5, "RP45-J {fj} vs reference {fr}");
     assert!(fr - fnc > 5.0, "RP45-NC {fnc} vs reference {fr}");
     // The reference leaves nothing on the 45° face (δ0 = 30° < 45°).
@@ -357,7 +356,7 @@ fn test3_rear_stays_with_j_climbs_with_nc_and_j_front_is_ahead() {
          (initial 60.995); front at 6 s CURV-J {fj:.3}, CURV-NC {fnc:.3}"
     );
     // Margins from this code's output (Figs. 18, 19 give the ordering, no numbers): measured
-    // rears 61.31 (J) and 63.21 (NC), fronts at 6 s 18.17 and 25.35 (README).
+    // rears 61.31 (J) and 63.21 (NC), fronts at 6 s 18.17 and 25.35 (docs/tests.md, Test 3).
     assert!(rj - 61.0 < 0.5, "CURV-J rear climbed to {rj}");
     assert!(rnc - 61.0 > 1.5, "CURV-NC rear only at {rnc}");
     assert!(fj < fnc - 2.0, "fronts J {fj} NC {fnc}");
@@ -382,7 +381,7 @@ fn test3_rear_stays_with_j_climbs_with_nc_and_j_front_is_ahead() {
 ///
 /// A regression test, named as such: it pins what this code computes (so that a change of
 /// the stop is seen and explained), not the paper's 1.79 s, which it does not reproduce
-/// (T8.stop-coulomb-J, "not reproduced", README and docs/test8-stop.md).
+/// (T8.stop-coulomb-J, "not reproduced", docs/studies.md and docs/test8-stop.md).
 #[test]
 fn test8_rp40_stop_time_regression_paper_1_79_s_not_reproduced() {
     use repose::cli::run::{RunOptions, run_loaded};

@@ -980,7 +980,7 @@ mod sandbox {
 
     /// The rest angle of an NC flank in Cartesian terms, from the hold test of C = 1:
     /// |S| ≤ μ with S = m |J|, J = 1/(cos²θ + m sinθ cosθ) for a surface of Cartesian slope
-    /// m = dz/dx (README, "How exact rest is obtained"); the front (m > 0 here: the surface
+    /// m = dz/dx (docs/exact-rest.md); the front (m > 0 here: the surface
     /// rises towards +X) rests at tan α = μ cos²θ / (1 − μ sinθ cosθ), the rear (m < 0) at
     /// tan α = μ cos²θ / (1 + μ sinθ cosθ).
     fn nc_rest_angles(theta: f64, delta0: f64) -> (f64, f64) {

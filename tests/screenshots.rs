@@ -536,7 +536,7 @@ fn bad_record_input_fails_clearly_and_writes_nothing() {
     assert_eq!(listing(tmp.path()), ["file"]);
 }
 
-/// Screenshots of the sandbox's tools in use, for the README (not compared: run with
+/// Screenshots of the sandbox's tools in use, for docs/sandbox.md (not compared: run with
 /// `cargo test --release --test screenshots -- --ignored sandbox_tools`): the whole app with
 /// its panels after a live pour, a raised and a lowered bed, a scoop removed, a tilt, and
 /// the protractor's reading, written to `docs/screenshots/`.

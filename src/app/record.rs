@@ -55,7 +55,7 @@ pub struct Recorder {
 /// Frames a recording started with the window waits for. Without it, the teaching scene
 /// recorded from the start on lavapipe had a black 3D view in all its 6 frames (taken in
 /// the window's first 2 s); with 20 frames (about 10 s there) the view is drawn from the
-/// first frame of the clip (checked by eye, README).
+/// first frame of the clip (checked by eye, docs/rendering.md).
 pub const WARM_UP_FRAMES: u32 = 20;
 
 impl Default for Recorder {

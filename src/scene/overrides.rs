@@ -15,7 +15,7 @@
 //! | `z0` | elevation of the reference plane at X = 0, m (RPθ scenes): z = z0 + X tanθ |
 //! | `curvature` | `true` or `false`: 𝓗 in the friction's bed pressure (general-topography scenes) |
 //! | `jacobian` | `divergence` (default) or `paper`: J of the general-topography model (`physics::readings`) |
-//! | `speed_max` | `current` (default) or `uncorrected`: \|U\|max of Table 1 |
+//! | `speed_max` | `current` (default), `uncorrected` or `uncorrected-peak`: \|U\|max of Table 1 |
 //! | `j_factor` | `positive` (default), `abs` or `wetside` (RPθ): how J enters C |
 //! | `rest_criterion` | `centred` (RPθ's default) or `onesided` (the general model's only one): the discrete rest criterion beside a held face (`solver::RestCriterion`) |
 //! | `gravity`, `wet_threshold` | m/s², m |
