@@ -28,6 +28,8 @@
 #[cfg(feature = "gui")]
 pub mod app;
 pub mod cli;
+#[cfg(feature = "gpu")]
+pub mod gpu;
 pub mod output;
 pub mod physics;
 pub mod scene;
