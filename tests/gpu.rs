@@ -132,3 +132,279 @@ fn a_large_grid_is_summed_to_the_round_off_of_its_total() {
     assert!(rel(tot.h_sum) < 24.0 * EPS32);
     assert_eq!(tot.speed_max, 0.0);
 }
+
+use repose::gpu::GpuRun;
+
+/// A scene as text, built on the CPU.
+fn scene(text: &str) -> Solver {
+    common::solver_from(text)
+}
+
+/// Steps a GPU run `n` times and requires the state never to change by a bit.
+fn assert_gpu_rest(g: &Gpu, s: &Solver, n: usize) {
+    let mut run = GpuRun::new(g, s).unwrap();
+    let start = run.state(g).unwrap();
+    for _ in 0..n {
+        run.step(g, f64::INFINITY).unwrap();
+    }
+    let end = run.state(g).unwrap();
+    let (moving, _, _) = run.fields(g).unwrap();
+    let changed = common::changed_bits(&start.h, &end.h);
+    let pushed = end.qx.iter().chain(&end.qy).filter(|&&q| q != 0.0).count();
+    let moved = moving.iter().filter(|&&m| m != 0).count();
+    assert_eq!(
+        (changed, pushed, moved),
+        (0, 0, 0),
+        "H changed, momentum, moving cells"
+    );
+    assert!(run.time() > 0.0);
+}
+
+/// A 2D pile on RP10 whose steepest free-surface chord is 2° below δ0 stays at rest bit for
+/// bit for 10⁴ steps, at both orders (its faces are all held: the hold test in f32 with an
+/// allowance of 16 ε₃₂, `gpu::rp`); with δ0 8° below it (the steepest discrete chord of 8 cm
+/// cells is below the continuum's) the same cells move as on the CPU in the first step.
+#[test]
+fn a_pile_below_its_threshold_stays_at_rest_bit_for_bit_on_the_gpu() {
+    let Some(g) = gpu() else { return };
+    let (theta, amplitude, radius) = (10.0f64, 0.2f64, 1.0f64);
+    let (t, c, s) = (
+        theta.to_radians().tan(),
+        theta.to_radians().cos(),
+        theta.to_radians().sin(),
+    );
+    let m = 2.0 * amplitude * radius;
+    let steepest = ((t + m * c) / (1.0 - m * s)).atan().to_degrees();
+    let pile = |delta0: f64, order: u8| {
+        scene(&format!(
+            "Scene(name: \"p\", model: ReferencePlane(theta: {theta}),
+              domain: Plane(x: (-2.0, 2.0), y: (-2.0, 2.0), cells: (48, 48)),
+              mass: Paraboloid(center: (0.0, 0.0), amplitude: {amplitude}, radius: {radius}),
+              friction: Coulomb(delta0: {delta0}), correction: J, cfl: 0.9, order: {order}, t_end: 1.0)"
+        ))
+    };
+    for order in [1, 2] {
+        assert_gpu_rest(
+            &g,
+            &pile(steepest + 2.0, order),
+            if order == 1 { 10_000 } else { 2000 },
+        );
+        let mut cpu = pile(steepest - 8.0, order);
+        let mut run = GpuRun::new(&g, &cpu).unwrap();
+        run.step(&g, f64::INFINITY).unwrap();
+        cpu.step(f64::INFINITY).unwrap();
+        let (moving, _, _) = run.fields(&g).unwrap();
+        let count = |m: &[u8]| m.iter().filter(|&&x| x != 0).count();
+        eprintln!(
+            "order {order}: moving GPU {} CPU {}",
+            count(&moving),
+            count(&cpu.moving)
+        );
+        assert!(
+            count(&moving) > 0,
+            "order {order}: δ0 below the chord holds"
+        );
+        assert_eq!(moving, cpu.moving, "order {order}: the same cells move");
+    }
+}
+
+/// A lake in a bowl of B̃ on a 20° plane, level in Cartesian terms, stays at rest bit for bit
+/// without friction (held by the f32 allowance alone) and with 1° and 20°, shorelines
+/// included (1D and 2D, orders 1 and 2).
+#[test]
+fn a_lake_at_rest_stays_at_rest_on_the_gpu() {
+    let Some(g) = gpu() else { return };
+    for (domain, bed) in [
+        ("Line(x: (0.0, 4.0), cells: 400)", "Offset(\"0.5*(X-2)^2\")"),
+        (
+            "Plane(x: (0.0, 4.0), y: (-2.0, 2.0), cells: (60, 60))",
+            "Offset(\"0.5*((X-2)^2 + Y^2)\")",
+        ),
+    ] {
+        for delta0 in [0.0, 1.0, 20.0] {
+            for order in [1, 2] {
+                let s = scene(&format!(
+                    "Scene(name: \"lake\", model: ReferencePlane(theta: 20.0), domain: {domain},
+                      bed: {bed}, mass: Surface(\"1.0\"), friction: Coulomb(delta0: {delta0}),
+                      correction: J, cfl: 0.5, order: {order}, t_end: 1.0)"
+                ));
+                assert_gpu_rest(&g, &s, 500);
+            }
+        }
+    }
+}
+
+/// L1 distance of two thickness fields relative to the first's L1 norm.
+fn rel_l1(a: &[f64], b: &[f64]) -> f64 {
+    let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum();
+    d / a.iter().map(|x| x.abs()).sum::<f64>()
+}
+
+/// The GPU run's state, flags, J and C in a copy of the CPU solver `s`, so that the study's
+/// measures read it.
+fn as_solver(g: &Gpu, run: &GpuRun, s: &Solver) -> Solver {
+    let mut out = s.clone();
+    let (moving, j, c) = run.fields(g).unwrap();
+    let t = run.totals();
+    out.restore(
+        run.state(g).unwrap(),
+        j,
+        c,
+        moving,
+        (t.amax, t.speed_max),
+        0.0,
+        run.steps,
+        run.last_dt,
+    )
+    .unwrap();
+    out
+}
+
+/// The GPU and the CPU runs of `s` to `t`: (CPU, GPU as a solver, GPU steps).
+fn both(g: &Gpu, s: Solver, t: f64) -> (Solver, Solver, u64) {
+    let mut run = GpuRun::new(g, &s).unwrap();
+    run.advance_to(g, t).unwrap();
+    let gs = as_solver(g, &run, &s);
+    let mut cpu = s;
+    cpu.advance_to(t).unwrap();
+    (cpu, gs, run.steps)
+}
+
+/// The tolerance of a thickness field after `steps` steps, as L1 distance relative to its
+/// L1 norm: 16 ε₃₂ a step, the rounding of the ~16 correctly rounded operations on a cell's
+/// path through a stage (face flux, residual, update, projection), accumulated linearly.
+fn tolerance(steps: u64) -> f64 {
+    16.0 * EPS32 * steps as f64
+}
+
+/// Tests 5, 6 and 7 at coarse grids, GPU against CPU: the thickness within `tolerance`, the
+/// mass within 24 ε₃₂, and the threshold verdicts the same: T5.rear (RP45-J's centre-line
+/// rear stops, NC's keeps climbing: the same rear cells), T6.motion-J and T6.motion-NC (the
+/// moving cells ahead of and behind the crest), Test 7's front.
+#[test]
+fn tests_5_6_7_on_the_gpu_give_the_cpus_thickness_and_verdicts() {
+    let Some(g) = gpu() else { return };
+    use repose::study::folder::Cells;
+    use repose::study::measure;
+    for (name, set, t) in [
+        (
+            "test5-parabola-45-2d.ron",
+            vec!["cells=120x80", "correction=J"],
+            0.3,
+        ),
+        (
+            "test5-parabola-45-2d.ron",
+            vec!["cells=120x80", "correction=NC"],
+            0.3,
+        ),
+        (
+            "test5-parabola-45-2d.ron",
+            vec!["cells=120x80", "order=2"],
+            0.3,
+        ),
+        (
+            "test6-cap-20-2d.ron",
+            vec!["cells=150x200", "correction=J"],
+            0.05,
+        ),
+        (
+            "test6-cap-20-2d.ron",
+            vec!["cells=150x200", "correction=NC"],
+            0.05,
+        ),
+        ("test7-pouliquen-cap-23.ron", vec!["cells=192x60"], 0.5),
+    ] {
+        let s = load(name, &set).build().unwrap();
+        let (cpu, gs, steps) = both(&g, s, t);
+        let e = rel_l1(&cpu.state.h, &gs.state.h);
+        let (mc, mg) = (cpu.mass(), gs.mass());
+        let (fc, rc) = measure::moving_ahead_and_behind(&Cells::of(&cpu), 0.3);
+        let (fg, rg) = measure::moving_ahead_and_behind(&Cells::of(&gs), 0.3);
+        let j0 = cpu.grid.ny / 2;
+        let (rear_c, rear_g) = (common::rear_of_row(&cpu, j0), common::rear_of_row(&gs, j0));
+        eprintln!(
+            "{name} {set:?}: {steps} steps, H L1 rel {e:.2e} (tolerance {:.2e}), mass {:.1} ε₃₂, \
+             moving ahead/behind CPU {fc}/{rc} GPU {fg}/{rg}, centre-line rear {rear_c} / {rear_g}",
+            tolerance(steps),
+            (mc - mg).abs() / mc / EPS32
+        );
+        assert!(e < tolerance(steps), "{name} {set:?}: H differs by {e:e}");
+        assert!((mc - mg).abs() < 24.0 * EPS32 * mc, "{name} {set:?}: mass");
+        assert_eq!(
+            (fc > 0, rc > 0),
+            (fg > 0, rg > 0),
+            "{name} {set:?}: which side moves"
+        );
+        assert_eq!(rear_c, rear_g, "{name} {set:?}: the centre-line rear");
+    }
+}
+
+/// Every correction of Table 1 and both friction laws on a small 2D release on RP30 over a
+/// wavy bed, with walls, open and periodic sides: the GPU's thickness follows the CPU's
+/// within `tolerance`, or, where a threshold decision of the run is itself that sensitive,
+/// within twice the CPU's own spread when its friction angles move by 1e-5° (a relative change
+/// of tan δ of about 3 ε₃₂, the size of the GPU's rounding). Measured: 1e-7 in 35 of the 36
+/// cases; J, Coulomb 33°, order 1 is 5.25e-5 from the CPU, and the CPU at 33.00001° is
+/// 5.25e-5 from itself at 33°: a face or a cell that sits on its threshold at t ≈ 0.2 s.
+#[test]
+fn every_correction_and_friction_law_on_the_gpu_follows_the_cpu() {
+    let Some(g) = gpu() else { return };
+    let corrections = [
+        "NC",
+        "J",
+        "JB",
+        "Velocity",
+        "VelocityStar",
+        "Slope",
+        "SlopeStar",
+        "Mixed",
+        "MixedStar",
+    ];
+    let coulomb = |e: f64| format!("Coulomb(delta0: {})", 33.0 + e);
+    let pouliquen = |e: f64| {
+        format!(
+            "Pouliquen(beta: 0.136, L: 0.00065, gamma: 0.001, delta1: {}, delta2: {}, delta3: {})",
+            21.0 + e,
+            30.7 + e,
+            22.2 + e
+        )
+    };
+    let frictions: [&dyn Fn(f64) -> String; 2] = [&coulomb, &pouliquen];
+    for friction in frictions {
+        for c in corrections {
+            for (order, sides) in [
+                (
+                    1,
+                    "(x_min: Wall, x_max: Open, y_min: Periodic, y_max: Periodic)",
+                ),
+                (2, "(x_min: Open, x_max: Wall, y_min: Wall, y_max: Wall)"),
+            ] {
+                let s = |e: f64| {
+                    scene(&format!(
+                        "Scene(name: \"c\", model: ReferencePlane(theta: 30.0),
+                          domain: Plane(x: (-1.5, 1.5), y: (-1.0, 1.0), cells: (60, 40)),
+                          boundaries: {sides},
+                          bed: Offset(\"0.1*sin(2*X)*cos(Y)\"),
+                          mass: Paraboloid(center: (0.2, 0.0), amplitude: 0.25, radius: 0.6),
+                          friction: {}, correction: {c}, cfl: 0.8, order: {order}, t_end: 1.0)",
+                        friction(e)
+                    ))
+                };
+                let t = 0.25;
+                let (cpu, gs, steps) = both(&g, s(0.0), t);
+                let e = rel_l1(&cpu.state.h, &gs.state.h);
+                let what = format!("{c}, {}, order {order}", friction(0.0));
+                let mut bound = tolerance(steps);
+                if e >= bound {
+                    for d in [-1e-5, 1e-5] {
+                        let mut other = s(d);
+                        other.advance_to(t).unwrap();
+                        bound = bound.max(2.0 * rel_l1(&cpu.state.h, &other.state.h));
+                    }
+                }
+                eprintln!("{what}: {steps} steps, H L1 rel {e:.2e} (bound {bound:.2e})");
+                assert!(e < bound, "{what}: H differs by {e:e}");
+            }
+        }
+    }
+}

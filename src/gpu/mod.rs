@@ -12,13 +12,15 @@
 //!   largest speed, the mass), two passes of workgroup trees, so that the mass is summed to
 //!   f32 round-off of the total rather than of each cell.
 //!
-//! The scheme itself (the RPθ face and cell kernels of `solver::rp`, hold test included) is
-//! ported on top of these; until it is, nothing in the CLI or the visualiser runs on the GPU.
+//! - [`rp`]: the RPθ scheme (`solver::rp`, the hold test of `solver::hold` included), its
+//!   face and cell kernels in `shaders/rp.wgsl`, and the time stepping around them.
 
 pub mod buffers;
 pub mod device;
 pub mod reduce;
+pub mod rp;
 
 pub use buffers::GpuState;
 pub use device::{Gpu, GpuError};
 pub use reduce::{Reducer, Totals};
+pub use rp::{GpuRun, GpuStepError, GpuUnsupported};
