@@ -552,6 +552,7 @@ fn main() -> ExitCode {
             jobs,
             quiet: false,
             views: reproduce_views(),
+            alter: None,
         })
         .map(|_| ()),
         Some(Command::Collect { dir, quiet }) => cli::collect::collect(&dir, quiet).map(|_| ()),

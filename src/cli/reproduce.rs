@@ -29,6 +29,10 @@ pub struct ReproduceOptions {
     /// Renders a 3D view of `scene` with overrides `set` at time `at` into the PNG `out`
     /// (the headless capture of the `gui` build); None: no 3D views.
     pub views: Option<ViewRenderer>,
+    /// Changes every run's `--set` list before it runs: the claim judge's own tests feed it
+    /// deliberately wrong physics this way (`tests/reproduce.rs`); None: the runs as the
+    /// paper's tests declare them.
+    pub alter: Option<fn(&mut Vec<String>)>,
 }
 
 /// A headless 3D renderer: (scene, overrides, time, PNG out).
@@ -110,16 +114,20 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<ReproduceReport, CliError> {
                 None => scenes.join(&s.scene),
             };
             let run_dir = dir.join(&s.name);
+            let mut set = s.set.clone();
+            if let Some(alter) = opts.alter {
+                alter(&mut set);
+            }
             // A finished run with other overrides (another resolution) is run again.
             if record::is_done(&run_dir)
-                && RunRecord::read(&run_dir).map_or(true, |r| r.set != s.set || r.t_end != s.until)
+                && RunRecord::read(&run_dir).map_or(true, |r| r.set != set || r.t_end != s.until)
             {
                 let _ = std::fs::remove_file(run_dir.join(record::DONE));
             }
             runs.push(CaseRun {
                 name: format!("{}/{}", t.id, s.name),
                 scene,
-                set: s.set.clone(),
+                set,
                 until: Some(s.until),
                 out: run_dir,
             });

@@ -405,7 +405,7 @@ fn test1(dir: &Path) -> Vec<Claim> {
     let mut v = Vec::new();
     let (id, what, src, paper) = (
         "T1.angle-rear",
-        "Cartesian slope of the initial free surface at the rear edge, arctan|∂xη|",
+        "Cartesian slope of the initial free surface at the rear edge, arctan|∂xη| (the initial state only: no physics can fail it)",
         "§5.1, Fig. 6",
         "36.95°",
     );
@@ -523,7 +523,7 @@ fn test2(dir: &Path) -> Vec<Claim> {
     let a3 = atan3();
     let (id, what, src, paper) = (
         "T2.angle",
-        "Steepest Cartesian slope of the initial free surface, arctan 3",
+        "Steepest Cartesian slope of the initial free surface, arctan 3 (the initial state only)",
         "§5.2",
         "71.57°",
     );
@@ -562,22 +562,32 @@ fn test2(dir: &Path) -> Vec<Claim> {
         "about 20 % lower",
     );
     v.push(or_failed(id, what, src, paper, || {
+        // The scan brackets the threshold: NC rests at d and moves at the δ0 below it. The
+        // bracket must hold NC's own threshold for this wedge, tan δ = tan 45° + tan(α − 45°)
+        // with α = arctan 3 the surface's Cartesian angle (the classical model compares the
+        // uncorrected slope with tan δ): 56.31°, 21.3 % below arctan 3. A scan that never
+        // moves or never rests, or a threshold elsewhere, is not reproduced.
         let mut lowest_rest = None;
+        let mut moved_below = false;
         for d in test2_nc_deltas().iter().rev() {
             if moved(&run(dir, &format!("onset-NC-{d:.2}"))?) {
+                moved_below = true;
                 break;
             }
             lowest_rest = Some(*d);
         }
         let above = moved(&run(dir, &format!("onset-NC-{:.3}", a3 + 0.01))?);
         let d = lowest_rest.ok_or("NC moved at every δ0 tried (56.0°–56.6°)")?;
+        let exact = (1.0 + (a3 - 45.0).to_radians().tan()).atan().to_degrees();
         let pct = 100.0 * (1.0 - d / a3);
+        let bracketed = moved_below && d - 0.05 < exact && exact <= d;
         Ok((
             format!(
-                "NC threshold in ({:.2}°, {d:.2}°]: {pct:.1} % below arctan 3",
-                d - 0.05
+                "NC threshold in ({:.2}°, {d:.2}°]{}: {pct:.1} % below arctan 3 (NC's own threshold {exact:.2}°)",
+                d - 0.05,
+                if moved_below { "" } else { " (no motion at the lowest δ0 tried)" }
             ),
-            Verdict::of(!above && (15.0..25.0).contains(&pct)),
+            Verdict::of(!above && bracketed && (15.0..25.0).contains(&pct)),
         ))
     }));
     let (id, what, src, paper) = (
@@ -837,14 +847,14 @@ fn test6(dir: &Path) -> Vec<Claim> {
     for (id, what, paper, value, front) in [
         (
             "T6.angle-front",
-            "Cartesian slope of the initial free surface at the front edge (y = 0)",
+            "Cartesian slope of the initial free surface at the front edge (y = 0; the initial state only)",
             "62.76°",
             62.76,
             true,
         ),
         (
             "T6.angle-rear",
-            "Cartesian slope of the initial free surface at the rear edge (y = 0)",
+            "Cartesian slope of the initial free surface at the rear edge (y = 0; the initial state only)",
             "50.54°",
             50.54,
             false,
