@@ -134,7 +134,30 @@ enum Command {
         /// threads (cost per cell update, and the speed-up of two threads).
         #[arg(long, conflicts_with_all = ["csv", "only"])]
         scaling: bool,
+        /// `gpu`: the GPU solver's cases (RPθ), on the Vulkan adapter (builds with the `gpu`
+        /// feature, on by default).
+        #[arg(long, default_value = "cpu", value_parser = ["cpu", "gpu"])]
+        solver: String,
     },
+}
+
+/// `repose bench --solver gpu`.
+#[cfg(feature = "gpu")]
+fn bench_gpu(quick: bool, csv: bool, scaling: bool, only: &[String]) -> Result<(), cli::CliError> {
+    if csv || scaling {
+        return Err(cli::CliError::input(
+            "--solver gpu prints its own table: --csv and --scaling are for the CPU solver",
+        ));
+    }
+    cli::bench_gpu::bench(quick, only)
+}
+
+#[cfg(not(feature = "gpu"))]
+fn bench_gpu(_: bool, _: bool, _: bool, _: &[String]) -> Result<(), cli::CliError> {
+    Err(cli::CliError::input(
+        "this build of repose has no GPU solver: build it with the gpu feature \
+         (cargo build --release --no-default-features --features gpu, or the default features)",
+    ))
 }
 
 const DEFAULT_SCENE: &str = "scenes/teaching-rear-threshold.ron";
@@ -561,8 +584,11 @@ fn main() -> ExitCode {
             csv,
             only,
             scaling,
+            solver,
         }) => {
-            if scaling {
+            if solver == "gpu" {
+                bench_gpu(quick, csv, scaling, &only)
+            } else if scaling {
                 cli::bench::scaling(quick).map(|_| ())
             } else {
                 cli::bench::bench(quick, csv, &only).map(|_| ())

@@ -22,6 +22,7 @@ const WARM_UP_S: f64 = 0.25;
 const STEPS_PER_BATCH: u64 = 100;
 
 /// A benchmark case: a scene run at one order of the scheme.
+#[derive(Clone, Copy, Debug)]
 pub struct Case {
     pub name: &'static str,
     pub model: &'static str,

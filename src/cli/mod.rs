@@ -1,10 +1,13 @@
 //! The `repose` command's subcommands, as library functions so that tests can call them:
-//! [`run`] (headless simulation of a scene), [`bench`] (cell updates per second), [`sweep`]
+//! [`run`] (headless simulation of a scene), [`bench`] (cell updates per second; `bench_gpu`
+//! for the GPU solver), [`sweep`]
 //! (many runs of a scene, or their command lines), [`collect`] (a sweep's summary and maps)
 //! [`reproduce`] (the paper's section 5: claims table, figures, report) and [`record`]
 //! (the times of a clip's frames; the rendering is the app's).
 
 pub mod bench;
+#[cfg(feature = "gpu")]
+pub mod bench_gpu;
 pub mod collect;
 pub mod record;
 pub mod reproduce;

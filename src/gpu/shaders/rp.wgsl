@@ -416,6 +416,19 @@ fn rest_terms(l: Cell, r: Cell, far_l: f32, far_r: f32, tan: f32, drop: f32, inv
     return vec2<f32>(-half_gn * l.h * sl, -half_gn * r.h * sr);
 }
 
+// `rp::sweep::Faces::settle`: a face between two cells at rest, held (it exchanges nothing)
+// or not (under the centred criterion no mass and the rest terms); `f` = (mass, to_low,
+// to_high, tang) of its flux.
+fn settle(is_held: bool, rest: vec2<f32>, f: vec4<f32>) -> vec4<f32> {
+    if (is_held) {
+        return vec4<f32>(0.0, 0.0, 0.0, 0.0);
+    }
+    if (p.centred != 0u) {
+        return vec4<f32>(0.0, rest.x, rest.y, 0.0);
+    }
+    return f;
+}
+
 fn write_face(buf_is_x: bool, k: u32, v0: vec4<f32>, v1: vec4<f32>) {
     let o = 8u * k;
     if (buf_is_x) {
@@ -536,18 +549,12 @@ fn x_faces(@builtin(global_invocation_id) id: vec3<u32>) {
             let far_r = p.tan + (cell(f + 1, j).z - r.z) * p.inv_dxh;
             rest = rest_terms(l, r, far_l, far_r, p.tan, -p.tan_dxh, p.inv_dxh);
         }
-        if (is_held) {
-            held = 1.0;
-            mass = 0.0;
-            to_low = 0.0;
-            to_high = 0.0;
-            tang = 0.0;
-        } else if (p.centred != 0u) {
-            mass = 0.0;
-            tang = 0.0;
-            to_low = rest.x;
-            to_high = rest.y;
-        }
+        let settled = settle(is_held, rest, vec4<f32>(mass, to_low, to_high, tang));
+        mass = settled.x;
+        to_low = settled.y;
+        to_high = settled.z;
+        tang = settled.w;
+        held = select(0.0, 1.0, is_held);
     }
     if ((f == 0 && p.bc_xlo == WALL) || (f == nx && p.bc_xhi == WALL)) {
         mass = 0.0;
@@ -645,18 +652,12 @@ fn y_faces(@builtin(global_invocation_id) id: vec3<u32>) {
             let far_r = (cell(i, jr + 1).z - r.z) * p.inv_dy;
             rest = rest_terms(l, r, far_l, far_r, 0.0, 0.0, p.inv_dy);
         }
-        if (is_held) {
-            held = 1.0;
-            mass = 0.0;
-            to_low = 0.0;
-            to_high = 0.0;
-            tang = 0.0;
-        } else if (p.centred != 0u) {
-            mass = 0.0;
-            tang = 0.0;
-            to_low = rest.x;
-            to_high = rest.y;
-        }
+        let settled = settle(is_held, rest, vec4<f32>(mass, to_low, to_high, tang));
+        mass = settled.x;
+        to_low = settled.y;
+        to_high = settled.z;
+        tang = settled.w;
+        held = select(0.0, 1.0, is_held);
     }
     if (wall) {
         mass = 0.0;
