@@ -148,7 +148,7 @@ fn assert_gpu_rest(g: &Gpu, s: &Solver, n: usize) {
         run.step(g, f64::INFINITY).unwrap();
     }
     let end = run.state(g).unwrap();
-    let (moving, _, _) = run.fields(g).unwrap();
+    let moving = run.fields(g).unwrap().moving;
     let changed = common::changed_bits(&start.h, &end.h);
     let pushed = end.qx.iter().chain(&end.qy).filter(|&&q| q != 0.0).count();
     let moved = moving.iter().filter(|&&m| m != 0).count();
@@ -193,7 +193,7 @@ fn a_pile_below_its_threshold_stays_at_rest_bit_for_bit_on_the_gpu() {
         let mut run = GpuRun::new(&g, &cpu).unwrap();
         run.step(&g, f64::INFINITY).unwrap();
         cpu.step(f64::INFINITY).unwrap();
-        let (moving, _, _) = run.fields(&g).unwrap();
+        let moving = run.fields(&g).unwrap().moving;
         let count = |m: &[u8]| m.iter().filter(|&&x| x != 0).count();
         eprintln!(
             "order {order}: moving GPU {} CPU {}",
@@ -244,13 +244,13 @@ fn rel_l1(a: &[f64], b: &[f64]) -> f64 {
 /// measures read it.
 fn as_solver(g: &Gpu, run: &GpuRun, s: &Solver) -> Solver {
     let mut out = s.clone();
-    let (moving, j, c) = run.fields(g).unwrap();
+    let f = run.fields(g).unwrap();
     let t = run.totals();
     out.restore(
         run.state(g).unwrap(),
-        j,
-        c,
-        moving,
+        f.jacobian,
+        f.correction,
+        f.moving,
         (t.amax, t.speed_max),
         0.0,
         run.steps,

@@ -23,4 +23,4 @@ pub mod rp;
 pub use buffers::GpuState;
 pub use device::{Gpu, GpuError};
 pub use reduce::{Reducer, Totals};
-pub use rp::{GpuRun, GpuStepError, GpuUnsupported};
+pub use rp::{GpuRun, GpuStepError, GpuUnsupported, StepFields};

@@ -45,6 +45,14 @@ pub enum GpuStepError {
     Gpu(#[from] GpuError),
 }
 
+/// What a step leaves besides the state, read back (`Solver`'s fields of the same names).
+#[derive(Clone, Debug)]
+pub struct StepFields {
+    pub moving: Vec<u8>,
+    pub jacobian: Vec<f64>,
+    pub correction: Vec<f64>,
+}
+
 /// The f32 relative round-off of the hold test (`stage::ROUND_OFF` is 16 ε of f64).
 const ROUND_OFF_32: f32 = 16.0 * f32::EPSILON;
 /// A thickness below zero by less than this times max(H, 1 mm) is round-off (the CPU's
@@ -224,7 +232,7 @@ impl GpuRun {
     }
 
     /// The moving flags of the last step, J and C of its last stage.
-    pub fn fields(&self, gpu: &Gpu) -> Result<(Vec<u8>, Vec<f64>, Vec<f64>), GpuError> {
+    pub fn fields(&self, gpu: &Gpu) -> Result<StepFields, GpuError> {
         let n = 4 * self.grid.cells() as u64;
         let m = gpu.read(&self.moving, n)?;
         let m: &[u32] = bytemuck::cast_slice(&m);
@@ -235,11 +243,11 @@ impl GpuRun {
                 .map(|&x| x as f64)
                 .collect())
         };
-        Ok((
-            m.iter().map(|&x| x as u8).collect(),
-            f(&self.j)?,
-            f(&self.c)?,
-        ))
+        Ok(StepFields {
+            moving: m.iter().map(|&x| x as u8).collect(),
+            jacobian: f(&self.j)?,
+            correction: f(&self.c)?,
+        })
     }
 
     /// The uniform parameters of a stage of step `dt` with |U|max `speed_max`.
