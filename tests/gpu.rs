@@ -40,7 +40,7 @@ fn state_round_trips_through_f32_exactly() {
         moving("test5-parabola-45-2d.ron", &["cells=120x80"], 0.3),
         moving("test1-parabola-45.ron", &["cells=500"], 0.3),
     ] {
-        let up = GpuState::upload(&g, &s.state, s.bed()).unwrap();
+        let up = GpuState::upload(&g, &s.state).unwrap();
         let mut back = s.state.clone();
         up.read_into(&g, &mut back).unwrap();
         let f32_of = |v: &[f64]| v.iter().map(|&x| x as f32 as f64).collect::<Vec<_>>();
@@ -67,7 +67,7 @@ fn reductions_match_the_cpu_solver() {
         ("test1-parabola-45.ron", &["cells=800"][..], 0.5),
     ] {
         let s = moving(name, set, t);
-        let up = GpuState::upload(&g, &s.state, s.bed()).unwrap();
+        let up = GpuState::upload(&g, &s.state).unwrap();
         let tot = r.totals(&g, &s.grid, &s.physics, &up).unwrap();
         let amax = s.numerics.cfl / s.stable_dt();
         let h_sum: f64 = s.state.h.iter().sum();
@@ -116,7 +116,7 @@ fn a_large_grid_is_summed_to_the_round_off_of_its_total() {
     let exact: f64 = h.iter().map(|&x| x as f32 as f64).sum();
     let running = h.iter().fold(0.0f32, |a, &x| a + x as f32) as f64;
     let s = State::at_rest(h, true);
-    let up = GpuState::upload(&g, &s, &vec![0.0; nx * ny]).unwrap();
+    let up = GpuState::upload(&g, &s).unwrap();
     let tot = Reducer::new(&g).totals(&g, &grid, &physics, &up).unwrap();
     let rel = |a: f64| (a - exact).abs() / exact;
     eprintln!(

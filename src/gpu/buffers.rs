@@ -1,4 +1,4 @@
-//! The state of a run on the GPU: H, qx, qy and the bed offset B̃ as f32 storage buffers of
+//! The state of a run on the GPU: H, qx and qy as f32 storage buffers of
 //! nx × ny cells each, row after row as in [`State`] (cell (i, j) at j nx + i). f32 halves
 //! the memory traffic the kernels are bound by; the f64 CPU solver stays the reference, and
 //! an upload followed by a read-back returns each value rounded to f32 once.
@@ -13,7 +13,6 @@ pub struct GpuState {
     pub h: wgpu::Buffer,
     pub qx: wgpu::Buffer,
     pub qy: wgpu::Buffer,
-    pub bed: wgpu::Buffer,
 }
 
 /// f64 values rounded to f32, as bytes.
@@ -22,35 +21,34 @@ fn f32_bytes(v: &[f64]) -> Vec<u8> {
     bytemuck::cast_slice(&f).to_vec()
 }
 
+/// One field of f64 values as an f32 storage buffer (the state's fields, the bed offset B̃).
+pub fn field(gpu: &Gpu, label: &str, v: &[f64]) -> Result<wgpu::Buffer, GpuError> {
+    gpu.check_size(4 * v.len() as u64)?;
+    Ok(gpu
+        .device
+        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: &f32_bytes(v),
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
+        }))
+}
+
 impl GpuState {
-    /// Uploads `s` (qy zero in 1D, where it is empty) and the bed offset `bed`.
-    pub fn upload(gpu: &Gpu, s: &State, bed: &[f64]) -> Result<GpuState, GpuError> {
+    /// Uploads `s` (qy zero in 1D, where it is empty).
+    pub fn upload(gpu: &Gpu, s: &State) -> Result<GpuState, GpuError> {
         let cells = s.h.len();
-        gpu.check_size(4 * cells as u64)?;
-        let usage = wgpu::BufferUsages::STORAGE
-            | wgpu::BufferUsages::COPY_SRC
-            | wgpu::BufferUsages::COPY_DST;
-        let make = |label: &str, v: &[f64]| {
-            let zeros;
-            let v = if v.is_empty() {
-                zeros = vec![0.0; cells];
-                &zeros[..]
-            } else {
-                v
-            };
-            gpu.device
-                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some(label),
-                    contents: &f32_bytes(v),
-                    usage,
-                })
+        let qy = if s.qy.is_empty() {
+            vec![0.0; cells]
+        } else {
+            s.qy.clone()
         };
         Ok(GpuState {
             cells,
-            h: make("h", &s.h),
-            qx: make("qx", &s.qx),
-            qy: make("qy", &s.qy),
-            bed: make("bed", bed),
+            h: field(gpu, "h", &s.h)?,
+            qx: field(gpu, "qx", &s.qx)?,
+            qy: field(gpu, "qy", &qy)?,
         })
     }
 

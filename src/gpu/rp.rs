@@ -75,6 +75,8 @@ pub struct GpuRun {
     state: GpuState,
     stage1: GpuState,
     stage2: GpuState,
+    /// B̃, f32.
+    bed: wgpu::Buffer,
     xf: wgpu::Buffer,
     yf: wgpu::Buffer,
     j: wgpu::Buffer,
@@ -115,9 +117,10 @@ impl GpuRun {
         let faces_y = if s.grid.is_2d() { nx * (ny + 1) } else { 1 };
         gpu.check_size(32 * faces_x.max(faces_y) as u64)?;
         let dev = &gpu.device;
-        let state = GpuState::upload(gpu, &s.state, s.bed())?;
-        let stage1 = GpuState::upload(gpu, &s.state, &[])?;
-        let stage2 = GpuState::upload(gpu, &s.state, &[])?;
+        let bed = super::buffers::field(gpu, "bed", s.bed())?;
+        let state = GpuState::upload(gpu, &s.state)?;
+        let stage1 = GpuState::upload(gpu, &s.state)?;
+        let stage2 = GpuState::upload(gpu, &s.state)?;
         let storage = |label: &str, bytes: usize| {
             dev.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -187,6 +190,7 @@ impl GpuRun {
             state,
             stage1,
             stage2,
+            bed,
             xf: storage("x faces", 32 * faces_x),
             yf: storage("y faces", 32 * faces_y),
             j: storage("J", 4 * n),
@@ -335,7 +339,7 @@ impl GpuRun {
     ) -> wgpu::BindGroup {
         let bufs: [&wgpu::Buffer; 14] = [
             params,
-            &self.state.bed,
+            &self.bed,
             inp[0],
             inp[1],
             inp[2],
@@ -463,10 +467,8 @@ impl GpuRun {
             }
             match self.numerics.order {
                 Order::First => {
-                    // The new state is stage 1's buffers (the bed stays where it is).
-                    std::mem::swap(&mut self.state.h, &mut self.stage1.h);
-                    std::mem::swap(&mut self.state.qx, &mut self.stage1.qx);
-                    std::mem::swap(&mut self.state.qy, &mut self.stage1.qy);
+                    // The new state is stage 1's buffers.
+                    std::mem::swap(&mut self.state, &mut self.stage1);
                 }
                 Order::Second => {
                     // Stage 2 limits Velocity* with stage 1's largest speed.
