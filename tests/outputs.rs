@@ -462,7 +462,7 @@ fn resume_from_a_checkpoint_gives_the_same_files_byte_for_byte() {
     )
     .unwrap();
     let short = ["t_end=0.5", "output_every=0.25"];
-    for (name, formats, set) in [
+    for (k, (name, formats, set)) in [
         (
             "teaching-rear-threshold.ron",
             vec![Format::Csv, Format::Vti, Format::Asc],
@@ -489,13 +489,37 @@ fn resume_from_a_checkpoint_gives_the_same_files_byte_for_byte() {
             vec![Format::Csv, Format::Vti],
             vec!["order=2"],
         ),
-    ] {
+        // |U|max of Table 1 from the companion run without correction, which the
+        // checkpoint must carry (Velocity* reads |U|max).
+        (
+            "test1-parabola-45.ron",
+            vec![Format::Csv],
+            [
+                &["correction=Velocity*", "speed_max=uncorrected"][..],
+                &short,
+            ]
+            .concat(),
+        ),
+        (
+            "test1-parabola-45.ron",
+            vec![Format::Csv],
+            [
+                &["correction=Mixed*", "speed_max=uncorrected-peak", "order=2"][..],
+                &short,
+            ]
+            .concat(),
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
         let scene = if name.starts_with("bowl") {
             bowl.clone()
         } else {
             scene_path(name)
         };
-        let name = name.replace('/', "-");
+        let one_d = name.starts_with("teaching");
+        let name = format!("{k}-{}", name.replace('/', "-"));
         let name = name.as_str();
         let l = LoadedScene::load(&scene).unwrap();
         let (whole, cut) = (
@@ -522,8 +546,7 @@ fn resume_from_a_checkpoint_gives_the_same_files_byte_for_byte() {
             dir.path().join(format!("wall-{name}")),
             dir.path().join(format!("extended-{name}")),
         );
-        // (The checkpoint after every step only on the 1D scene: Test 5's is 11 MB.)
-        let one_d = name.starts_with("teaching");
+        // (The checkpoint after every step only on the 1D pile: Test 5's is 11 MB.)
         let kills: &[(&Path, Option<f64>)] = if one_d {
             &[(&cut, None), (&wall, Some(0.0))]
         } else {
@@ -612,7 +635,7 @@ fn resume_from_a_checkpoint_gives_the_same_files_byte_for_byte() {
         String::from_utf8_lossy(&o.stderr).contains("checkpoint.bin: cannot read the checkpoint")
     );
     // A damaged checkpoint (one byte changed) is refused, naming the file; nothing is run.
-    let folder = dir.path().join("cut-teaching-rear-threshold.ron");
+    let folder = dir.path().join("cut-0-teaching-rear-threshold.ron");
     let path = folder.join("checkpoint.bin");
     let mut bytes = std::fs::read(&path).unwrap();
     let k = bytes.len() / 2;

@@ -306,15 +306,6 @@ pub fn resume(dir: &Path, until: Option<f64>, quiet: bool) -> Result<RunSummary,
             dir.display()
         )));
     }
-    if loaded.scene.readings.speed_max.needs_companion() && loaded.scene.correction.rule().need_slow
-    {
-        return Err(CliError::input(format!(
-            "{}: the run uses speed_max: {:?}, whose companion run without correction \
-             is not kept in checkpoints; rerun it from the start",
-            dir.display(),
-            loaded.scene.readings.speed_max
-        )));
-    }
     let solver = loaded.build().map_err(|e| CliError::input(e.to_string()))?;
     run_from(&loaded, solver, &opts, Some(&c))
 }
@@ -373,13 +364,11 @@ fn checkpoint_of(
     for (t, files) in pvd {
         meta.push(("pvd".into(), format!("{t:?} {}", files.join(" "))));
     }
-    let (amax, smax) = s.bounds();
-    let mut arrays = vec![
-        (
-            "scalars".to_string(),
-            vec![s.time(), s.steps as f64, s.outflow, s.last_dt, amax, smax],
-        ),
-        ("watch".into(), watch.to_array()),
+    // The run's scalars first, then its clock and diagnostics, then its fields.
+    let mut arrays = solver_arrays(s, "");
+    arrays.insert(1, ("watch".into(), watch.to_array()));
+    arrays.insert(
+        2,
         (
             "diagnostics".into(),
             diagnostics
@@ -397,22 +386,78 @@ fn checkpoint_of(
                 })
                 .collect(),
         ),
-        ("h".into(), s.state.h.clone()),
-        ("qx".into(), s.state.qx.clone()),
-        ("qy".into(), s.state.qy.clone()),
-        ("J".into(), s.jacobian.clone()),
-        ("C".into(), s.correction.clone()),
-        (
-            "moving".into(),
-            s.moving.iter().map(|&m| m as f64).collect(),
-        ),
-    ];
+    );
+    // The companion run without correction of `speed_max: Uncorrected` and
+    // `UncorrectedPeak`, with the peak speed it has had.
+    if let Some(c) = s.companion() {
+        let mut a = solver_arrays(c, COMPANION);
+        a[0].1.push(s.companion_peak());
+        arrays.extend(a);
+    }
     if let Some(p) = peaks {
         arrays.push(("peak_h".into(), p.h.clone()));
         arrays.push(("peak_speed".into(), p.speed.clone()));
         arrays.push(("peak_pressure".into(), p.pressure.clone()));
     }
     Checkpoint { meta, arrays }
+}
+
+/// The prefix of the companion run's arrays in a checkpoint.
+const COMPANION: &str = "companion_";
+
+/// A solver's part of a checkpoint, each array's name after `prefix`: `scalars` (time,
+/// steps, outflow, last step, the two bounds), the state, J, C and the moving flags.
+fn solver_arrays(s: &Solver, prefix: &str) -> Vec<(String, Vec<f64>)> {
+    let (amax, smax) = s.bounds();
+    [
+        (
+            "scalars",
+            vec![s.time(), s.steps as f64, s.outflow, s.last_dt, amax, smax],
+        ),
+        ("h", s.state.h.clone()),
+        ("qx", s.state.qx.clone()),
+        ("qy", s.state.qy.clone()),
+        ("J", s.jacobian.clone()),
+        ("C", s.correction.clone()),
+        ("moving", s.moving.iter().map(|&m| m as f64).collect()),
+    ]
+    .into_iter()
+    .map(|(n, a)| (format!("{prefix}{n}"), a))
+    .collect()
+}
+
+/// Restores what [`solver_arrays`] wrote under `prefix` into `s`; `extra` more scalars are
+/// expected after the six, and returned.
+fn restore_solver(
+    c: &Checkpoint,
+    s: &mut Solver,
+    prefix: &str,
+    extra: usize,
+) -> Result<Vec<f64>, String> {
+    let get = |n: &str| c.array(&format!("{prefix}{n}"));
+    let sc = get("scalars")?;
+    if sc.len() != 6 + extra {
+        return Err(format!("the checkpoint's `{prefix}scalars` are incomplete"));
+    }
+    let state = State {
+        t: sc[0],
+        h: get("h")?.to_vec(),
+        qx: get("qx")?.to_vec(),
+        qy: get("qy")?.to_vec(),
+    };
+    let moving = get("moving")?.iter().map(|&m| m as u8).collect();
+    s.restore(
+        state,
+        get("J")?.to_vec(),
+        get("C")?.to_vec(),
+        moving,
+        (sc[4], sc[5]),
+        sc[2],
+        sc[1] as u64,
+        sc[3],
+    )
+    .map_err(|e| format!("the checkpoint does not fit the scene: {e}"))?;
+    Ok(sc[6..].to_vec())
 }
 
 /// What a run continued from a checkpoint starts with.
@@ -424,29 +469,13 @@ struct Resumed {
 }
 
 fn restore(c: &Checkpoint, s: &mut Solver, grids: bool) -> Result<Resumed, String> {
-    let sc = c.array("scalars")?;
     let w = c.array("watch")?;
-    if sc.len() != 6 {
-        return Err("the checkpoint's scalars are incomplete".into());
+    restore_solver(c, s, "", 0)?;
+    if c.array(&format!("{COMPANION}scalars")).is_ok() {
+        let mut m = s.clone();
+        let peak = restore_solver(c, &mut m, COMPANION, 1)?[0];
+        s.set_companion(m, peak);
     }
-    let state = State {
-        t: sc[0],
-        h: c.array("h")?.to_vec(),
-        qx: c.array("qx")?.to_vec(),
-        qy: c.array("qy")?.to_vec(),
-    };
-    let moving = c.array("moving")?.iter().map(|&m| m as u8).collect();
-    s.restore(
-        state,
-        c.array("J")?.to_vec(),
-        c.array("C")?.to_vec(),
-        moving,
-        (sc[4], sc[5]),
-        sc[2],
-        sc[1] as u64,
-        sc[3],
-    )
-    .map_err(|e| format!("the checkpoint does not fit the scene: {e}"))?;
     let d = c.array("diagnostics")?;
     if !d.len().is_multiple_of(7) {
         return Err("the checkpoint's diagnostics are incomplete".into());

@@ -591,6 +591,16 @@ impl Solver {
         self.companion.as_deref()
     }
 
+    /// Continues the companion run from a checkpoint: `companion` (a copy of this run
+    /// given the companion's checkpointed state by [`Solver::restore`]) steps alongside as
+    /// the companion did, with the peak speed `peak` it had.
+    pub fn set_companion(&mut self, mut companion: Solver, peak: f64) {
+        companion.companion = None;
+        companion.companion_peak = 0.0;
+        self.companion = Some(Box::new(companion));
+        self.companion_peak = peak;
+    }
+
     fn finish(
         &mut self,
         dt: f64,
