@@ -543,3 +543,41 @@ fn test7_cap_volume_and_j_front_ahead() {
         );
     }
 }
+
+/// Test 4 (section 5.4, Fig. 21) in its first stages, on the 35° plane where B̃ = 0, at a
+/// quarter of the paper's resolution (500 cells of 4 mm): RP35-NC and RP35-Mixed* have the
+/// same front (Mixed* applies J only where |U| ≤ 0.1 |U|max, behind the fast front), and
+/// RP35-J "extends further down the slope", more than five cells ahead; no mass is made or
+/// lost (what leaves the domain is counted as outflow). The deposit (Fig. 22) forms on the
+/// floor after the plane, whose geometry the paper does not give: T4.runout is "no data".
+#[test]
+fn test4_first_stages_nc_and_mixedstar_fronts_together_j_ahead() {
+    use repose::solver::diagnostics::Diagnostics;
+    let go = |c: &str| {
+        solver(
+            "test4-viroulet-35.ron",
+            &["cells=500", &format!("correction={c}")],
+        )
+    };
+    let (mut j, mut nc, mut ms) = (go("J"), go("NC"), go("Mixed*"));
+    let m0 = nc.mass();
+    let dx = nc.grid.dx;
+    for t in [0.2, 0.4, 0.8] {
+        let front = |s: &mut Solver| {
+            s.advance_to(t).unwrap();
+            let m = s.mass() + s.outflow;
+            assert!((m - m0).abs() < 1e-12 * m0, "t = {t}: mass {m} vs {m0}");
+            Diagnostics::of(s, 1e-3).x_min_wet
+        };
+        let (fj, fnc, fm) = (front(&mut j), front(&mut nc), front(&mut ms));
+        println!("t = {t}: fronts (X, H > 1 mm) J {fj:.4}, NC {fnc:.4}, Mixed* {fm:.4}");
+        assert!(
+            (fm - fnc).abs() <= dx * 1.01,
+            "t = {t}: Mixed* {fm} vs NC {fnc}"
+        );
+        assert!(
+            fj < fnc - 5.0 * dx,
+            "t = {t}: J's front {fj} not ahead of NC's {fnc}"
+        );
+    }
+}

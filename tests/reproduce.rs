@@ -216,7 +216,8 @@ fn claims_fail_with_the_correction_switched_off() {
 /// one of the two. Measured: every other claim holds over δ0 ± 1°; each sets its δ0 more
 /// than a degree from the thresholds it tests (Test 1 at 30°, 37° for NC and 52°; Test 6 at
 /// 58° between its 50.54° rear and 62.76° front; Tests 3, 5 and 7 compare deposits, rears
-/// and fronts of J and NC at one δ0), so moving it by a degree leaves their verdicts.
+/// and fronts of J and NC at one δ0; Tests 4 and 7 use Pouliquen's law, which has no δ0),
+/// so moving it by a degree leaves their verdicts.
 #[test]
 fn claims_fail_with_the_friction_angle_moved_by_a_degree() {
     fn moved(set: &mut Vec<String>, by: f64) {
@@ -245,6 +246,7 @@ fn claims_fail_with_the_friction_angle_moved_by_a_degree() {
         "T3.rear",
         "T3.front",
         "T3.curvature",
+        "T4.j-ahead",
         "T5.rear",
         "T6.motion-J",
         "T6.motion-NC",

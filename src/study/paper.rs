@@ -753,13 +753,40 @@ fn test4(dir: &Path) -> Vec<Claim> {
             fronts.push((front, left));
         }
         let deposits = fronts.iter().all(|f| f.1 < 0.01 && f.0.is_finite());
-        let ok = deposits && fronts[1..].iter().all(|f| f.0 > fronts[0].0);
         let mut measured = parts.join("; ");
         if !deposits {
             measured.push_str(" (no deposit forms on this scene's plane)");
         }
-        Ok((measured, Verdict::of(ok)))
+        // The deposits of Fig. 22 lie on the floor after the plane, whose place and shape
+        // the paper does not give (a tank 2.20 m long; the plane's length is not stated,
+        // nor found in Viroulet et al. 2014): nothing to judge the run-out on.
+        measured.push_str(
+            "; the floor after the plane, where the paper's deposits form, is not given \
+             (tank 2.20 m long, plane length not stated)",
+        );
+        Ok((measured, Verdict::NoData))
     })];
+    let (id, what, src, paper) = (
+        "T4.j-ahead",
+        "In the first stages RP35-J extends further down the slope than RP35-NC and RP35-Mixed*",
+        "§5.4, Fig. 21",
+        "J furthest",
+    );
+    v.push(or_failed(id, what, src, paper, || {
+        let mut fronts = Vec::new();
+        for c in ["NC", "Mixedstar", "J"] {
+            let cells = run(dir, c)?.snapshot(0.4)?;
+            fronts.push(measure::wet_extent(&cells, 1e-3).0);
+        }
+        let ok = fronts[2] < fronts[0].min(fronts[1]);
+        Ok((
+            format!(
+                "t = 0.4 s, front (H > 1 mm): NC X = {:.3}, Mixed* {:.3}, J {:.3}",
+                fronts[0], fronts[1], fronts[2]
+            ),
+            Verdict::of(ok),
+        ))
+    }));
     let (id, what, src, paper) = (
         "T4.nc-mixedstar",
         "In the first stages RP35-NC is identical to RP35-Mixed*",
