@@ -33,7 +33,7 @@ enum Command {
         /// Continue the run whose output folder is DIR from its checkpoint (written at each
         /// output time, every few minutes of wall time and at the end), with the scene and
         /// options it was started with; with --until, to that later time.
-        #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "set", "out", "format", "stop", "dt_min"])]
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "set", "out", "format", "stop", "dt_min", "solver"])]
         resume: Option<PathBuf>,
         /// Override a scene value, e.g. --set correction=NC --set delta0=37 (see README).
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -59,6 +59,10 @@ enum Command {
         /// falls below it stops with an error.
         #[arg(long, value_name = "S", allow_negative_numbers = true)]
         dt_min: Option<f64>,
+        /// The solver: cpu (the f64 reference, default) or gpu (the RPθ scheme in f32 on
+        /// the Vulkan GPU; where it cannot run the scene, a message and the CPU).
+        #[arg(long, value_name = "cpu|gpu", default_value = "cpu", value_parser = ["cpu", "gpu"])]
+        solver: String,
     },
     /// Run a scene many times: the Cartesian product of the --vary values, in parallel,
     /// each into its own folder (or, with --emit, one command line per run).
@@ -87,6 +91,10 @@ enum Command {
         /// No progress bar and no summary.
         #[arg(long)]
         quiet: bool,
+        /// The solver: cpu (the f64 reference, default) or gpu (the RPθ scheme in f32 on
+        /// the Vulkan GPU; where it cannot run the scene, a message and the CPU).
+        #[arg(long, value_name = "cpu|gpu", default_value = "cpu", value_parser = ["cpu", "gpu"])]
+        solver: String,
     },
     /// Gather the finished runs under a folder into DIR/summary.csv (and maps for 2D runs).
     Collect {
@@ -505,6 +513,7 @@ fn main() -> ExitCode {
             stop,
             dt_min,
             resume,
+            solver,
         }) => (|| {
             if let Some(dir) = resume {
                 return cli::run::resume(&dir, until, quiet).map(|_| ());
@@ -529,6 +538,7 @@ fn main() -> ExitCode {
                 dt_min,
                 on_step: None,
                 checkpoint_every: None,
+                solver: cli::engine::SolverKind::parse(&solver).map_err(CliError::input)?,
             })
             .map(|_| ())
         })(),
@@ -541,28 +551,34 @@ fn main() -> ExitCode {
             jobs,
             emit,
             quiet,
-        }) => cli::sweep::sweep(&cli::sweep::SweepOptions {
-            scene,
-            vary,
-            set,
-            until,
-            out,
-            jobs,
-            emit,
-            quiet,
-        })
-        .and_then(|r| match r.failed.len() {
-            0 => Ok(()),
-            n => Err(CliError::failure(format!(
-                "{n} of {} runs failed: {}",
-                r.cases,
-                r.failed
-                    .iter()
-                    .map(|(c, _)| c.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))),
-        }),
+            solver,
+        }) => cli::engine::SolverKind::parse(&solver)
+            .map_err(CliError::input)
+            .and_then(|solver| {
+                cli::sweep::sweep(&cli::sweep::SweepOptions {
+                    scene,
+                    vary,
+                    set,
+                    until,
+                    out,
+                    jobs,
+                    emit,
+                    quiet,
+                    solver,
+                })
+            })
+            .and_then(|r| match r.failed.len() {
+                0 => Ok(()),
+                n => Err(CliError::failure(format!(
+                    "{n} of {} runs failed: {}",
+                    r.cases,
+                    r.failed
+                        .iter()
+                        .map(|(c, _)| c.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))),
+            }),
         Some(Command::Reproduce {
             quick,
             only,

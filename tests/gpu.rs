@@ -408,3 +408,89 @@ fn every_correction_and_friction_law_on_the_gpu_follows_the_cpu() {
         }
     }
 }
+
+/// `repose run --solver gpu` (`cli::engine`, `gpu::Mirrored`): the run's files are written
+/// from the GPU's state, so its final thickness follows the CPU run's within `tolerance`
+/// of its step count, its diagnostics conserve the volume to f32 round-off of the total
+/// (24 ε₃₂, the mass sum's bound above), its record names the adapter, and its peaks are
+/// at least its final thickness; a scene the GPU does not run (the general model) is said
+/// on standard error and runs on the CPU, so named in `run.csv`.
+#[test]
+fn repose_run_on_the_gpu_writes_the_cpus_outputs_within_f32() {
+    use repose::cli::engine::SolverKind;
+    use repose::cli::run::{RunOptions, run_loaded};
+    use repose::output::record::RunRecord;
+    use repose::study::folder::RunFolder;
+    if gpu().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let set = ["cells=120x80", "t_end=0.3", "output_every=0.15"];
+    let go = |solver: SolverKind, name: &str| {
+        let l = load("test5-parabola-45-2d.ron", &set);
+        let out = dir.path().join(name);
+        run_loaded(
+            &l,
+            &RunOptions {
+                scene: common::scene_path("test5-parabola-45-2d.ron"),
+                set: set.iter().map(|s| s.to_string()).collect(),
+                out: Some(out.clone()),
+                quiet: true,
+                solver,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        RunFolder::read(&out).unwrap()
+    };
+    let (cpu, gpu_run) = (go(SolverKind::Cpu, "cpu"), go(SolverKind::Gpu, "gpu"));
+    let rec = RunRecord::read(&gpu_run.dir).unwrap();
+    assert!(rec.solver.starts_with("gpu: "), "{}", rec.solver);
+    assert_eq!(RunRecord::read(&cpu.dir).unwrap().solver, "cpu");
+    let (a, b) = (cpu.final_cells().unwrap(), gpu_run.final_cells().unwrap());
+    let e = rel_l1(&a.h, &b.h);
+    println!(
+        "run --solver gpu, Test 5 120 x 80 to 0.3 s: {} steps, H L1 rel {e:.2e} (tolerance {:.2e})",
+        rec.steps,
+        tolerance(rec.steps)
+    );
+    assert!(e <= tolerance(rec.steps), "H L1 rel {e}");
+    let m: Vec<f64> = gpu_run.diagnostics.iter().map(|d| d.mass).collect();
+    for &x in &m {
+        assert!(
+            (x - m[0]).abs() <= 24.0 * EPS32 * m[0],
+            "mass {x} vs {}",
+            m[0]
+        );
+    }
+    assert_eq!(gpu_run.diagnostics.len(), cpu.diagnostics.len());
+    let peaks =
+        repose::output::asc::AscGrid::read(&gpu_run.dir.join("peak-thickness.asc")).unwrap();
+    let deposit = repose::output::asc::AscGrid::read(&gpu_run.dir.join("deposit.asc")).unwrap();
+    assert!(
+        peaks
+            .values
+            .iter()
+            .zip(&deposit.values)
+            .all(|(p, d)| p >= d)
+    );
+
+    // The general model: said, and run on the CPU.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_repose"))
+        .args([
+            "run", "--solver", "gpu", "--quiet", "--until", "0.05", "--out",
+        ])
+        .arg(dir.path().join("general"))
+        .arg(common::scene_path("test2-wedge-shaltop.ron"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("--solver gpu: the GPU solver runs the RPθ model only")
+            && err.contains("running on the CPU"),
+        "{err}"
+    );
+    let rec = RunRecord::read(&dir.path().join("general")).unwrap();
+    assert_eq!(rec.solver, "cpu");
+}

@@ -130,6 +130,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<ReproduceReport, CliError> {
                 set,
                 until: Some(s.until),
                 out: run_dir,
+                solver: Default::default(),
             });
         }
     }

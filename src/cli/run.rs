@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::CliError;
+use super::engine::{Engine, SolverKind};
 use crate::output::checkpoint::{self, Checkpoint};
 use crate::output::peaks::{self, Peaks};
 use crate::output::record::{self, RunRecord};
@@ -43,6 +44,8 @@ pub struct RunOptions {
     /// Seconds of wall time between checkpoints inside an output interval, instead of
     /// [`CHECKPOINT_EVERY_S`] (0: after every step).
     pub checkpoint_every: Option<f64>,
+    /// The solver that steps the run (`--solver`; `engine`).
+    pub solver: SolverKind,
 }
 
 /// Wall time between the checkpoints a run writes between its output times, s: a run
@@ -297,6 +300,10 @@ pub fn resume(dir: &Path, until: Option<f64>, quiet: bool) -> Result<RunSummary,
         },
         on_step: None,
         checkpoint_every: None,
+        solver: match c.get("solver") {
+            None => SolverKind::Cpu,
+            Some(k) => SolverKind::parse(k).map_err(|_| bad("solver"))?,
+        },
     };
     let loaded = load_with_overrides(&scene, &set)?;
     if c.get("scene_fingerprint") != Some(&checkpoint::fingerprint(&loaded.text).to_string()) {
@@ -344,6 +351,7 @@ fn checkpoint_of(
             checkpoint::fingerprint(&loaded.text).to_string(),
         ),
         ("until".into(), format!("{t_end:?}")),
+        ("solver".into(), opts.solver.name().into()),
         ("formats".into(), names.join(",")),
         (
             "stop".into(),
@@ -651,6 +659,8 @@ fn run_from(
     let cells = solver.grid.cells();
     let mut last_good = LastGood::of(&solver);
     let mut reason = StopReason::EndTime;
+    // The CPU solver, or the GPU one that it follows (said on stderr where it cannot run).
+    let mut engine = Engine::choose(opts.solver, &solver, &mut |m| eprintln!("{m}"));
     // Checkpoints (`CHECKPOINT`): at every output time but the last, every `every` seconds
     // of wall time between them (at the end of a step that is not an output time, so that
     // the run continues from it exactly as it would have), and at the end.
@@ -707,7 +717,8 @@ fn run_from(
     };
     'run: for (n, &stop) in stops.iter().enumerate().skip(n_skip) {
         while solver.time() < stop {
-            if let Err(e) = solver.step(stop - solver.time()) {
+            let cap = stop - solver.time();
+            if let Err(e) = engine.step(&mut solver, cap) {
                 let good = matches!(e, crate::solver::SolverError::TimeStepCollapse { .. });
                 // A state that stopped being finite is named by its first such cell.
                 let message = match e {
@@ -725,7 +736,7 @@ fn run_from(
                 )));
             }
             if stop - solver.time() <= 1e-12 * stop.max(1.0) {
-                solver.state.t = stop;
+                engine.land(&mut solver, stop);
             }
             if let Some(p) = &mut peaks {
                 p.record(&solver, scene.density);
@@ -853,6 +864,7 @@ fn run_from(
         steps: solver.steps,
         cells,
         wall_s,
+        solver: engine.describe(),
     };
     rec.write(&out)
         .map_err(|e| io_err(&out.join(record::RECORD), e))?;

@@ -14,6 +14,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::CliError;
+use super::engine::SolverKind;
 use super::run::{RunOptions, load_with_overrides, run_loaded};
 use crate::output::record;
 use crate::output::write_atomic;
@@ -33,6 +34,8 @@ pub struct SweepOptions {
     /// Write command lines to this file instead of running.
     pub emit: Option<PathBuf>,
     pub quiet: bool,
+    /// The solver of every run (`--solver`); with the GPU, one run at a time by default.
+    pub solver: SolverKind,
 }
 
 /// One run of a sweep: a scene, its overrides and its folder.
@@ -43,6 +46,7 @@ pub struct CaseRun {
     pub set: Vec<String>,
     pub until: Option<f64>,
     pub out: PathBuf,
+    pub solver: SolverKind,
 }
 
 /// What a sweep did.
@@ -110,6 +114,7 @@ pub fn sweep(opts: &SweepOptions) -> Result<SweepReport, CliError> {
             set: c.set.clone(),
             until: opts.until,
             out: out.join(&c.name),
+            solver: opts.solver,
         })
         .collect();
     if let Some(file) = &opts.emit {
@@ -120,6 +125,8 @@ pub fn sweep(opts: &SweepOptions) -> Result<SweepReport, CliError> {
             let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
             (j, (cores / j).max(1))
         }
+        // Runs on the GPU share it: one at a time, each with the cores for its outputs.
+        None if opts.solver == SolverKind::Gpu => default_jobs(1),
         None => default_jobs(runs.len()),
     };
     let mut report = run_cases(&runs, jobs, threads, opts.quiet);
@@ -234,6 +241,7 @@ fn run_one(run: &CaseRun) -> Result<(), String> {
                 until: run.until,
                 out: Some(run.out.clone()),
                 quiet: true,
+                solver: run.solver,
                 ..Default::default()
             },
         )
@@ -294,6 +302,9 @@ fn emit(file: &Path, out: &Path, runs: &[CaseRun], quiet: bool) -> Result<SweepR
         words.push("--out".into());
         words.push(shell_word(&absolute(&r.out).display().to_string()));
         words.push("--quiet".into());
+        if r.solver == SolverKind::Gpu {
+            words.push("--solver gpu".into());
+        }
         words.join(" ")
     };
     write_atomic(file, |w| {

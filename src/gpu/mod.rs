@@ -14,13 +14,17 @@
 //!
 //! - [`rp`]: the RPθ scheme (`solver::rp`, the hold test of `solver::hold` included), its
 //!   face and cell kernels in `shaders/rp.wgsl`, and the time stepping around them.
+//! - [`mirror`]: a GPU run that a CPU `Solver` follows step by step, so that `repose run
+//!   --solver gpu` writes its outputs with the CPU path's code.
 
 pub mod buffers;
 pub mod device;
+pub mod mirror;
 pub mod reduce;
 pub mod rp;
 
 pub use buffers::GpuState;
 pub use device::{Gpu, GpuError};
+pub use mirror::Mirrored;
 pub use reduce::{Reducer, Totals};
 pub use rp::{GpuRun, GpuStepError, GpuUnsupported, StepFields};

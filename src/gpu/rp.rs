@@ -180,8 +180,8 @@ impl GpuRun {
                 s.boundaries.y_max,
             ],
             t: s.time(),
-            steps: 0,
-            last_dt: 0.0,
+            steps: s.steps,
+            last_dt: s.last_dt,
             totals: Totals {
                 amax: 0.0,
                 speed_max: 0.0,
@@ -213,6 +213,12 @@ impl GpuRun {
     /// Simulated time.
     pub fn time(&self) -> f64 {
         self.t
+    }
+
+    /// Sets the simulated time (a run that lands on an output time within round-off, as
+    /// `repose run` lands the CPU solver).
+    pub fn set_time(&mut self, t: f64) {
+        self.t = t;
     }
 
     /// The totals of the present state: wave bound, largest speed, ΣH (× the cell area:

@@ -41,6 +41,9 @@ pub struct RunRecord {
     pub steps: u64,
     pub cells: usize,
     pub wall_s: f64,
+    /// What stepped the run: `cpu`, or `gpu: ` and the adapter (`cli::engine`); empty in
+    /// records written before it was kept.
+    pub solver: String,
 }
 
 impl RunRecord {
@@ -67,7 +70,8 @@ impl RunRecord {
                 writeln!(w, "{k},{}", num(v))?;
             }
             writeln!(w, "steps,{}", self.steps)?;
-            writeln!(w, "cells,{}", self.cells)
+            writeln!(w, "cells,{}", self.cells)?;
+            writeln!(w, "solver,{}", self.solver)
         })
     }
 
@@ -106,6 +110,7 @@ impl RunRecord {
                 "wall_s" => r.wall_s = f()?,
                 "steps" => r.steps = f()? as u64,
                 "cells" => r.cells = f()? as usize,
+                "solver" => r.solver = v.to_string(),
                 _ => {} // later keys are ignored by older readers
             }
         }

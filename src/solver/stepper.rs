@@ -50,6 +50,9 @@ pub enum SolverError {
         h: f64,
         speed: f64,
     },
+    /// The device a run was handed to (the GPU path, `gpu::mirror`) failed.
+    #[error("the GPU failed: {0}")]
+    Device(String),
 }
 
 /// A running simulation.

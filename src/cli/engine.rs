@@ -1,0 +1,108 @@
+//! Which solver steps a run: the f64 CPU solver (the reference, the default) or the GPU
+//! one (`--solver gpu`, the `gpu` feature: `gpu::Mirrored`, the RPθ scheme in f32 whose
+//! results the CPU solver takes after each step, so that the run's outputs are written by
+//! the same code either way).
+//!
+//! A GPU asked for and not there (no Vulkan adapter, a build without the `gpu` feature, or a
+//! scene the GPU path does not run: the general model, sources, |U|max from the
+//! uncorrected run) is said on standard error, and the run goes on on the CPU; the run's
+//! record (`run.csv`, `solver`) says which ran.
+
+use crate::solver::{Solver, SolverError};
+
+/// The solver asked for.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SolverKind {
+    #[default]
+    Cpu,
+    Gpu,
+}
+
+impl SolverKind {
+    /// `cpu` or `gpu`, as on the command line and in checkpoints.
+    pub fn parse(s: &str) -> Result<SolverKind, String> {
+        match s {
+            "cpu" => Ok(SolverKind::Cpu),
+            "gpu" => Ok(SolverKind::Gpu),
+            other => Err(format!("--solver: expected cpu or gpu, found '{other}'")),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverKind::Cpu => "cpu",
+            SolverKind::Gpu => "gpu",
+        }
+    }
+}
+
+/// The solver that steps a run.
+pub enum Engine {
+    Cpu,
+    #[cfg(feature = "gpu")]
+    Gpu(Box<crate::gpu::Mirrored>),
+}
+
+impl Engine {
+    /// The engine for `kind` on `s` (its present state); where the GPU cannot run it,
+    /// `warn` is told why and the CPU runs.
+    pub fn choose(kind: SolverKind, s: &Solver, warn: &mut dyn FnMut(String)) -> Engine {
+        match kind {
+            SolverKind::Cpu => Engine::Cpu,
+            #[cfg(feature = "gpu")]
+            SolverKind::Gpu => match crate::gpu::Mirrored::new(s) {
+                Ok(m) => Engine::Gpu(Box::new(m)),
+                Err(e) => {
+                    warn(format!("--solver gpu: {e}; running on the CPU"));
+                    Engine::Cpu
+                }
+            },
+            #[cfg(not(feature = "gpu"))]
+            SolverKind::Gpu => {
+                let _ = s;
+                warn(
+                    "--solver gpu: this build of repose has no GPU solver (build it with the \
+                     gpu feature); running on the CPU"
+                        .into(),
+                );
+                Engine::Cpu
+            }
+        }
+    }
+
+    /// What runs: `cpu`, or `gpu` and the adapter.
+    pub fn describe(&self) -> String {
+        match self {
+            Engine::Cpu => "cpu".into(),
+            #[cfg(feature = "gpu")]
+            Engine::Gpu(m) => format!("gpu: {}", m.adapter()),
+        }
+    }
+
+    /// Which kind runs.
+    pub fn kind(&self) -> SolverKind {
+        match self {
+            Engine::Cpu => SolverKind::Cpu,
+            #[cfg(feature = "gpu")]
+            Engine::Gpu(_) => SolverKind::Gpu,
+        }
+    }
+
+    /// One step of `s` of at most `dt_cap`.
+    pub fn step(&mut self, s: &mut Solver, dt_cap: f64) -> Result<(), SolverError> {
+        match self {
+            Engine::Cpu => s.step(dt_cap).map(|_| ()),
+            #[cfg(feature = "gpu")]
+            Engine::Gpu(m) => m.step(s, dt_cap),
+        }
+    }
+
+    /// Sets the run's time to `t` (a step that ends within round-off of an output time).
+    pub fn land(&mut self, s: &mut Solver, t: f64) {
+        match self {
+            Engine::Cpu => s.state.t = t,
+            #[cfg(feature = "gpu")]
+            Engine::Gpu(m) => m.set_time(s, t),
+        }
+    }
+}
