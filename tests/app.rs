@@ -267,7 +267,9 @@ fn a_dry_domain_follows_the_clock_instead_of_jumping_to_the_end() {
     let wall = start.elapsed().as_secs_f64();
     let s = sim(&mut app);
     assert!(s.playing, "stopped at t = {}", s.time());
-    // At most the look-ahead (50 ms of real time) ahead of the clock.
+    // It advanced (a run that stood still would pass the bound below), and by at most the
+    // look-ahead (50 ms of real time) ahead of the clock.
+    assert!(s.time() > 0.0, "still at t = 0 after {wall} s");
     assert!(
         s.time() <= wall + 0.05 + 1e-9,
         "t = {} after {wall} s",
