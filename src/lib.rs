@@ -19,6 +19,8 @@
 //!   overrides.
 //! - [`output`]: CSV files written atomically.
 //! - [`study`]: sweep plans, finished runs read back, per-run figures and maps across runs.
+//! - `gpu` (feature `gpu`, on by default): the RPθ scheme as wgpu compute shaders, checked
+//!   against the CPU solver; [`engine`]: which of the two steps a run (CLI and window).
 //! - [`cli`]: the `repose` command's subcommands (`run`, `bench`, `sweep`, `collect`).
 //! - `app` (feature `gui`, on by default): the Bevy visualiser, plugins around the solver.
 //!
@@ -28,6 +30,7 @@
 #[cfg(feature = "gui")]
 pub mod app;
 pub mod cli;
+pub mod engine;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod output;

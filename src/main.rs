@@ -205,6 +205,10 @@ struct GuiArgs {
     /// the Record button does; with --quit-after the clip is finished before closing.
     #[arg(long, value_name = "CLIP")]
     record: Option<PathBuf>,
+    /// The solver that steps the runs: cpu or gpu (default: gpu where a real GPU is
+    /// present, else cpu; switchable in the panel).
+    #[arg(long, value_name = "cpu|gpu", value_parser = ["cpu", "gpu"])]
+    solver: Option<String>,
 }
 
 #[cfg(feature = "gui")]
@@ -240,6 +244,12 @@ fn gui(a: GuiArgs) -> Result<(), CliError> {
         stats: a.stats,
         quit_after: a.quit_after,
         record: a.record,
+        solver: a
+            .solver
+            .as_deref()
+            .map(repose::engine::SolverKind::parse)
+            .transpose()
+            .map_err(CliError::input)?,
     };
     repose::app::window::run_gui(&scene, opts);
     Ok(())
@@ -538,7 +548,7 @@ fn main() -> ExitCode {
                 dt_min,
                 on_step: None,
                 checkpoint_every: None,
-                solver: cli::engine::SolverKind::parse(&solver).map_err(CliError::input)?,
+                solver: repose::engine::SolverKind::parse(&solver).map_err(CliError::input)?,
             })
             .map(|_| ())
         })(),
@@ -552,7 +562,7 @@ fn main() -> ExitCode {
             emit,
             quiet,
             solver,
-        }) => cli::engine::SolverKind::parse(&solver)
+        }) => repose::engine::SolverKind::parse(&solver)
             .map_err(CliError::input)
             .and_then(|solver| {
                 cli::sweep::sweep(&cli::sweep::SweepOptions {

@@ -481,3 +481,62 @@ mod sandbox {
         assert_eq!(r.verdict(), "below the repose angle: should rest");
     }
 }
+
+/// The window's GPU solver (`Simulation::solver`, `crate::engine`): the stepping thread
+/// steps the teaching scene on the GPU, the panel's "stepping on" names the adapter, the
+/// J rear rests as on the CPU (the same last wet cell), and a live switch to NC reaches the
+/// GPU (the thread restarts from the edited runs) and the rear climbs; a run the GPU cannot
+/// step (the general model) steps on the CPU with the reason in `solver_note`.
+#[cfg(feature = "gpu")]
+#[test]
+fn the_gpu_solver_steps_the_window_and_takes_live_changes() {
+    use repose::engine::SolverKind;
+    if let Err(e) = repose::gpu::Gpu::new() {
+        common::skip(&format!("no GPU adapter: {e}"));
+        return;
+    }
+    let mut app = app(None);
+    sim(&mut app).background = true;
+    sim(&mut app).set_solver(SolverKind::Gpu);
+    sim(&mut app).playing = true;
+    sim(&mut app).speed = 0.5;
+    let until = |app: &mut App, t: f64| {
+        let deadline = std::time::Instant::now() + Duration::from_secs(120);
+        while sim(app).time() <= t && std::time::Instant::now() < deadline {
+            app.update();
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert!(sim(app).time() > t, "t = {}", sim(app).time());
+    };
+    until(&mut app, 0.05);
+    let on = sim(&mut app).running_on.clone();
+    assert!(on[0].starts_with("gpu: "), "{on:?}");
+    assert!(sim(&mut app).solver_note.is_none());
+    let rear0 = rear_of_row(&sim(&mut app).runs[0].solver, 0);
+    assert_eq!(rear0, 60.9975, "with J the rear rests");
+    sim(&mut app).set_correction(0, Correction::NC);
+    let t1 = sim(&mut app).time();
+    until(&mut app, t1 + 0.05);
+    let s = sim(&mut app);
+    assert!(s.running_on[0].starts_with("gpu: "));
+    assert!(
+        rear_of_row(&s.runs[0].solver, 0) > rear0 + 0.02,
+        "NC climbs on the GPU after the switch: rear {}",
+        rear_of_row(&s.runs[0].solver, 0)
+    );
+    drop(s);
+
+    let general = Simulation::new(load("test2-wedge-shaltop.ron", &["cells=200"]), None);
+    let mut app = app_with(general.unwrap(), 50);
+    sim(&mut app).background = true;
+    sim(&mut app).set_solver(SolverKind::Gpu);
+    sim(&mut app).playing = true;
+    until(&mut app, 0.0);
+    let s = sim(&mut app);
+    assert_eq!(s.running_on, ["cpu"]);
+    let note = s.solver_note.clone().unwrap_or_default();
+    assert!(
+        note.contains("RPθ model only") && note.contains("on the CPU"),
+        "{note}"
+    );
+}

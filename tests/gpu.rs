@@ -409,7 +409,7 @@ fn every_correction_and_friction_law_on_the_gpu_follows_the_cpu() {
     }
 }
 
-/// `repose run --solver gpu` (`cli::engine`, `gpu::Mirrored`): the run's files are written
+/// `repose run --solver gpu` (`engine`, `gpu::Mirrored`): the run's files are written
 /// from the GPU's state, so its final thickness follows the CPU run's within `tolerance`
 /// of its step count, its diagnostics conserve the volume to f32 round-off of the total
 /// (24 ε₃₂, the mass sum's bound above), its record names the adapter, and its peaks are
@@ -417,8 +417,8 @@ fn every_correction_and_friction_law_on_the_gpu_follows_the_cpu() {
 /// on standard error and runs on the CPU, so named in `run.csv`.
 #[test]
 fn repose_run_on_the_gpu_writes_the_cpus_outputs_within_f32() {
-    use repose::cli::engine::SolverKind;
     use repose::cli::run::{RunOptions, run_loaded};
+    use repose::engine::SolverKind;
     use repose::output::record::RunRecord;
     use repose::study::folder::RunFolder;
     if gpu().is_none() {

@@ -20,6 +20,14 @@
 //! edits the scene, and the solver takes the live ones from it through the scene's
 //! `physics()` and `numerics()`, the functions that built it. Without `background` (tests, captures) the steps run
 //! inline within a 12 ms budget per tick.
+//!
+//! The stepping thread steps each run with the solver chosen ([`Simulation::solver`],
+//! `crate::engine`): the CPU one, or the GPU one, which it sets up from the runs it is handed
+//! each time it starts (so every edit, which stops it, reaches the GPU) and whose state the
+//! runs' solvers take after every step (the meshes are drawn from them as before). Where the
+//! GPU cannot run a run (no adapter, the general model, a pour) the run steps on the CPU and
+//! [`Simulation::solver_note`] says why; [`Simulation::running_on`] says what stepped each
+//! run. Inline stepping (tests, captures) and single steps are the CPU's.
 
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -29,6 +37,7 @@ use std::time::{Duration, Instant};
 use bevy::prelude::*;
 
 use super::sandbox::{Before, Sandbox, Tool};
+use crate::engine::{Engine, SolverKind};
 use crate::physics::correction::Correction;
 use crate::physics::readings::Readings;
 use crate::scene::{Friction, LoadedScene, Model, Scene, SceneError, overrides};
@@ -97,6 +106,13 @@ pub struct Simulation {
     pub background: bool,
     /// The teaching sandbox's tools and the undo of the last stroke (`super::sandbox`).
     pub sandbox: Sandbox,
+    /// The solver the stepping thread uses (the window's default: the GPU where a real
+    /// one is present).
+    pub solver: SolverKind,
+    /// What stepped each run last (`Engine::describe`: `cpu`, or `gpu: ` and the adapter).
+    pub running_on: Vec<String>,
+    /// Why a run asked to step on the GPU steps on the CPU, if one does.
+    pub solver_note: Option<String>,
     /// The stepping thread, while playing in background mode.
     worker: Option<Worker>,
     window: (Instant, u64, f64),
@@ -126,11 +142,14 @@ struct Snapshot {
     runs: Vec<Run>,
     steps: u64,
     error: Option<String>,
+    /// What steps each run (`Engine::describe`), and why the GPU does not, where it does not.
+    engines: Vec<String>,
+    notes: Vec<String>,
 }
 
 impl Worker {
     /// Starts stepping `runs` (a copy of those on screen) towards `end`.
-    fn start(runs: Vec<Run>, speed: f64, end: f64) -> Worker {
+    fn start(runs: Vec<Run>, speed: f64, end: f64, solver: SolverKind) -> Worker {
         let shared = Arc::new(Shared {
             stop: AtomicBool::new(false),
             want: AtomicBool::new(false),
@@ -141,7 +160,7 @@ impl Worker {
         let theirs = Arc::clone(&shared);
         let handle = std::thread::Builder::new()
             .name("repose-stepping".into())
-            .spawn(move || play(runs, end, &theirs, &tx))
+            .spawn(move || play(runs, end, solver, &theirs, &tx))
             .ok();
         Worker {
             shared,
@@ -169,8 +188,25 @@ const LOOKAHEAD: f64 = 0.05;
 
 /// The stepping thread: steps `runs` in lockstep, following the wall clock at the shared
 /// speed, until `end`, an error, or a stop; sends a snapshot whenever one is wanted.
-fn play(mut runs: Vec<Run>, end: f64, shared: &Shared, tx: &mpsc::Sender<Snapshot>) -> Snapshot {
+fn play(
+    mut runs: Vec<Run>,
+    end: f64,
+    solver: SolverKind,
+    shared: &Shared,
+    tx: &mpsc::Sender<Snapshot>,
+) -> Snapshot {
     let time = |runs: &[Run]| runs.first().map_or(0.0, |r| r.solver.time());
+    // The solver of each run, set up from the runs as handed over.
+    let mut notes = Vec::new();
+    let mut engines: Vec<Engine> = runs
+        .iter()
+        .map(|r| {
+            Engine::choose(solver, &r.solver, &mut |m| {
+                notes.push(format!("{}: {m}", r.label))
+            })
+        })
+        .collect();
+    let described: Vec<String> = engines.iter().map(Engine::describe).collect();
     let mut speed = f64::from_bits(shared.speed.load(Ordering::Relaxed));
     // The clock: simulated time `base.1` at wall time `base.0`.
     let mut base = (Instant::now(), time(&runs));
@@ -199,6 +235,7 @@ fn play(mut runs: Vec<Run>, end: f64, shared: &Shared, tx: &mpsc::Sender<Snapsho
             // resting state has no CFL bound, and would jump there).
             let (n, e) = advance(
                 &mut runs,
+                &mut engines,
                 end.min(target + speed * LOOKAHEAD),
                 Instant::now(),
             );
@@ -213,6 +250,8 @@ fn play(mut runs: Vec<Run>, end: f64, shared: &Shared, tx: &mpsc::Sender<Snapsho
                 runs: runs.clone(),
                 steps,
                 error: None,
+                engines: described.clone(),
+                notes: notes.clone(),
             };
             steps = 0;
             if tx.send(snap).is_err() {
@@ -220,24 +259,37 @@ fn play(mut runs: Vec<Run>, end: f64, shared: &Shared, tx: &mpsc::Sender<Snapsho
             }
         }
     }
-    Snapshot { runs, steps, error }
+    Snapshot {
+        runs,
+        steps,
+        error,
+        engines: described,
+        notes,
+    }
 }
 
-/// Steps `runs` in lockstep towards `target` until `deadline`: (steps, error).
-fn advance(runs: &mut [Run], target: f64, deadline: Instant) -> (u64, Option<String>) {
+/// Steps `runs` in lockstep towards `target` until `deadline`, each with its engine
+/// (`engines[k]` steps `runs[k]`): (steps, error).
+fn advance(
+    runs: &mut [Run],
+    engines: &mut [Engine],
+    target: f64,
+    deadline: Instant,
+) -> (u64, Option<String>) {
     let mut steps = 0;
-    let Some((first, rest)) = runs.split_first_mut() else {
+    let (Some((first, rest)), Some((e0, es))) = (runs.split_first_mut(), engines.split_first_mut())
+    else {
         return (0, None);
     };
     while first.solver.time() < target {
         let left = target - first.solver.time();
-        if let Err(e) = first.solver.step(left) {
+        if let Err(e) = e0.step(&mut first.solver, left) {
             return (steps, Some(e.to_string()));
         }
         steps += 1;
         let t = first.solver.time();
-        for r in rest.iter_mut() {
-            if let Err(e) = r.solver.advance_to(t) {
+        for (r, e) in rest.iter_mut().zip(es.iter_mut()) {
+            if let Err(e) = e.advance_to(&mut r.solver, t) {
                 return (steps, Some(format!("{}: {e}", r.label)));
             }
         }
@@ -262,6 +314,9 @@ impl Default for Simulation {
             error: None,
             background: false,
             sandbox: Sandbox::default(),
+            solver: SolverKind::Cpu,
+            running_on: Vec::new(),
+            solver_note: None,
             worker: None,
             window: (Instant::now(), 0, 0.0),
         }
@@ -335,7 +390,9 @@ impl Simulation {
 
     /// Advances every run to `target` in lockstep, within `deadline`, on this thread.
     fn advance_runs(&mut self, target: f64, deadline: Instant) {
-        let (steps, error) = advance(&mut self.runs, target, deadline);
+        let mut cpu: Vec<Engine> = self.runs.iter().map(|_| Engine::Cpu).collect();
+        self.running_on = cpu.iter().map(Engine::describe).collect();
+        let (steps, error) = advance(&mut self.runs, &mut cpu, target, deadline);
         self.window.1 += steps;
         if let Some(e) = error {
             self.fail(e);
@@ -357,6 +414,8 @@ impl Simulation {
     /// Shows a snapshot of the stepping thread's runs (`t_shown`: the time shown until now).
     fn integrate(&mut self, snap: Snapshot, t_shown: f64) {
         self.runs = snap.runs;
+        self.running_on = snap.engines;
+        self.solver_note = (!snap.notes.is_empty()).then(|| snap.notes.join("; "));
         self.window.1 += snap.steps;
         self.window.2 += self.time() - t_shown;
         if let Some(e) = snap.error {
@@ -427,7 +486,7 @@ impl Simulation {
         }
         let Some(w) = &mut self.worker else {
             let runs = self.runs.clone();
-            self.worker = Some(Worker::start(runs, self.speed, end));
+            self.worker = Some(Worker::start(runs, self.speed, end, self.solver));
             if let Some(w) = &self.worker {
                 w.shared.want.store(true, Ordering::Relaxed);
             }
@@ -686,6 +745,12 @@ impl Simulation {
     /// its next step.
     pub fn set_rest_criterion(&mut self, k: usize, r: RestCriterion) {
         self.edit_live(Some(k), |s| s.rest_criterion = Some(r));
+    }
+
+    /// Chooses the solver of the stepping thread (`crate::engine`), from its next start.
+    pub fn set_solver(&mut self, solver: SolverKind) {
+        self.settle();
+        self.solver = solver;
     }
 
     /// Sets the CFL number of every run, effective on the next step.

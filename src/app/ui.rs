@@ -23,6 +23,7 @@ use super::meshes::{self, Field, Range, auto_range, threshold_counts};
 use super::record::{Recorder, record_ui};
 use super::sim::Simulation;
 use super::view::CaptureTarget;
+use crate::engine::SolverKind;
 use crate::physics::correction::Correction;
 use crate::physics::readings::{JFactor, Jacobian, Readings, SpeedMax};
 use crate::scene::Friction;
@@ -413,6 +414,31 @@ pub fn playback_ui(ui: &mut egui::Ui, sim: &mut Simulation, frame_ms: f64) {
         ui.label(format!("{frame_ms:.1} ms"));
         ui.end_row();
     });
+    solver_ui(ui, sim);
+}
+
+/// The solver that steps the runs while playing (CPU or GPU, `crate::engine`), what
+/// stepped them last, and why the GPU does not where it does not.
+pub fn solver_ui(ui: &mut egui::Ui, sim: &mut Simulation) {
+    let mut kind = sim.solver;
+    choice_row(
+        ui,
+        "solver",
+        "CPU: the f64 reference solver. GPU: the RPθ scheme in f32 on the GPU (the same \
+         physics, checked against the CPU in tests/gpu.rs); the general model and pours \
+         step on the CPU.",
+        &mut kind,
+        &[(SolverKind::Cpu, "CPU"), (SolverKind::Gpu, "GPU")],
+    );
+    if kind != sim.solver {
+        sim.set_solver(kind);
+    }
+    if let Some(on) = sim.running_on.first() {
+        ui.label(format!("stepping on: {on}"));
+    }
+    if let Some(note) = &sim.solver_note {
+        ui.colored_label(egui::Color32::from_rgb(200, 120, 0), note);
+    }
 }
 
 /// Model, correction, friction and numerics of run `k`, read from its scene; changes go

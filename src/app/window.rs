@@ -13,6 +13,7 @@ use super::controls::Controls;
 use super::record::Recorder;
 use super::sim::Simulation;
 use super::stats::StatsPlugin;
+use crate::engine::{Engine, SolverKind};
 
 /// How `repose gui` starts.
 #[derive(Clone, Debug, Default)]
@@ -29,6 +30,8 @@ pub struct GuiOptions {
     pub quit_after: Option<f64>,
     /// Record the window into this clip from the start, as the Record button does.
     pub record: Option<std::path::PathBuf>,
+    /// The solver (`--solver`); None: the GPU where a real one is present, else the CPU.
+    pub solver: Option<SolverKind>,
 }
 
 /// Opens the window on `scene` and runs until closed.
@@ -36,6 +39,13 @@ pub fn run_gui(scene: &Path, opts: GuiOptions) -> ExitCode {
     let compare = opts.compare;
     let mut sim = Simulation::default();
     sim.background = true;
+    sim.solver = opts.solver.unwrap_or_else(|| {
+        if Engine::real_gpu_present() {
+            SolverKind::Gpu
+        } else {
+            SolverKind::Cpu
+        }
+    });
     let controls = Controls {
         compare: compare.is_some(),
         compare_with: compare

@@ -1,5 +1,5 @@
 //! The `repose` command's subcommands, as library functions so that tests can call them:
-//! [`run`] (headless simulation of a scene, stepped by the [`engine`] asked for), [`bench`] (cell updates per second; `bench_gpu`
+//! [`run`] (headless simulation of a scene, stepped by the `crate::engine` asked for), [`bench`] (cell updates per second; `bench_gpu`
 //! for the GPU solver), [`sweep`]
 //! (many runs of a scene, or their command lines), [`collect`] (a sweep's summary and maps)
 //! [`reproduce`] (the paper's section 5: claims table, figures, report) and [`record`]
@@ -9,7 +9,6 @@ pub mod bench;
 #[cfg(feature = "gpu")]
 pub mod bench_gpu;
 pub mod collect;
-pub mod engine;
 pub mod record;
 pub mod reproduce;
 pub mod run;

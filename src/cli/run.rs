@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::CliError;
-use super::engine::{Engine, SolverKind};
+use crate::engine::{Engine, SolverKind};
 use crate::output::checkpoint::{self, Checkpoint};
 use crate::output::peaks::{self, Peaks};
 use crate::output::record::{self, RunRecord};

@@ -14,8 +14,8 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::CliError;
-use super::engine::SolverKind;
 use super::run::{RunOptions, load_with_overrides, run_loaded};
+use crate::engine::SolverKind;
 use crate::output::record;
 use crate::output::write_atomic;
 use crate::study::plan::{self, Vary};

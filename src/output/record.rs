@@ -41,7 +41,7 @@ pub struct RunRecord {
     pub steps: u64,
     pub cells: usize,
     pub wall_s: f64,
-    /// What stepped the run: `cpu`, or `gpu: ` and the adapter (`cli::engine`); empty in
+    /// What stepped the run: `cpu`, or `gpu: ` and the adapter (`engine`); empty in
     /// records written before it was kept.
     pub solver: String,
 }

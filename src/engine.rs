@@ -36,7 +36,8 @@ impl SolverKind {
     }
 }
 
-/// The solver that steps a run.
+/// The solver that steps a run. Not `Clone`: a GPU run owns its device and buffers; the
+/// solver that follows it holds the state that is copied.
 pub enum Engine {
     Cpu,
     #[cfg(feature = "gpu")]
@@ -94,6 +95,37 @@ impl Engine {
             Engine::Cpu => s.step(dt_cap).map(|_| ()),
             #[cfg(feature = "gpu")]
             Engine::Gpu(m) => m.step(s, dt_cap),
+        }
+    }
+
+    /// Steps `s` until time `t` exactly (the last step shortened to land on it), as
+    /// `Solver::advance_to`.
+    pub fn advance_to(&mut self, s: &mut Solver, t: f64) -> Result<(), SolverError> {
+        match self {
+            Engine::Cpu => s.advance_to(t),
+            #[cfg(feature = "gpu")]
+            Engine::Gpu(_) => {
+                while s.time() < t {
+                    self.step(s, t - s.time())?;
+                    if t - s.time() <= 1e-12 * t.abs().max(1.0) {
+                        self.land(s, t);
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// Whether the GPU adapter there is, if any, is a real GPU (not a CPU one such as
+    /// lavapipe): the window's default solver is the GPU only then.
+    pub fn real_gpu_present() -> bool {
+        #[cfg(feature = "gpu")]
+        {
+            crate::gpu::Gpu::new().is_ok_and(|g| !g.is_software())
+        }
+        #[cfg(not(feature = "gpu"))]
+        {
+            false
         }
     }
 
