@@ -4,8 +4,7 @@
 //! the same code either way).
 //!
 //! A GPU asked for and not there (no Vulkan adapter, a build without the `gpu` feature, or a
-//! scene the GPU path does not run: the general model, sources, |U|max from the
-//! uncorrected run) is said on standard error, and the run goes on on the CPU; the run's
+//! scene the GPU path does not run: the general model, |U|max from the uncorrected run) is said on standard error, and the run goes on on the CPU; the run's
 //! record (`run.csv`, `solver`) says which ran.
 
 use crate::solver::{Solver, SolverError};
@@ -89,12 +88,26 @@ impl Engine {
         }
     }
 
-    /// One step of `s` of at most `dt_cap`.
+    /// One step of `s` of at most `dt_cap`. On the GPU `s` has the step's time and step
+    /// count at once, and its state, J, C and flags after [`Engine::sync`].
     pub fn step(&mut self, s: &mut Solver, dt_cap: f64) -> Result<(), SolverError> {
         match self {
             Engine::Cpu => s.step(dt_cap).map(|_| ()),
             #[cfg(feature = "gpu")]
             Engine::Gpu(m) => m.step(s, dt_cap),
+        }
+    }
+
+    /// Brings `s` up to date with the steps taken (a read-back on the GPU; nothing on the
+    /// CPU, whose steps are the solver's own).
+    pub fn sync(&mut self, s: &mut Solver) -> Result<(), SolverError> {
+        match self {
+            Engine::Cpu => {
+                let _ = s;
+                Ok(())
+            }
+            #[cfg(feature = "gpu")]
+            Engine::Gpu(m) => m.sync(s),
         }
     }
 

@@ -494,3 +494,50 @@ fn repose_run_on_the_gpu_writes_the_cpus_outputs_within_f32() {
     let rec = RunRecord::read(&dir.path().join("general")).unwrap();
     assert_eq!(rec.solver, "cpu");
 }
+
+/// Sources on the GPU (`gpu::Mirrored`: the flow step on the GPU, the pour on the solver
+/// that holds its state, the state back to the GPU): the poured cone of the lesson (RP20,
+/// walls, 50 × 50) to 1 s, both orders, holds exactly the volume poured, rate × t (to f32
+/// round-off of the total: 24 ε₃₂ and the f32 rounding of each pour), and its thickness
+/// follows the CPU run's within the step-count tolerance.
+#[test]
+fn a_pour_on_the_gpu_holds_rate_times_time_and_follows_the_cpu() {
+    use repose::gpu::Mirrored;
+    if gpu().is_none() {
+        return;
+    }
+    for order in ["order=1", "order=2"] {
+        let s = load("lessons/pour-cone.ron", &["cells=50x50", order])
+            .build()
+            .unwrap();
+        let mut cpu = s.clone();
+        let mut on_gpu = s.clone();
+        let mut m = Mirrored::new(&s).unwrap();
+        let t = 1.0;
+        while on_gpu.time() < t {
+            let cap = t - on_gpu.time();
+            m.step(&mut on_gpu, cap).unwrap();
+            if t - on_gpu.time() <= 1e-12 {
+                m.set_time(&mut on_gpu, t);
+            }
+        }
+        cpu.advance_to(t).unwrap();
+        let poured = 0.004 * t;
+        let steps = on_gpu.steps;
+        let (vg, vc) = (on_gpu.mass(), cpu.mass());
+        println!(
+            "pour on the GPU, {order}: {steps} steps, volume {vg:.9e} (CPU {vc:.9e}, rate × t \
+             {poured:.9e}), outflow {:e}, H L1 rel {:.2e}",
+            on_gpu.outflow,
+            rel_l1(&cpu.state.h, &on_gpu.state.h)
+        );
+        assert!((vc - poured).abs() < 1e-12, "CPU volume {vc}");
+        assert!(
+            (vg - poured).abs() <= (24.0 + steps as f64) * EPS32 * poured,
+            "GPU volume {vg} against {poured}"
+        );
+        assert!(on_gpu.outflow.abs() <= 24.0 * EPS32 * poured + steps as f64 * EPS32 * poured);
+        let e = rel_l1(&cpu.state.h, &on_gpu.state.h);
+        assert!(e <= tolerance(steps), "H L1 rel {e}");
+    }
+}

@@ -24,8 +24,9 @@
 //! The stepping thread steps each run with the solver chosen ([`Simulation::solver`],
 //! `crate::engine`): the CPU one, or the GPU one, which it sets up from the runs it is handed
 //! each time it starts (so every edit, which stops it, reaches the GPU) and whose state the
-//! runs' solvers take after every step (the meshes are drawn from them as before). Where the
-//! GPU cannot run a run (no adapter, the general model, a pour) the run steps on the CPU and
+//! runs' solvers take once a frame, for the snapshot (the meshes are drawn from them as
+//! before), and when it stops. Where the
+//! GPU cannot run a run (no adapter, the general model) the run steps on the CPU and
 //! [`Simulation::solver_note`] says why; [`Simulation::running_on`] says what stepped each
 //! run. Inline stepping (tests, captures) and single steps are the CPU's.
 
@@ -246,6 +247,11 @@ fn play(
             }
         }
         if shared.want.swap(false, Ordering::Relaxed) {
+            // The GPU's state is read back here, once a frame, not after every step.
+            if let Some(e) = sync(&mut runs, &mut engines) {
+                error = Some(e);
+                break;
+            }
             let snap = Snapshot {
                 runs: runs.clone(),
                 steps,
@@ -259,6 +265,9 @@ fn play(
             }
         }
     }
+    if let Some(e) = sync(&mut runs, &mut engines) {
+        error = error.or(Some(e));
+    }
     Snapshot {
         runs,
         steps,
@@ -266,6 +275,15 @@ fn play(
         engines: described,
         notes,
     }
+}
+
+/// Brings each run's solver up to date with its engine (`Engine::sync`); the first error.
+fn sync(runs: &mut [Run], engines: &mut [Engine]) -> Option<String> {
+    runs.iter_mut().zip(engines.iter_mut()).find_map(|(r, e)| {
+        e.sync(&mut r.solver)
+            .err()
+            .map(|e| format!("{}: {e}", r.label))
+    })
 }
 
 /// Steps `runs` in lockstep towards `target` until `deadline`, each with its engine

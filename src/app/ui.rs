@@ -425,8 +425,8 @@ pub fn solver_ui(ui: &mut egui::Ui, sim: &mut Simulation) {
         ui,
         "solver",
         "CPU: the f64 reference solver. GPU: the RPθ scheme in f32 on the GPU (the same \
-         physics, checked against the CPU in tests/gpu.rs); the general model and pours \
-         step on the CPU.",
+         physics, checked against the CPU in tests/gpu.rs); the general model steps on \
+         the CPU.",
         &mut kind,
         &[(SolverKind::Cpu, "CPU"), (SolverKind::Gpu, "GPU")],
     );

@@ -718,7 +718,11 @@ fn run_from(
     'run: for (n, &stop) in stops.iter().enumerate().skip(n_skip) {
         while solver.time() < stop {
             let cap = stop - solver.time();
-            if let Err(e) = engine.step(&mut solver, cap) {
+            // (The GPU's state is read back after every step: the peaks look at each.)
+            if let Err(e) = engine
+                .step(&mut solver, cap)
+                .and_then(|()| engine.sync(&mut solver))
+            {
                 let good = matches!(e, crate::solver::SolverError::TimeStepCollapse { .. });
                 // A state that stopped being finite is named by its first such cell.
                 let message = match e {

@@ -102,11 +102,17 @@ fn side(b: Boundary) -> u32 {
 impl GpuRun {
     /// The GPU run of `s` (its present state and settings).
     pub fn new(gpu: &Gpu, s: &Solver) -> Result<GpuRun, GpuUnsupported> {
-        if s.is_general() {
-            return Err(GpuUnsupported::General);
-        }
         if !s.sources.is_empty() {
             return Err(GpuUnsupported::Sources);
+        }
+        Self::flow_of(gpu, s)
+    }
+
+    /// The GPU run of the flow of `s` alone: its sources, if any, are the caller's to pour
+    /// between steps (`gpu::Mirrored` does, with [`GpuRun::set_state`]).
+    pub fn flow_of(gpu: &Gpu, s: &Solver) -> Result<GpuRun, GpuUnsupported> {
+        if s.is_general() {
+            return Err(GpuUnsupported::General);
         }
         if s.physics.readings.speed_max != SpeedMax::Current && s.physics.rule().need_slow {
             return Err(GpuUnsupported::Companion);
@@ -213,6 +219,16 @@ impl GpuRun {
     /// Simulated time.
     pub fn time(&self) -> f64 {
         self.t
+    }
+
+    /// Replaces the state by `s` (rounded to f32; the same cells) and takes its totals: a
+    /// pour between two steps.
+    pub fn set_state(&mut self, gpu: &Gpu, s: &State) -> Result<(), GpuError> {
+        self.state.write(gpu, s);
+        self.totals = self
+            .reducer
+            .totals(gpu, &self.grid, &self.physics, &self.state)?;
+        Ok(())
     }
 
     /// Sets the simulated time (a run that lands on an output time within round-off, as

@@ -440,31 +440,35 @@ impl Solver {
             return self.flow_step(dt_cap);
         }
         let t0 = self.state.t;
-        let mut cap = dt_cap;
-        if !self.stable_dt().is_finite() {
-            // A dry bed has no CFL bound: pour in the CFL step of the layer being poured, and
-            // otherwise step no further than the next source's start.
-            let area = self.cell_area();
-            let active = self.sources.iter().filter(|s| s.active(t0));
-            let pour = active
-                .map(|s| s.dry_step(&self.grid, area, self.numerics.cfl, self.physics.g))
-                .fold(f64::INFINITY, f64::min);
-            let next = self
-                .sources
-                .iter()
-                .filter(|s| s.start > t0 && s.rate > 0.0)
-                .map(|s| s.start - t0)
-                .fold(f64::INFINITY, f64::min);
-            cap = cap.min(pour).min(next);
-        }
-        let dt = self.flow_step(cap)?;
+        let dt = self.flow_step(self.pour_cap(dt_cap))?;
         self.pour(t0, self.state.t);
         Ok(dt)
     }
 
+    /// The cap of a step with sources: `dt_cap`, and on a dry bed, which has no CFL bound,
+    /// the CFL step of the layer being poured and no further than the next source's start.
+    pub fn pour_cap(&self, dt_cap: f64) -> f64 {
+        let t0 = self.state.t;
+        if self.sources.is_empty() || self.stable_dt().is_finite() {
+            return dt_cap;
+        }
+        let area = self.cell_area();
+        let active = self.sources.iter().filter(|s| s.active(t0));
+        let pour = active
+            .map(|s| s.dry_step(&self.grid, area, self.numerics.cfl, self.physics.g))
+            .fold(f64::INFINITY, f64::min);
+        let next = self
+            .sources
+            .iter()
+            .filter(|s| s.start > t0 && s.rate > 0.0)
+            .map(|s| s.start - t0)
+            .fold(f64::INFINITY, f64::min);
+        dt_cap.min(pour).min(next)
+    }
+
     /// Adds the volume the sources pour over [t0, t1] (`solver::source`) and recomputes the
-    /// wave bound of the next step if anything was poured.
-    fn pour(&mut self, t0: f64, t1: f64) {
+    /// wave bound of the next step if anything was poured; returns whether anything was.
+    pub fn pour(&mut self, t0: f64, t1: f64) -> bool {
         let area = self.cell_area();
         let mut poured = false;
         for s in &self.sources {
@@ -484,6 +488,7 @@ impl Solver {
                 self.model
                     .wave_bound(&self.grid, &self.physics, &self.state);
         }
+        poured
     }
 
     /// One step of the flow alone (no sources).
