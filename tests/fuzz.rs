@@ -248,8 +248,10 @@ fn random_formulas_parse_or_fail_with_a_column_long() {
 
 const RASTER: &str = "ncols 4\nnrows 3\nxllcorner 0.0\nyllcorner 10.0\ncellsize 0.5\nNODATA_value -9999\n1 2 3 4\n5 -9999 7 8\n9 10 11 12\n";
 
-const RASTER_PIECES: [&str; 12] = [
+const RASTER_PIECES: [&str; 14] = [
     "nrows 999999999999999\n",
+    "dx 0.5\n",
+    "dy 2\n",
     "ncols 0\n",
     "-9999",
     "nan",
@@ -286,6 +288,9 @@ fn rasters(mut runner: TestRunner) {
                 }
             }
             let text: String = t.into_iter().collect();
+            // The output reader is the same parser (`scene::esri`): no panic there either.
+            let out = catch_unwind(|| repose::output::asc::AscGrid::parse(&text));
+            prop_assert!(out.is_ok(), "AscGrid::parse panicked on:\n{}", text);
             let r = catch_unwind(|| Raster::parse(&text, "fuzz.asc"));
             match r {
                 Err(_) => Err(TestCaseError::fail(format!("panicked on:\n{text}"))),

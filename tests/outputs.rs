@@ -124,7 +124,7 @@ fn vti_pvd_and_asc_read_back_the_csv_values() {
     let grid = |n: &str| Raster::load(&out.join(n)).unwrap_or_else(|e| panic!("{e}"));
     let deposit = grid("deposit.asc");
     assert_eq!((deposit.ncols, deposit.nrows), (2800, 1));
-    assert_eq!((deposit.x0, deposit.cellsize), (50.0, 0.005));
+    assert_eq!((deposit.x0, deposit.dx, deposit.dy), (50.0, 0.005, 0.005));
     let values = |r: &Raster| r.values.iter().map(|v| v.unwrap()).collect::<Vec<_>>();
     assert_eq!(values(&deposit), column(&fin, 3));
     let (ph, ps, pp) = (
@@ -673,8 +673,8 @@ fn geotiff_round_trip_and_errors() {
     .unwrap();
     let r = geotiff::parse(&bytes, "t.tif").unwrap();
     assert_eq!(
-        (r.ncols, r.nrows, r.x0, r.y0, r.cellsize),
-        (nx, ny, 612_345.5, 5_101_010.25, 2.5)
+        (r.ncols, r.nrows, r.x0, r.y0, r.dx, r.dy),
+        (nx, ny, 612_345.5, 5_101_010.25, 2.5, 2.5)
     );
     assert_eq!(r.nodata, Some(-9999.0));
     for (k, v) in r.values.iter().enumerate() {
@@ -747,8 +747,8 @@ fn the_beds_crs_goes_with_the_general_models_grids() {
         r.nrows,
         r.x0,
         r.y0,
-        r.cellsize,
-        r.cellsize,
+        r.dx,
+        r.dy,
         &v,
         nodata,
         Some(&Crs::parse("EPSG:2056").unwrap()),
@@ -770,7 +770,7 @@ fn the_beds_crs_goes_with_the_general_models_grids() {
         out
     };
     // The GeoKeys of an output GeoTIFF, read with the `tiff` crate (an RPθ grid's cells
-    // need not be square, which `Raster` refuses).
+    // need not be square; the keys are read from the file itself).
     let code = |out: &Path| {
         let bytes = std::fs::read(out.join("peak-speed.tif")).unwrap();
         let mut d = tiff::decoder::Decoder::new(std::io::Cursor::new(bytes)).unwrap();
@@ -837,8 +837,8 @@ fn geotiff_grids_out_and_beds_in() {
         let a = Raster::load(&out.join(format!("{n}.asc"))).unwrap();
         let t = Raster::load(&out.join(format!("{n}.tif"))).unwrap();
         assert_eq!(
-            (a.values, a.x0, a.y0, a.cellsize),
-            (t.values, t.x0, t.y0, t.cellsize),
+            (a.values, a.x0, a.y0, a.dx, a.dy),
+            (t.values, t.x0, t.y0, t.dx, t.dy),
             "{n}"
         );
     }
@@ -849,7 +849,7 @@ fn geotiff_grids_out_and_beds_in() {
         let nodata = r.nodata.unwrap_or(-9999.0);
         let v: Vec<f64> = r.values.iter().map(|v| v.unwrap_or(nodata)).collect();
         let bytes = repose::scene::geotiff::encode(
-            r.ncols, r.nrows, r.x0, r.y0, r.cellsize, r.cellsize, &v, nodata, None,
+            r.ncols, r.nrows, r.x0, r.y0, r.dx, r.dy, &v, nodata, None,
         )
         .unwrap();
         std::fs::write(dir.path().join(format!("{n}.tif")), bytes).unwrap();

@@ -1,6 +1,7 @@
 //! ESRI ASCII grids of per-cell fields (the peak fields and deposit of a run,
 //! `output::peaks`, and the maps of `repose collect`): writing one from a grid's values and
-//! reading one back. The one writer of Repose's grids.
+//! reading one back, through the format's one parser and writer (`scene::esri`, which the
+//! scene's rasters read with), so that a run's grids read back as a scene's inputs.
 //!
 //! The grid is the model's: X, Y of the cell centres as in `final.csv` (the reference-plane
 //! coordinates for RPθ, the horizontal coordinates of the bed point for the general model).
@@ -11,10 +12,9 @@ use std::io::{self, Write};
 use std::path::Path;
 
 use super::{num, write_atomic};
+use crate::scene::esri;
+pub use crate::scene::esri::NODATA;
 use crate::solver::grid::Grid;
-
-/// The value written for cells without data.
-pub const NODATA: f64 = -9999.0;
 
 /// A grid of values read from an ESRI ASCII file, rows from the south (j = 0 at the
 /// smallest Y) as in the solver.
@@ -47,92 +47,28 @@ impl AscGrid {
         write_atomic(path, |w| write_grid(w, self))
     }
 
-    /// Reads a grid written by [`AscGrid::write`] (or any ESRI ASCII grid with
-    /// `xllcorner`/`yllcorner` and `cellsize` or `dx`/`dy`).
+    /// Reads a grid written by [`AscGrid::write`], or any ESRI ASCII grid.
     pub fn read(path: &Path) -> Result<AscGrid, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
         Self::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
     }
 
-    /// Parses the text of an ESRI ASCII grid.
+    /// Parses the text of an ESRI ASCII grid (`scene::esri`, the parser of the scene's
+    /// rasters: `xllcenter`, `cellsize` or `dx`/`dy`, counts checked against the data).
     pub fn parse(text: &str) -> Result<AscGrid, String> {
-        let mut lines = text.lines().enumerate();
-        let (mut nx, mut ny, mut x0, mut y0, mut dx, mut dy) = (None, None, None, None, None, None);
-        let mut nodata = None;
-        let mut first_data = None;
-        for (n, line) in lines.by_ref() {
-            let mut parts = line.split_whitespace();
-            let (Some(key), Some(value)) = (parts.next(), parts.next()) else {
-                continue;
-            };
-            let key = key.to_ascii_lowercase();
-            if key.parse::<f64>().is_ok() {
-                first_data = Some((n, line));
-                break;
-            }
-            let v: f64 = value
-                .parse()
-                .map_err(|_| format!("line {}: expected a number after '{key}'", n + 1))?;
-            match key.as_str() {
-                "ncols" => nx = Some(v as usize),
-                "nrows" => ny = Some(v as usize),
-                "xllcorner" => x0 = Some(v),
-                "yllcorner" => y0 = Some(v),
-                "cellsize" => {
-                    dx = Some(v);
-                    dy = Some(v);
-                }
-                "dx" => dx = Some(v),
-                "dy" => dy = Some(v),
-                "nodata_value" => nodata = Some(v),
-                _ => return Err(format!("line {}: unknown header '{key}'", n + 1)),
-            }
-        }
-        let missing = |what: &str| format!("missing header '{what}'");
-        let (nx, ny) = (nx.ok_or(missing("ncols"))?, ny.ok_or(missing("nrows"))?);
-        let (x0, y0) = (
-            x0.ok_or(missing("xllcorner"))?,
-            y0.ok_or(missing("yllcorner"))?,
-        );
-        let (dx, dy) = (
-            dx.ok_or(missing("cellsize"))?,
-            dy.ok_or(missing("cellsize"))?,
-        );
-        let mut rows: Vec<Vec<f64>> = Vec::with_capacity(ny);
-        for (n, line) in first_data.into_iter().chain(lines) {
-            if line.trim().is_empty() {
-                continue;
-            }
-            let row: Result<Vec<f64>, _> = line.split_whitespace().map(str::parse).collect();
-            let row = row.map_err(|_| format!("line {}: expected numbers", n + 1))?;
-            if row.len() != nx {
-                return Err(format!(
-                    "line {}: expected {nx} values, found {}",
-                    n + 1,
-                    row.len()
-                ));
-            }
-            rows.push(row);
-        }
-        if rows.len() != ny {
-            return Err(format!("expected {ny} rows, found {}", rows.len()));
-        }
-        let mut values = Vec::with_capacity(nx * ny);
-        for row in rows.iter().rev() {
-            values.extend(
-                row.iter()
-                    .map(|&v| if Some(v) == nodata { f64::NAN } else { v }),
-            );
-        }
+        let g = esri::parse(text).map_err(|e| match e.line {
+            0 => e.message,
+            n => format!("line {n}: {}", e.message),
+        })?;
         Ok(AscGrid {
-            nx,
-            ny,
-            x0,
-            y0,
-            dx,
-            dy,
-            values,
+            nx: g.ncols,
+            ny: g.nrows,
+            x0: g.x0,
+            y0: g.y0,
+            dx: g.dx,
+            dy: g.dy,
+            values: g.values.iter().map(|v| v.unwrap_or(f64::NAN)).collect(),
         })
     }
 
@@ -157,29 +93,7 @@ impl AscGrid {
 }
 
 fn write_grid(w: &mut dyn Write, a: &AscGrid) -> io::Result<()> {
-    writeln!(w, "ncols {}", a.nx)?;
-    writeln!(w, "nrows {}", a.ny)?;
-    writeln!(w, "xllcorner {}", num(a.x0))?;
-    writeln!(w, "yllcorner {}", num(a.y0))?;
-    if (a.dx - a.dy).abs() <= 1e-12 * a.dx.abs() {
-        writeln!(w, "cellsize {}", num(a.dx))?;
-    } else {
-        writeln!(w, "dx {}", num(a.dx))?;
-        writeln!(w, "dy {}", num(a.dy))?;
-    }
-    writeln!(w, "NODATA_value {NODATA}")?;
-    for j in (0..a.ny).rev() {
-        let row = &a.values[j * a.nx..(j + 1) * a.nx];
-        let mut line = String::with_capacity(row.len() * 8);
-        for (i, &v) in row.iter().enumerate() {
-            if i > 0 {
-                line.push(' ');
-            }
-            line.push_str(&if v.is_finite() { num(v) } else { num(NODATA) });
-        }
-        writeln!(w, "{line}")?;
-    }
-    Ok(())
+    esri::write(w, a.nx, a.ny, (a.x0, a.y0), (a.dx, a.dy), &a.values, num)
 }
 
 #[cfg(test)]
@@ -197,9 +111,28 @@ mod tests {
         let b = AscGrid::parse(&text).unwrap();
         assert_eq!(a, b);
         assert!(
-            AscGrid::parse("ncols 2\nnrows 1\n")
+            AscGrid::parse("ncols 2\nnrows 1\ncellsize 1\n")
                 .unwrap_err()
                 .contains("xllcorner")
         );
+    }
+
+    /// A run's grid of non-square cells, written here, is a raster a scene can read
+    /// (`scene::raster`): the same cells, extent and values, no-data as none.
+    #[test]
+    fn a_written_grid_reads_back_as_a_scene_raster() {
+        let g = Grid::plane((0.0, 3.0), (-1.0, 1.0), 3, 4);
+        let mut values: Vec<f64> = (0..12).map(|k| k as f64 * 0.25 - 1.0).collect();
+        values[5] = f64::NAN;
+        let a = AscGrid::of(&g, values.clone());
+        let mut text = Vec::new();
+        write_grid(&mut text, &a).unwrap();
+        let r = crate::scene::raster::Raster::parse(&String::from_utf8(text).unwrap(), "peak.asc")
+            .unwrap();
+        assert_eq!((r.ncols, r.nrows, r.dx, r.dy), (3, 4, 1.0, 0.5));
+        assert_eq!(r.extent(), ((0.0, 3.0), (-1.0, 1.0)));
+        for (k, v) in values.iter().enumerate() {
+            assert_eq!(r.values[k], v.is_finite().then_some(*v), "cell {k}");
+        }
     }
 }

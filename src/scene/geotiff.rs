@@ -105,11 +105,6 @@ fn parse_unchecked(bytes: &[u8], file: &str) -> Result<Raster, RasterError> {
             "expected positive pixel sizes, found {sx} × {sy}"
         )));
     }
-    if (sx - sy).abs() > 1e-9 * sx {
-        return Err(err(format!(
-            "unsupported: pixels of {sx} × {sy} (the rasters take square cells)"
-        )));
-    }
     let (point, crs) = match d.find_tag(Tag::GeoKeyDirectoryTag) {
         Ok(Some(v)) => {
             let keys = v
@@ -192,7 +187,8 @@ fn parse_unchecked(bytes: &[u8], file: &str) -> Result<Raster, RasterError> {
         nrows,
         x0,
         y0,
-        cellsize: sx,
+        dx: sx,
+        dy: sy,
         nodata,
         values,
         crs,

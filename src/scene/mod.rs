@@ -13,6 +13,7 @@
 //! [`crate::physics::topography`]).
 
 pub mod crs;
+pub mod esri;
 pub mod expr;
 pub mod geotiff;
 pub mod overrides;
@@ -1014,7 +1015,7 @@ impl LoadedScene {
     /// cells as its own).
     fn same_cells(&self, r: &Raster, path: &str, grid: &Grid) -> Result<(), SceneError> {
         let ((xa, xb), (ya, yb)) = r.extent();
-        let tol = 1e-6 * r.cellsize;
+        let tol = 1e-6 * r.dx.min(r.dy);
         let ny = if grid.is_2d() { grid.ny } else { 1 };
         let fits = r.ncols == grid.nx
             && r.nrows == ny
@@ -1251,23 +1252,25 @@ impl LoadedScene {
                     })?;
                     // Outside the raster, or next to a no-data cell, there is no material.
                     let thick = |x: f64, y: f64| r.sample(x, y).unwrap_or(0.0);
-                    let d = r.cellsize;
+                    let (dx, dy) = (r.dx, r.dy);
                     let surface = |x: f64, y: f64| {
                         let hv = match measured {
                             Measured::Vertical => thick(x, y),
                             Measured::Normal => {
                                 // Normal → vertical with the bed's local slope
                                 // (one-sided at the raster's edges).
-                                let diff =
-                                    |p: f64, m: f64, z: f64| match (p.is_finite(), m.is_finite()) {
-                                        (true, true) => (p - m) / (2.0 * d),
-                                        (true, false) => (p - z) / d,
-                                        (false, true) => (z - m) / d,
-                                        _ => 0.0,
-                                    };
+                                let diff = |p: f64, m: f64, z: f64, d: f64| match (
+                                    p.is_finite(),
+                                    m.is_finite(),
+                                ) {
+                                    (true, true) => (p - m) / (2.0 * d),
+                                    (true, false) => (p - z) / d,
+                                    (false, true) => (z - m) / d,
+                                    _ => 0.0,
+                                };
                                 let z = b(x, y);
-                                let gx = diff(b(x + d, y), b(x - d, y), z);
-                                let gy = diff(b(x, y + d), b(x, y - d), z);
+                                let gx = diff(b(x + dx, y), b(x - dx, y), z, dx);
+                                let gy = diff(b(x, y + dy), b(x, y - dy), z, dy);
                                 thick(x, y) * (1.0 + gx * gx + gy * gy).sqrt()
                             }
                         };

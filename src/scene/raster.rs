@@ -1,10 +1,7 @@
-//! ESRI ASCII grids (`.asc`): beds and initial masses from real rasters.
-//!
-//! Header keys (any case, any order, one per line): `ncols`, `nrows`, `xllcorner` or
-//! `xllcenter`, `yllcorner` or `yllcenter`, `cellsize`, optional `NODATA_value`. Then `nrows`
-//! lines of `ncols` numbers, the first line being the northern row (largest y). With
-//! `xllcenter` the given point is the centre of the lower-left cell, with `xllcorner` its
-//! lower-left corner. Every error names the file and the line.
+//! Rasters: beds and initial masses from real grids, ESRI ASCII (`.asc`, the format in
+//! `scene::esri`, shared with the grids a run writes, so a run's outputs read back as
+//! inputs) or GeoTIFF (`scene::geotiff`), with their CRS. Every error names the file and the
+//! line.
 
 use std::fmt;
 use std::path::Path;
@@ -18,7 +15,9 @@ pub struct Raster {
     /// Lower-left corner of the lower-left cell.
     pub x0: f64,
     pub y0: f64,
-    pub cellsize: f64,
+    /// Cell sizes along x and y (equal for a `cellsize` grid).
+    pub dx: f64,
+    pub dy: f64,
     pub nodata: Option<f64>,
     /// Row-major from the *southern* row: value(i, j) = values[j * ncols + i], j = 0 at the
     /// smallest y. No-data cells are `None`.
@@ -72,142 +71,24 @@ impl Raster {
         Ok(r)
     }
 
-    /// Parses raster text; `file` names it in errors.
+    /// Parses raster text (`scene::esri`); `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Raster, RasterError> {
-        let err = |line: usize, message: String| RasterError {
+        let g = super::esri::parse(text).map_err(|e| RasterError {
             file: file.to_string(),
-            line,
-            message,
-        };
-        let mut lines = text.lines().enumerate().map(|(n, l)| (n + 1, l));
-        let (mut ncols, mut nrows, mut cellsize, mut nodata) = (None, None, None, None);
-        let (mut x, mut y) = (None, None);
-        let mut first_data = None;
-        for (n, line) in lines.by_ref() {
-            let t = line.trim();
-            if t.is_empty() {
-                continue;
-            }
-            let mut parts = t.split_whitespace();
-            let key = parts.next().unwrap_or("").to_ascii_lowercase();
-            if key.parse::<f64>().is_ok() || key == "nan" || key.starts_with('-') {
-                first_data = Some((n, line));
-                break;
-            }
-            let value = parts
-                .next()
-                .ok_or_else(|| err(n, format!("expected a value after the header key `{key}`")))?;
-            if parts.next().is_some() {
-                return Err(err(n, format!("expected one value after `{key}`")));
-            }
-            let num = || {
-                value
-                    .parse::<f64>()
-                    .map_err(|_| err(n, format!("expected a number for `{key}`, found `{value}`")))
-            };
-            let count = || {
-                value
-                    .parse::<usize>()
-                    .ok()
-                    .filter(|&v| v > 0)
-                    .ok_or_else(|| {
-                        err(
-                            n,
-                            format!(
-                                "expected a positive whole number for `{key}`, found `{value}`"
-                            ),
-                        )
-                    })
-            };
-            match key.as_str() {
-                "ncols" => ncols = Some(count()?),
-                "nrows" => nrows = Some(count()?),
-                "xllcorner" => x = Some((num()?, false)),
-                "xllcenter" => x = Some((num()?, true)),
-                "yllcorner" => y = Some((num()?, false)),
-                "yllcenter" => y = Some((num()?, true)),
-                "cellsize" => {
-                    let v = num()?;
-                    if !(v > 0.0 && v.is_finite()) {
-                        return Err(err(n, format!("expected cellsize > 0, found {v}")));
-                    }
-                    cellsize = Some(v);
-                }
-                "nodata_value" => nodata = Some(num()?),
-                _ => {
-                    return Err(err(
-                        n,
-                        format!(
-                            "unknown header key `{key}` (expected ncols, nrows, xllcorner, \
-                             xllcenter, yllcorner, yllcenter, cellsize or NODATA_value)"
-                        ),
-                    ));
-                }
-            }
-        }
-        let missing = |what: &str| err(0, format!("the header has no `{what}`"));
-        let ncols = ncols.ok_or_else(|| missing("ncols"))?;
-        let nrows = nrows.ok_or_else(|| missing("nrows"))?;
-        let cellsize = cellsize.ok_or_else(|| missing("cellsize"))?;
-        let (x, xc) = x.ok_or_else(|| missing("xllcorner or xllcenter"))?;
-        let (y, yc) = y.ok_or_else(|| missing("yllcorner or yllcenter"))?;
-        let half = 0.5 * cellsize;
-        let (x0, y0) = (if xc { x - half } else { x }, if yc { y - half } else { y });
-        // The header's counts are checked against the data, not trusted for allocation.
-        let mut rows: Vec<Vec<Option<f64>>> = Vec::with_capacity(nrows.min(1 << 16));
-        let mut last_line = 0;
-        for (n, line) in first_data.into_iter().chain(lines) {
-            last_line = n;
-            if line.trim().is_empty() {
-                continue;
-            }
-            if rows.len() == nrows {
-                return Err(err(n, format!("expected {nrows} rows of data, found more")));
-            }
-            let mut row = Vec::with_capacity(ncols.min(1 << 16));
-            for (c, tok) in line.split_whitespace().enumerate() {
-                let v: f64 = tok.parse().map_err(|_| {
-                    err(
-                        n,
-                        format!("expected a number in column {}, found `{tok}`", c + 1),
-                    )
-                })?;
-                if !v.is_finite() {
-                    return Err(err(
-                        n,
-                        format!(
-                            "expected a finite number in column {}, found `{tok}`",
-                            c + 1
-                        ),
-                    ));
-                }
-                row.push(if nodata == Some(v) { None } else { Some(v) });
-            }
-            if row.len() != ncols {
-                return Err(err(
-                    n,
-                    format!("expected {ncols} values in this row, found {}", row.len()),
-                ));
-            }
-            rows.push(row);
-        }
-        if rows.len() != nrows {
-            return Err(err(
-                last_line,
-                format!("expected {nrows} rows of data, found {}", rows.len()),
-            ));
-        }
-        rows.reverse();
+            line: e.line,
+            message: e.message,
+        })?;
         Ok(Raster {
             crs: None,
             file: file.to_string(),
-            ncols,
-            nrows,
-            x0,
-            y0,
-            cellsize,
-            nodata,
-            values: rows.into_iter().flatten().collect(),
+            ncols: g.ncols,
+            nrows: g.nrows,
+            x0: g.x0,
+            y0: g.y0,
+            dx: g.dx,
+            dy: g.dy,
+            nodata: g.nodata,
+            values: g.values,
         })
     }
 
@@ -223,10 +104,7 @@ impl Raster {
 
     /// (x, y) extent: ((x_min, x_max), (y_min, y_max)).
     pub fn extent(&self) -> ((f64, f64), (f64, f64)) {
-        let (w, h) = (
-            self.ncols as f64 * self.cellsize,
-            self.nrows as f64 * self.cellsize,
-        );
+        let (w, h) = (self.ncols as f64 * self.dx, self.nrows as f64 * self.dy);
         ((self.x0, self.x0 + w), (self.y0, self.y0 + h))
     }
 
@@ -237,8 +115,8 @@ impl Raster {
         if !(x >= xa && x <= xb && y >= ya && y <= yb) {
             return None;
         }
-        let fx = ((x - self.x0) / self.cellsize - 0.5).clamp(0.0, (self.ncols - 1) as f64);
-        let fy = ((y - self.y0) / self.cellsize - 0.5).clamp(0.0, (self.nrows - 1) as f64);
+        let fx = ((x - self.x0) / self.dx - 0.5).clamp(0.0, (self.ncols - 1) as f64);
+        let fy = ((y - self.y0) / self.dy - 0.5).clamp(0.0, (self.nrows - 1) as f64);
         let (i, j) = (
             (fx.floor() as usize).min(self.ncols.saturating_sub(2)),
             (fy.floor() as usize).min(self.nrows.saturating_sub(2)),
@@ -295,6 +173,7 @@ mod tests {
     fn errors_name_the_line() {
         let cases = [
             (GOOD.replace("ncols 3", "ncol 3"), 1, "unknown header key"),
+            (GOOD.replace("cellsize 0.5", "dx 0.5"), 0, "dx and dy"),
             (
                 GOOD.replace("cellsize 0.5", "cellsize x"),
                 5,
