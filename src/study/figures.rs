@@ -1,6 +1,9 @@
 //! Figures of `repose reproduce`, drawn with plotters as PNG and SVG side by side: line
-//! charts (profiles, positions over time) and maps of a per-cell field (2D tests). Text uses
-//! the Ubuntu font embedded by `epaint_default_fonts` (no system fonts needed).
+//! charts (profiles, positions over time) and maps of a per-cell field (2D tests), with a
+//! colour bar. Text uses the Ubuntu font embedded by `epaint_default_fonts` (no system fonts
+//! needed). Both are drawn into memory (plotters' RGB buffer, encoded as PNG by the `image`
+//! crate the visualiser uses too; the SVG as a string) and written atomically: a figure
+//! that fails to draw leaves no half-written file.
 
 use std::error::Error;
 use std::path::{Path, PathBuf};
@@ -78,14 +81,38 @@ type Res = Result<(), Box<dyn Error>>;
 
 /// Writes `stem.png` and `stem.svg`; returns their paths.
 pub fn write_chart(stem: &Path, c: &Chart) -> Result<Vec<PathBuf>, String> {
+    write_both(stem, (900, 540), &|root| draw_chart(root, c), &|root| {
+        draw_chart(root, c)
+    })
+}
+
+/// Draws a figure of `size` pixels into memory with `bitmap` and `vector` (the same
+/// drawing on plotters' two backends) and writes `stem.png` and `stem.svg` atomically.
+fn write_both(
+    stem: &Path,
+    size: (u32, u32),
+    bitmap: &dyn Fn(DrawingArea<BitMapBackend<'_>, Shift>) -> Res,
+    vector: &dyn Fn(DrawingArea<SVGBackend<'_>, Shift>) -> Res,
+) -> Result<Vec<PathBuf>, String> {
     fonts();
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
-    let size = (900, 540);
-    draw_chart(BitMapBackend::new(&png, size).into_drawing_area(), c)
+    let mut rgb = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+    bitmap(BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area())
         .map_err(|e| format!("{}: {e}", png.display()))?;
-    draw_chart(SVGBackend::new(&svg, size).into_drawing_area(), c)
+    let image = image::RgbImage::from_raw(size.0, size.1, rgb)
+        .ok_or_else(|| format!("{}: the drawing has the wrong size", png.display()))?;
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    image
+        .write_to(&mut bytes, image::ImageFormat::Png)
+        .map_err(|e| format!("{}: {e}", png.display()))?;
+    let mut text = String::new();
+    vector(SVGBackend::with_string(&mut text, size).into_drawing_area())
         .map_err(|e| format!("{}: {e}", svg.display()))?;
+    for (path, data) in [(&png, bytes.get_ref().as_slice()), (&svg, text.as_bytes())] {
+        crate::output::write_atomic(path, |w| w.write_all(data))
+            .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+    }
     Ok(vec![png, svg])
 }
 
@@ -176,15 +203,9 @@ fn heat(f: f64) -> RGBColor {
 
 /// Writes `stem.png` and `stem.svg` of a map (blocks of cells averaged to at most 240 × 160).
 pub fn write_map(stem: &Path, m: &Map) -> Result<Vec<PathBuf>, String> {
-    fonts();
-    let png = stem.with_extension("png");
-    let svg = stem.with_extension("svg");
-    let size = (900, 620);
-    draw_map(BitMapBackend::new(&png, size).into_drawing_area(), m)
-        .map_err(|e| format!("{}: {e}", png.display()))?;
-    draw_map(SVGBackend::new(&svg, size).into_drawing_area(), m)
-        .map_err(|e| format!("{}: {e}", svg.display()))?;
-    Ok(vec![png, svg])
+    write_both(stem, (900, 620), &|root| draw_map(root, m), &|root| {
+        draw_map(root, m)
+    })
 }
 
 fn draw_map<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, m: &Map) -> Res
