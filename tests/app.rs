@@ -526,6 +526,32 @@ fn the_gpu_solver_steps_the_window_and_takes_live_changes() {
     );
     drop(s);
 
+    // Compare mode: each run on its own GPU run, in lockstep; J's rear rests, NC's climbs.
+    let both = Simulation::new(
+        load("teaching-rear-threshold.ron", &[]),
+        Some(&["correction=NC".to_string()]),
+    );
+    let mut app = app_with(both.unwrap(), 50);
+    sim(&mut app).background = true;
+    sim(&mut app).set_solver(SolverKind::Gpu);
+    sim(&mut app).playing = true;
+    sim(&mut app).speed = 0.5;
+    until(&mut app, 0.05);
+    let s = sim(&mut app);
+    assert_eq!(s.running_on.len(), 2);
+    assert!(
+        s.running_on.iter().all(|o| o.starts_with("gpu: ")),
+        "{:?}",
+        s.running_on
+    );
+    assert_eq!(s.runs[0].solver.time(), s.runs[1].solver.time());
+    assert_eq!(rear_of_row(&s.runs[0].solver, 0), 60.9975, "J rests");
+    assert!(
+        rear_of_row(&s.runs[1].solver, 0) > 60.9975 + 0.02,
+        "NC climbs"
+    );
+    drop(s);
+
     let general = Simulation::new(load("test2-wedge-shaltop.ron", &["cells=200"]), None);
     let mut app = app_with(general.unwrap(), 50);
     sim(&mut app).background = true;
