@@ -724,8 +724,9 @@ fn the_beds_crs_goes_with_the_general_models_grids() {
     // Test 8's general scene on copies of its rasters: with a `.prj` beside the ESRI bed,
     // every output `.asc` gets that `.prj` and every `.tif` its EPSG code; with the bed as a
     // GeoTIFF carrying EPSG:2056 the outputs carry 2056 (and no `.prj`: no WKT is known); a
-    // formula bed takes the scene's `crs`; an RPθ run on the same bed carries none (its
-    // grids are in the reference plane's coordinates). A bad `crs` names its line.
+    // formula bed takes the scene's `crs`; an RPθ run on the same bed writes its grids on
+    // the bed raster's cells (`output::bed_frame`) with its CRS, and at t = 0 its deposit
+    // lies where the mass raster has material. A bad `crs` names its line.
     use repose::scene::crs::Crs;
     let dir = tempfile::tempdir().unwrap();
     let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/gray99");
@@ -804,8 +805,54 @@ fn the_beds_crs_goes_with_the_general_models_grids() {
         .unwrap()
         .replace("../assets/gray99/", &format!("{}/", dir.path().display()));
     let out = go("rp40", &rp);
-    assert_eq!(code(&out), None);
-    assert!(!out.join("peak-speed.prj").exists());
+    assert_eq!(code(&out).and_then(|c| c.epsg), Some(2056));
+    assert_eq!(
+        std::fs::read_to_string(out.join("peak-speed.prj")).unwrap(),
+        prj
+    );
+    let bed =
+        repose::output::asc::AscGrid::read(&dir.path().join("gray99_topography.asc")).unwrap();
+    let peak = repose::output::asc::AscGrid::read(&out.join("peak-thickness.asc")).unwrap();
+    assert!(
+        peak.same_cells(&bed),
+        "the RPθ grid is on the raster's cells"
+    );
+    // At t = 0 the deposit, resampled from the plane's cells onto the DEM's, covers every
+    // cell of the mass raster that has material (bilinear: one ring of cells more at the
+    // edges), within 3 % of the largest thickness (measured 2.5 %, at the edges, where
+    // wet and dry cells are interpolated; 0.22 m the largest).
+    let out0 = dir.path().join("rp40-t0");
+    run_ok(
+        dir.path().join("rp40.ron").to_str().unwrap(),
+        &out0,
+        &["--until", "0", "--quiet"],
+    );
+    let d = repose::output::asc::AscGrid::read(&out0.join("deposit.asc")).unwrap();
+    let m = repose::output::asc::AscGrid::read(&dir.path().join("gray99_mass.asc")).unwrap();
+    assert!(d.same_cells(&m));
+    let hmax = m
+        .values
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max);
+    let (mut both, mut extra) = (0, 0);
+    for (a, b) in d.values.iter().zip(&m.values) {
+        let (a, b) = (a.max(0.0), b.max(0.0)); // NaN (no data) as 0
+        if b > 1e-4 {
+            assert!(
+                a > 1e-4 && (a - b).abs() <= 0.03 * hmax,
+                "deposit {a} over mass {b}"
+            );
+            both += 1;
+        } else if a > 1e-4 {
+            extra += 1;
+        }
+    }
+    assert!(
+        both > 3000 && extra < both / 10,
+        "{both} wet, {extra} beyond the mass"
+    );
     // A CRS that is not one.
     let scene = dir.path().join("bad.ron");
     std::fs::write(&scene, formula.replace("EPSG:32632", "2056")).unwrap();

@@ -601,6 +601,10 @@ fn run_from(
     let crs = loaded
         .output_crs()
         .map_err(|e| CliError::input(e.to_string()))?;
+    // An RPθ run on a bed raster writes its grids on the raster's cells.
+    let bed_frame = loaded
+        .bed_frame()
+        .map_err(|e| CliError::input(e.to_string()))?;
     // What runs, written out first (`LoadedScene::resolved`): the folder alone reruns it.
     let text = loaded
         .resolved(t_end, &formats, &rules)
@@ -820,8 +824,15 @@ fn run_from(
     if let Some(p) = &peaks {
         let mut fields = p.fields().to_vec();
         fields.push((peaks::DEPOSIT, &solver.state.h));
-        peaks::write_grids(&solver.grid, &out, &fields, tif_grids, crs.as_ref())
-            .map_err(CliError::failure)?;
+        peaks::write_grids(
+            &solver.grid,
+            &out,
+            &fields,
+            tif_grids,
+            crs.as_ref(),
+            bed_frame.as_ref(),
+        )
+        .map_err(CliError::failure)?;
     }
     let path = out.join("diagnostics.csv");
     let with_reason = !rules.is_empty();

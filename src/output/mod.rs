@@ -4,6 +4,7 @@
 //! leaves a half-written file under the final name.
 
 pub mod asc;
+pub mod bed_frame;
 pub mod checkpoint;
 #[cfg(feature = "gui")]
 pub mod clip;

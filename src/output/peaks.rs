@@ -99,19 +99,25 @@ impl Peaks {
 }
 
 /// Writes each field as `DIR/STEM.asc`, and as `DIR/STEM.tif` too when `tif`, on the
-/// solver's grid ([`AscGrid::of`]: the cells' corner and size, square cells of ΔX in 1D);
-/// each file atomically. With a CRS (`LoadedScene::output_crs`) the GeoTIFFs carry its
-/// GeoKeys and each `.asc` a `.prj` beside it where its WKT is known. Errors name the file.
+/// solver's grid ([`AscGrid::of`]: the cells' corner and size, square cells of ΔX in 1D),
+/// or, for an RPθ run on a bed raster (`frame`, `LoadedScene::bed_frame`), on the raster's
+/// cells (`output::bed_frame`); each file atomically. With a CRS (`LoadedScene::output_crs`)
+/// the GeoTIFFs carry its GeoKeys and each `.asc` a `.prj` beside it where its WKT is known.
+/// Errors name the file.
 pub fn write_grids(
     g: &Grid,
     dir: &Path,
     fields: &[(&str, &[f64])],
     tif: bool,
     crs: Option<&Crs>,
+    frame: Option<&super::bed_frame::BedFrame>,
 ) -> Result<(), String> {
     let cannot = |path: &Path, e: std::io::Error| format!("{}: cannot write: {e}", path.display());
     for &(stem, values) in fields {
-        let a = AscGrid::of(g, values.to_vec());
+        let a = match frame {
+            Some(f) => f.resample(g, values),
+            None => AscGrid::of(g, values.to_vec()),
+        };
         let path = dir.join(format!("{stem}.asc"));
         a.write(&path).map_err(|e| cannot(&path, e))?;
         if let Some(wkt) = crs.and_then(|c| c.wkt.as_ref()) {

@@ -4,8 +4,9 @@
 //! outputs (GeoTIFF GeoKeys; a `.prj` beside each `.asc` where the WKT is known).
 //!
 //! Only grids in the bed's own horizontal frame carry it: the general model's (its cells
-//! are the raster's, or the formula's x, y). RPθ grids are in the reference plane's
-//! coordinates (X along the plane), which are not the DEM's, so they carry none.
+//! are the raster's, or the formula's x, y), and an RPθ run's on a bed raster, which are
+//! written on the raster's cells (`output::bed_frame`). Other RPθ grids are in the
+//! reference plane's coordinates, which are not the DEM's, so they carry none.
 
 /// GeoTIFF keys (GeoTIFF 1.1, section 7): GTModelTypeGeoKey, GeographicTypeGeoKey,
 /// ProjectedCSTypeGeoKey.

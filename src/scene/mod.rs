@@ -538,10 +538,11 @@ impl LoadedScene {
     }
 
     /// The CRS of the run's output grids (`scene::crs`): the scene's `crs`, else the bed
-    /// raster's; none for RPθ, whose grids are in the reference plane's coordinates.
+    /// raster's; for RPθ only where the grids are written on the bed raster's cells
+    /// ([`Self::bed_frame`]), as its other grids are in the reference plane's coordinates.
     pub fn output_crs(&self) -> Result<Option<crs::Crs>, SceneError> {
         if !matches!(self.scene.model, Model::Topography { .. }) {
-            return Ok(None);
+            return Ok(self.bed_frame()?.and_then(|f| f.raster.crs));
         }
         if let Some(c) = &self.scene.crs {
             return crs::Crs::parse(c)
@@ -550,6 +551,23 @@ impl LoadedScene {
         }
         match &self.scene.bed {
             Bed::Raster(p) | Bed::RasterExtended(p) => Ok(self.raster(p)?.crs),
+            _ => Ok(None),
+        }
+    }
+
+    /// For a 2D RPθ scene on a bed raster: the raster and the reference plane, on whose
+    /// cells the run's peak fields and deposit are written (`output::bed_frame`), so that
+    /// they overlay the DEM. None otherwise (the general model's cells are the raster's
+    /// already; a formula bed has no raster; a 1D run is one line of the plane).
+    pub fn bed_frame(&self) -> Result<Option<crate::output::bed_frame::BedFrame>, SceneError> {
+        let two_d = matches!(self.scene.domain, Domain::Plane { .. });
+        match (&self.scene.model, &self.scene.bed) {
+            (Model::ReferencePlane { .. }, Bed::Raster(p) | Bed::RasterExtended(p)) if two_d => {
+                Ok(Some(crate::output::bed_frame::BedFrame {
+                    raster: self.raster(p)?,
+                    plane: self.physics().plane,
+                }))
+            }
             _ => Ok(None),
         }
     }
