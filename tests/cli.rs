@@ -187,6 +187,29 @@ fn scene_errors_name_file_line_column_and_expectation() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("bad.ron:"), "{}", stderr(&o));
     assert!(!out.exists(), "a failed load must not create outputs");
+    // A value checked after `--set` is named at its field, not at a word of a lesson's
+    // prose ("cells" appears in the tilt lesson's text two lines before its `cells:`).
+    let lesson = scene_path("lessons/tilt-pile.ron");
+    let text = std::fs::read_to_string(&lesson).unwrap();
+    let line = text
+        .lines()
+        .position(|l| l.trim_start().starts_with("domain:") && l.contains("cells:"))
+        .unwrap()
+        + 1;
+    let o = repose(&[
+        "run",
+        lesson.to_str().unwrap(),
+        "--set",
+        "cells=2x2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains(&format!("tilt-pile.ron:{line}:")) && stderr(&o).contains("3 × 3"),
+        "{} (expected line {line})",
+        stderr(&o)
+    );
 }
 
 #[test]
