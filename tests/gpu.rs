@@ -541,3 +541,32 @@ fn a_pour_on_the_gpu_holds_rate_times_time_and_follows_the_cpu() {
         assert!(e <= tolerance(steps), "H L1 rel {e}");
     }
 }
+
+/// A time step below the run's floor stops a GPU run as it stops a CPU one
+/// (`SolverError::TimeStepCollapse`, naming the fastest cell), instead of crawling on.
+#[test]
+fn a_time_step_below_the_floor_stops_the_gpu_run() {
+    use repose::gpu::Mirrored;
+    use repose::solver::SolverError;
+    if gpu().is_none() {
+        return;
+    }
+    let mut s = load("test5-parabola-45-2d.ron", &["cells=60x40"])
+        .build()
+        .unwrap();
+    s.dt_floor = 1.0; // far above any CFL step of this scene
+    let mut cpu = s.clone();
+    let mut m = Mirrored::new(&s).unwrap();
+    let e = m.step(&mut s, 0.1).unwrap_err();
+    let c = cpu.step(0.1).unwrap_err();
+    match (&e, &c) {
+        (
+            SolverError::TimeStepCollapse { i, j, floor, .. },
+            SolverError::TimeStepCollapse { i: ci, j: cj, .. },
+        ) => {
+            assert_eq!(*floor, 1.0);
+            assert_eq!((i, j), (ci, cj), "the same fastest cell: {e} / {c}");
+        }
+        _ => panic!("expected a time-step collapse on both: {e} / {c}"),
+    }
+}

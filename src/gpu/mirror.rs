@@ -56,6 +56,17 @@ impl Mirrored {
     /// solver's state).
     pub fn step(&mut self, s: &mut Solver, dt_cap: f64) -> Result<(), SolverError> {
         let t0 = s.time();
+        // The floor of the time step, as on the CPU: the fastest cell named from the state.
+        let amax = self.run.totals().amax;
+        let stable = if amax > 0.0 {
+            s.numerics.cfl / amax
+        } else {
+            f64::INFINITY
+        };
+        if stable < s.dt_floor || stable.is_nan() {
+            self.sync_at(s, t0)?;
+            s.check_time_step()?;
+        }
         let stepped = self.run.step(&self.gpu, s.pour_cap(dt_cap));
         if let Err(GpuStepError::NotFinite { .. }) = stepped {
             // The state as it is, so that the run names its first cell that is not finite.

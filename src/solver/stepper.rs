@@ -491,8 +491,9 @@ impl Solver {
         poured
     }
 
-    /// One step of the flow alone (no sources).
-    fn flow_step(&mut self, dt_cap: f64) -> Result<f64, SolverError> {
+    /// The time step the CFL condition allows, or [`SolverError::TimeStepCollapse`] (with
+    /// the fastest cell) where it fell below `dt_floor`.
+    pub fn check_time_step(&self) -> Result<f64, SolverError> {
         let stable = self.stable_dt();
         if stable < self.dt_floor || stable.is_nan() {
             let (i, j, h, speed) = self.fastest_cell();
@@ -508,6 +509,12 @@ impl Solver {
                 speed,
             });
         }
+        Ok(stable)
+    }
+
+    /// One step of the flow alone (no sources).
+    fn flow_step(&mut self, dt_cap: f64) -> Result<f64, SolverError> {
+        let stable = self.check_time_step()?;
         let mut dt = stable.min(dt_cap);
         if !dt.is_finite() {
             // Nothing is wet: time passes and nothing happens.
