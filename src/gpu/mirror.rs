@@ -57,12 +57,7 @@ impl Mirrored {
     pub fn step(&mut self, s: &mut Solver, dt_cap: f64) -> Result<(), SolverError> {
         let t0 = s.time();
         // The floor of the time step, as on the CPU: the fastest cell named from the state.
-        let amax = self.run.totals().amax;
-        let stable = if amax > 0.0 {
-            s.numerics.cfl / amax
-        } else {
-            f64::INFINITY
-        };
+        let stable = self.run.stable_dt();
         if stable < s.dt_floor || stable.is_nan() {
             self.sync_at(s, t0)?;
             s.check_time_step()?;

@@ -221,6 +221,16 @@ impl GpuRun {
         self.t
     }
 
+    /// The time step the CFL condition allows now (infinite when nothing is wet), as
+    /// `Solver::stable_dt`.
+    pub fn stable_dt(&self) -> f64 {
+        if self.totals.amax > 0.0 {
+            self.numerics.cfl / self.totals.amax
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// Replaces the state by `s` (rounded to f32; the same cells) and takes its totals: a
     /// pour between two steps.
     pub fn set_state(&mut self, gpu: &Gpu, s: &State) -> Result<(), GpuError> {
@@ -468,12 +478,7 @@ impl GpuRun {
 
     /// One time step of at most `dt_cap` (`Solver::step`'s steps 1, 3–6); returns it.
     pub fn step(&mut self, gpu: &Gpu, dt_cap: f64) -> Result<f64, GpuStepError> {
-        let stable = if self.totals.amax > 0.0 {
-            self.numerics.cfl / self.totals.amax
-        } else {
-            f64::INFINITY
-        };
-        let mut dt = stable.min(dt_cap);
+        let mut dt = self.stable_dt().min(dt_cap);
         if !dt.is_finite() {
             dt = dt_cap;
             self.t += dt;

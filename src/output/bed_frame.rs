@@ -82,8 +82,7 @@ mod tests {
         let (ncols, nrows, dx, dy) = (6, 3, 0.5, 0.4);
         let bed = |x: f64| 0.4 + x * plane.tan - 0.3; // 0.3 below the plane (vertically)
         let mut values = Vec::new();
-        for j in 0..nrows {
-            let _ = j;
+        for _ in 0..nrows {
             for i in 0..ncols {
                 values.push(Some(bed((i as f64 + 0.5) * dx)));
             }

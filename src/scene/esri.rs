@@ -193,7 +193,6 @@ pub fn parse(text: &str) -> Result<EsriGrid, EsriError> {
 /// Writes a grid of `ncols` × `nrows` cells from (`x0`, `y0`) of `dx` × `dy` (`cellsize`
 /// when they are equal), `values[j * ncols + i]` from the south, a value that is not finite
 /// as [`NODATA`]; numbers as `fmt` writes them.
-#[allow(clippy::too_many_arguments)]
 pub fn write(
     w: &mut dyn Write,
     ncols: usize,
