@@ -38,16 +38,6 @@ pub struct ReproduceOptions {
 /// A headless 3D renderer: (scene, overrides, time, PNG out).
 pub type ViewRenderer = fn(&Path, &[String], f64, &Path) -> Result<(), String>;
 
-/// The runs rendered in 3D, where the paper shows 3D pictures: (test, run).
-const VIEWS: [(&str, &str); 6] = [
-    ("test5", "J"),
-    ("test5", "NC"),
-    ("test6", "J"),
-    ("test6", "NC"),
-    ("test7", "J"),
-    ("test8", "coulomb-J"),
-];
-
 /// What it measured.
 #[derive(Clone, Debug)]
 pub struct ReproduceReport {
@@ -150,8 +140,11 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<ReproduceReport, CliError> {
     let mut figures = Vec::new();
     for t in &tests {
         let dir = out.join(t.id);
-        claims.extend(paper::judge(t.id, &dir));
-        match report::figures(t.id, &dir, &out) {
+        claims.extend((t.judge)(&dir));
+        let drawn = std::fs::create_dir_all(out.join("figures"))
+            .map_err(|e| format!("{}: {e}", out.join("figures").display()))
+            .and_then(|_| (t.figures)(&dir, &out));
+        match drawn {
             Ok(f) => figures.extend(f),
             Err(e) if !opts.quiet => eprintln!("{}: figures: {e}", t.id),
             Err(_) => {}
@@ -160,11 +153,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<ReproduceReport, CliError> {
     if let Some(render) = opts.views {
         let fig = out.join("figures");
         for t in &tests {
-            for s in t
-                .specs
-                .iter()
-                .filter(|s| VIEWS.contains(&(t.id, s.name.as_str())))
-            {
+            for s in t.specs.iter().filter(|s| t.views.contains(&s.name)) {
                 let png = fig.join(format!("{}-{}-3d.png", t.id, s.name));
                 let done = std::fs::create_dir_all(&fig)
                     .map_err(|e| e.to_string())
@@ -242,24 +231,4 @@ pub fn relative(p: &Path, base: &Path) -> String {
     p.strip_prefix(base)
         .map(|r| r.display().to_string())
         .unwrap_or_else(|_| p.display().to_string())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::VIEWS;
-    use crate::study::paper;
-
-    #[test]
-    fn every_3d_view_names_a_run_of_its_test() {
-        for quick in [false, true] {
-            let tests = paper::tests(quick);
-            for (test, run) in VIEWS {
-                let t = tests.iter().find(|t| t.id == test).expect(test);
-                assert!(
-                    t.specs.iter().any(|s| s.name == run),
-                    "{test}/{run} is not a run of {test} (quick: {quick})"
-                );
-            }
-        }
-    }
 }

@@ -9,9 +9,10 @@
 //! - [`measure`]: measurements on a state's cells (wet ends, Cartesian chords, moving zones).
 //! - [`exact`]: exact solutions (dam break, sliding layer) and their scenes.
 //! - [`claims`]: a claim checked against runs, and the claims table.
-//! - [`paper`]: the eight tests of section 5 as runs and claims.
+//! - [`paper`]: the eight tests of section 5 and the exact solutions, one file each: runs,
+//!   claims and figures.
 //! - [`figures`]: line charts and maps as PNG and SVG (plotters).
-//! - [`report`]: the figures of each test and `report.md`.
+//! - [`report`]: `report.md`.
 
 pub mod claims;
 pub mod exact;

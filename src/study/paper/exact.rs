@@ -1,0 +1,237 @@
+//! The exact solutions beside the paper's tests: the dam break on 35° (Mangeney et al.
+//! 2000) and its observed order, the sliding layer (accelerating and stopping), and the
+//! Savage–Hutter similarity solution (Hutter et al. 1993). Their scenes are generated
+//! (`study::exact`) and written beside the runs.
+
+use std::path::{Path, PathBuf};
+
+use super::draw::{chart, series};
+use super::{RunName, Spec, Test, or_failed, read};
+use crate::study::claims::{Claim, Verdict};
+use crate::study::exact::{DamBreak, Similarity, SlidingLayer};
+use crate::study::figures::write_chart;
+
+#[derive(Clone, Copy)]
+enum Run {
+    /// Dam break on `cells` cells at an order.
+    Dam(usize, u8),
+    /// The similarity solution on `cells` cells, first order.
+    Similarity(usize),
+    /// The sliding layer with δ (degrees).
+    Layer(f64),
+}
+
+impl RunName for Run {
+    fn folder(self) -> String {
+        match self {
+            Run::Dam(n, o) => format!("dam-{n}-o{o}"),
+            Run::Similarity(n) => format!("similarity-{n}"),
+            Run::Layer(d) => format!("layer-{d}"),
+        }
+    }
+}
+
+impl Run {
+    /// The generated scene's file name.
+    fn scene_file(self) -> String {
+        match self {
+            Run::Dam(n, o) => format!("dam-break-{n}-o{o}.ron"),
+            Run::Similarity(n) => format!("similarity-{n}.ron"),
+            Run::Layer(d) => format!("sliding-layer-{d}.ron"),
+        }
+    }
+}
+
+/// The dam-break runs: three first-order grids for the order, one second-order.
+const DAMS: [Run; 4] = [
+    Run::Dam(260, 1),
+    Run::Dam(520, 1),
+    Run::Dam(1040, 1),
+    Run::Dam(520, 2),
+];
+/// The similarity runs, for the order.
+const SIMILARITY: [Run; 3] = [
+    Run::Similarity(225),
+    Run::Similarity(450),
+    Run::Similarity(900),
+];
+
+fn layer(delta: f64) -> SlidingLayer {
+    SlidingLayer {
+        theta: 30.0,
+        delta,
+        u0: 2.0,
+        gravity: 9.81,
+    }
+}
+
+pub fn test() -> Test {
+    let (dam, sim) = (DamBreak::default(), Similarity::default());
+    let mut specs = Vec::new();
+    let mut texts = Vec::new();
+    let runs = DAMS
+        .into_iter()
+        .chain(SIMILARITY)
+        .chain([Run::Layer(20.0), Run::Layer(40.0)]);
+    for run in runs {
+        let (text, until) = match run {
+            Run::Dam(n, o) => (dam.scene(n, o), dam.t),
+            Run::Similarity(n) => (sim.scene(n, 1), sim.t),
+            Run::Layer(d) => (layer(d).scene(3.0), 1.0),
+        };
+        let file = run.scene_file();
+        specs.push(Spec::new(run, &format!("exact:{file}"), &[], until));
+        texts.push((file, text));
+    }
+    Test {
+        id: "exact",
+        title: "Exact solutions",
+        specs,
+        texts,
+        views: vec![],
+        judge,
+        figures,
+    }
+}
+
+fn judge(dir: &Path) -> Vec<Claim> {
+    let mut v = Vec::new();
+    let dam = DamBreak::default();
+    let (id, what, src, paper) = (
+        "X.dam-break",
+        "Dam break on 35°, δ = 20° (Mangeney et al. 2000), t = 1 s: L1 error of H and observed order",
+        "exact solution (§5's scheme)",
+        "order ≈ 1 (first order)",
+    );
+    v.push(or_failed(id, what, src, paper, || {
+        let mut e = Vec::new();
+        for run in DAMS {
+            let c = read(dir, run)?.final_cells()?;
+            e.push(dam.l1(&c.x, &c.h, c.x[1] - c.x[0]));
+        }
+        let (p1, p2) = ((e[0] / e[1]).log2(), (e[1] / e[2]).log2());
+        Ok((
+            format!(
+                "L1 {:.4}, {:.4}, {:.4} on 260, 520, 1040 cells: orders {p1:.2}, {p2:.2}; second order {:.4} on 520",
+                e[0], e[1], e[2], e[3]
+            ),
+            Verdict::of(p1 > 0.7 && p2 > 0.7 && e[3] < e[1]),
+        ))
+    }));
+    for (d, what) in [
+        (20.0, "accelerates as g(sinθ − tanδ cosθ)"),
+        (40.0, "stops at t = u0 / (g(tanδ cosθ − sinθ)) and stays"),
+    ] {
+        let id = format!("X.layer-{d}");
+        let what = format!("Uniform layer on a periodic 30° incline, δ = {d}°, u0 = 2 m/s: {what}");
+        v.push(or_failed(
+            &id,
+            &what,
+            "exact solution",
+            "exact to round-off",
+            || {
+                let c = read(dir, Run::Layer(d))?.final_cells()?;
+                let exact = layer(d).u(1.0);
+                let err = c.u.iter().map(|&u| (-u - exact).abs()).fold(0.0, f64::max);
+                Ok((
+                    format!("max |u − u_exact| at t = 1 s: {err:.1e} m/s"),
+                    Verdict::of(err < 1e-9),
+                ))
+            },
+        ));
+    }
+    let sim = Similarity::default();
+    let (id, what, src, paper) = (
+        "X.similarity",
+        "Savage–Hutter similarity solution (Hutter et al. 1993): parabolic cap on 35°, δ = 20°, g0 = 1 m, H0 = 0.1 m, t = 1 s: L1 error of H and observed order",
+        "exact solution",
+        "converges",
+    );
+    v.push(or_failed(id, what, src, paper, || {
+        let mut e = Vec::new();
+        for run in SIMILARITY {
+            let c = read(dir, run)?.final_cells()?;
+            e.push(sim.l1(&c.x, &c.h, c.x[1] - c.x[0]));
+        }
+        let (p1, p2) = ((e[0] / e[1]).log2(), (e[1] / e[2]).log2());
+        let (sc, g) = sim.centre_and_half_length(sim.t);
+        Ok((
+            format!(
+                "exact centre s = {sc:.3} m, half-length {g:.3} m; L1 {:.2e}, {:.2e}, {:.2e} on 225, 450, 900 cells (of a volume {:.4} m²): orders {p1:.2}, {p2:.2}",
+                e[0],
+                e[1],
+                e[2],
+                4.0 / 3.0 * sim.h0 * sim.g0
+            ),
+            Verdict::of(p1 > 0.5 && p2 > 0.5),
+        ))
+    }));
+    v
+}
+
+fn figures(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
+    let fig = out.join("figures");
+    let mut files = Vec::new();
+    let dam = DamBreak::default();
+    let c = read(dir, Run::Dam(1040, 1))?.final_cells()?;
+    let c2 = read(dir, Run::Dam(520, 2))?.final_cells()?;
+    let cos = dam.theta.to_radians().cos();
+    let along = |x: &[f64], h: &[f64]| -> Vec<(f64, f64)> {
+        x.iter().zip(h).map(|(&x, &h)| (-x / cos, h)).collect()
+    };
+    let s = vec![
+        series(
+            "exact (Mangeney et al. 2000)".into(),
+            5,
+            false,
+            c.x.iter().map(|&x| (-x / cos, dam.h(x))).collect(),
+        ),
+        series(
+            "RP35-NC, first order, 1040 cells".into(),
+            0,
+            false,
+            along(&c.x, &c.h),
+        ),
+        series(
+            "RP35-NC, second order, 520 cells".into(),
+            1,
+            true,
+            along(&c2.x, &c2.h),
+        ),
+    ];
+    files.extend(write_chart(
+        &fig.join("exact-dam-break"),
+        &chart(
+            "Dam break on 35°, δ = 20°, t = 1 s",
+            "s, downslope along the plane (m)",
+            "H (m)",
+            s,
+        ),
+    )?);
+    let sim = Similarity::default();
+    let c = read(dir, Run::Similarity(900))?.final_cells()?;
+    let cos = sim.theta.to_radians().cos();
+    let s = vec![
+        series(
+            "exact (Savage–Hutter similarity solution)".into(),
+            5,
+            false,
+            c.x.iter().map(|&x| (-x / cos, sim.h(x))).collect(),
+        ),
+        series(
+            "RP35-NC, first order, 900 cells".into(),
+            0,
+            true,
+            c.x.iter().zip(&c.h).map(|(&x, &h)| (-x / cos, h)).collect(),
+        ),
+    ];
+    let mut ch = chart(
+        "Parabolic cap on 35°, δ = 20°, t = 1 s",
+        "s, downslope along the plane (m)",
+        "H (m)",
+        s,
+    );
+    ch.x_range = Some((-1.5, 4.5));
+    files.extend(write_chart(&fig.join("exact-similarity"), &ch)?);
+    Ok(files)
+}

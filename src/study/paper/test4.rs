@@ -1,0 +1,159 @@
+//! Test 4 (§5.4, Figs. 21, 22): Viroulet's granular release on 35° (RP35, Pouliquen). The
+//! first stages (J ahead, NC and Mixed* together) and the run-out, which has no data here.
+
+use std::path::{Path, PathBuf};
+
+use super::draw::{chart, profile, series};
+use super::{RunName, Spec, Test, cells_at, no_data, or_failed, read, set_correction, stop, tag};
+use crate::physics::correction::Correction::{self, J, MixedStar, NC};
+use crate::study::claims::{Claim, Verdict};
+use crate::study::figures::write_chart;
+use crate::study::folder::Cells;
+use crate::study::measure;
+
+const SCENE: &str = "test4-viroulet-35.ron";
+
+/// The three runs, to 3 s.
+const RUNS: [Correction; 3] = [NC, J, MixedStar];
+
+/// A correction's run.
+#[derive(Clone, Copy)]
+struct Run(Correction);
+
+impl RunName for Run {
+    fn folder(self) -> String {
+        tag(self.0)
+    }
+}
+
+pub fn test() -> Test {
+    Test {
+        id: "test4",
+        title: "Test 4: Viroulet's granular release on 35° (RP35, Pouliquen)",
+        specs: RUNS
+            .into_iter()
+            .map(|c| Spec::new(Run(c), SCENE, &[&set_correction(c)], 3.0))
+            .collect(),
+        texts: vec![],
+        views: vec![],
+        judge,
+        figures,
+    }
+}
+
+fn judge(dir: &Path) -> Vec<Claim> {
+    let (id, what, src, paper) = (
+        "T4.runout",
+        "RP35: the deposit of RP35-NC runs out further than those of the corrected models",
+        "§5.4, Fig. 22",
+        "NC furthest",
+    );
+    let mut v = vec![or_failed(id, what, src, paper, || {
+        let mut parts = Vec::new();
+        let mut fronts = Vec::new();
+        for c in RUNS {
+            let r = read(dir, Run(c))?;
+            let left = r.record.outflow / r.diagnostics[0].mass;
+            let front = measure::wet_extent(&r.final_cells()?, 1e-3).0;
+            let f = if front.is_nan() {
+                "no cell above 1 mm".to_string()
+            } else {
+                format!("front (H > 1 mm) X = {front:.3}")
+            };
+            parts.push(format!(
+                "{}: {}, {:.0} % of the mass out of the domain, {f}",
+                c.label(),
+                stop(&r),
+                100.0 * left
+            ));
+            fronts.push((front, left));
+        }
+        let deposits = fronts.iter().all(|f| f.1 < 0.01 && f.0.is_finite());
+        let mut measured = parts.join("; ");
+        if !deposits {
+            measured.push_str(" (no deposit forms on this scene's plane)");
+        }
+        // The deposits of Fig. 22 lie on the floor after the plane, whose place and shape
+        // the paper does not give (a tank 2.20 m long; the plane's length is not stated,
+        // nor found in Viroulet et al. 2014): nothing to judge the run-out on.
+        measured.push_str(
+            "; the floor after the plane, where the paper's deposits form, is not given \
+             (tank 2.20 m long, plane length not stated)",
+        );
+        Ok((measured, Verdict::NoData))
+    })];
+    let (id, what, src, paper) = (
+        "T4.j-ahead",
+        "In the first stages RP35-J extends further down the slope than RP35-NC and RP35-Mixed*",
+        "§5.4, Fig. 21",
+        "J furthest",
+    );
+    v.push(or_failed(id, what, src, paper, || {
+        let front = |c| -> Result<f64, String> {
+            Ok(measure::wet_extent(&read(dir, Run(c))?.snapshot(0.4)?, 1e-3).0)
+        };
+        let (nc, ms, j) = (front(NC)?, front(MixedStar)?, front(J)?);
+        Ok((
+            format!("t = 0.4 s, front (H > 1 mm): NC X = {nc:.3}, Mixed* {ms:.3}, J {j:.3}"),
+            Verdict::of(j < nc.min(ms)),
+        ))
+    }));
+    let (id, what, src, paper) = (
+        "T4.nc-mixedstar",
+        "In the first stages RP35-NC is identical to RP35-Mixed*",
+        "§5.4, Fig. 21",
+        "identical",
+    );
+    v.push(or_failed(id, what, src, paper, || {
+        let nc = read(dir, Run(NC))?.snapshot(0.4)?;
+        let ms = read(dir, Run(MixedStar))?.snapshot(0.4)?;
+        let j = read(dir, Run(J))?.snapshot(0.4)?;
+        let diff = |a: &Cells, b: &Cells| {
+            a.h.iter()
+                .zip(&b.h)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+        };
+        let hmax = nc.h.iter().copied().fold(0.0, f64::max);
+        let (d, dj) = (diff(&nc, &ms), diff(&nc, &j));
+        Ok((
+            format!(
+                "t = 0.4 s: max |H_NC − H_Mixed*| = {d:.2e} m ({:.1} % of max H; J differs from NC by {dj:.2e} m)",
+                100.0 * d / hmax
+            ),
+            Verdict::of(d <= 1e-3 * hmax),
+        ))
+    }));
+    v.push(no_data(
+        "T4.experiment",
+        "Deposit and profiles against Viroulet's experiment",
+        "§5.4, Figs. 21, 22",
+        "measured profiles",
+        "experimental data not available here",
+    ));
+    v
+}
+
+fn figures(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
+    let mut s = Vec::new();
+    for (n, c) in RUNS.into_iter().enumerate() {
+        let r = read(dir, Run(c))?;
+        for (k, t) in [0.1, 0.2, 0.4].into_iter().enumerate() {
+            let cells = cells_at(&r, t)?;
+            s.push(series(
+                format!("RP35-{}, t = {t} s", c.label()),
+                n,
+                k == 1,
+                profile(&cells, 0),
+            ));
+        }
+    }
+    let mut ch = chart(
+        "Test 4: first stages, dashed t = 0.2 s (cf. Fig. 21; no experimental data)",
+        "X (m)",
+        "H (m)",
+        s,
+    );
+    ch.x_range = Some((-0.6, 0.37));
+    write_chart(&out.join("figures").join("test4-first-stages"), &ch)
+}
