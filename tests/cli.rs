@@ -157,6 +157,12 @@ fn scene_errors_name_file_line_column_and_expectation() {
         ),
         // A value out of range.
         (base.replace("cfl: 0.9,", "cfl: 0.0,"), "cfl:", "CFL number"),
+        // An order that is not a scheme of Repose, refused as the file is parsed.
+        (
+            base.replace("cfl: 0.9,", "cfl: 0.9,\n    order: 3,"),
+            "order: 3",
+            "expected order 1 or 2, found 3",
+        ),
         // A wrong type.
         (
             base.replace("t_end: 1.0,", "t_end: \"soon\","),

@@ -25,7 +25,7 @@
 use super::{Domain, Friction, Model, Scene};
 use crate::physics::correction::Correction;
 use crate::physics::readings::{self, JFactor, Jacobian, SpeedMax};
-use crate::solver::RestCriterion;
+use crate::solver::{Order, RestCriterion};
 
 /// The keys `--set` understands.
 pub const KEYS: &[&str] = &[
@@ -150,8 +150,10 @@ pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
         "t_end" => scene.t_end = num()?,
         "order" => {
             scene.order = value
-                .parse()
-                .map_err(|_| format!("--set order: expected 1 or 2, found '{value}'"))?
+                .parse::<i64>()
+                .ok()
+                .and_then(|n| Order::try_from(n).ok())
+                .ok_or_else(|| format!("--set order: expected 1 or 2, found '{value}'"))?
         }
         "theta" => match scene.model {
             Model::ReferencePlane { z0, .. } => {

@@ -33,11 +33,34 @@ impl Physics {
     }
 }
 
-/// Spatial order of the scheme.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Spatial order of the scheme; written `1` or `2` in a scene (any other number is refused
+/// where the scene is parsed, at its place in the file).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "i64", into = "i64")]
 pub enum Order {
     First,
     Second,
+}
+
+impl TryFrom<i64> for Order {
+    type Error = String;
+
+    fn try_from(n: i64) -> Result<Order, String> {
+        match n {
+            1 => Ok(Order::First),
+            2 => Ok(Order::Second),
+            _ => Err(format!("expected order 1 or 2, found {n}")),
+        }
+    }
+}
+
+impl From<Order> for i64 {
+    fn from(o: Order) -> i64 {
+        match o {
+            Order::First => 1,
+            Order::Second => 2,
+        }
+    }
 }
 
 /// The discrete rest criterion of a cell at rest beside a held face (`solver::rp`, issues
