@@ -723,8 +723,9 @@ fn geotiff_round_trip_and_errors() {
 fn the_beds_crs_goes_with_the_general_models_grids() {
     // Test 8's general scene on copies of its rasters: with a `.prj` beside the ESRI bed,
     // every output `.asc` gets that `.prj` and every `.tif` its EPSG code; with the bed as a
-    // GeoTIFF carrying EPSG:2056 the outputs carry 2056 (and no `.prj`: no WKT is known); a
-    // formula bed takes the scene's `crs`; an RPθ run on the same bed writes its grids on
+    // GeoTIFF carrying EPSG:2056 the outputs carry 2056, the `.asc` with the ESRI WKT of
+    // LV95 (`scene::wkt`); a formula bed takes the scene's `crs` (a `.prj` too for a code
+    // `scene::wkt` knows, none for one it does not); an RPθ run on the same bed writes its grids on
     // the bed raster's cells (`output::bed_frame`) with its CRS, and at t = 0 its deposit
     // lies where the mass raster has material. A bad `crs` names its line.
     use repose::scene::crs::Crs;
@@ -793,7 +794,12 @@ fn the_beds_crs_goes_with_the_general_models_grids() {
     assert_eq!(code(&out).and_then(|c| c.epsg), Some(2056));
     let out = go("tif-bed", &text.replace("gray99_topography.asc", "bed.tif"));
     assert_eq!(code(&out).and_then(|c| c.epsg), Some(2056));
-    assert!(!out.join("peak-speed.prj").exists());
+    let lv95 = repose::scene::wkt::for_epsg(2056).unwrap().0;
+    assert_eq!(
+        std::fs::read_to_string(out.join("peak-speed.prj")).unwrap(),
+        lv95
+    );
+    assert!(lv95.starts_with("PROJCS[\"CH1903+_LV95\""));
     let formula = "Scene(name: \"bowl\", model: Topography(curvature: true),
         domain: Plane(x: (-2.0, 2.0), y: (-1.5, 1.5), cells: (20, 15)),
         bed: Cartesian(\"0.5 * x * x\"), crs: \"EPSG:32632\",
@@ -801,6 +807,22 @@ fn the_beds_crs_goes_with_the_general_models_grids() {
         friction: Coulomb(delta0: 8.0), correction: J, cfl: 0.8, t_end: 0.1)";
     let out = go("formula", formula);
     assert_eq!(code(&out).and_then(|c| c.epsg), Some(32632));
+    let utm = std::fs::read_to_string(out.join("peak-thickness.prj")).unwrap();
+    assert!(
+        utm.starts_with("PROJCS[\"WGS_1984_UTM_Zone_32N\"")
+            && utm.contains("PARAMETER[\"Central_Meridian\",9.0]"),
+        "{utm}"
+    );
+    assert_eq!(Crs::from_prj(&utm).epsg, Some(32632));
+    let out = go(
+        "formula-unknown",
+        &formula.replace("EPSG:32632", "EPSG:21781"),
+    );
+    assert_eq!(code(&out).and_then(|c| c.epsg), Some(21781));
+    assert!(
+        !out.join("peak-thickness.prj").exists(),
+        "no WKT known for 21781"
+    );
     let rp = std::fs::read_to_string(scene_path("test8-gray99-rp40.ron"))
         .unwrap()
         .replace("../assets/gray99/", &format!("{}/", dir.path().display()));

@@ -1,7 +1,8 @@
 //! The coordinate reference system of a run's grids, so that a GIS places them: read from
 //! the bed raster (a GeoTIFF's EPSG GeoKeys, or the `.prj` beside an ESRI grid) or named
 //! by the scene (`crs: "EPSG:2056"`, for a bed given as a formula), and written with the
-//! outputs (GeoTIFF GeoKeys; a `.prj` beside each `.asc` where the WKT is known).
+//! outputs (GeoTIFF GeoKeys; a `.prj` beside each `.asc` where the WKT is known: the bed's
+//! own `.prj`, or the text `scene::wkt` writes for the codes it knows).
 //!
 //! Only grids in the bed's own horizontal frame carry it: the general model's (its cells
 //! are the raster's, or the formula's x, y), and an RPθ run's on a bed raster, which are
@@ -25,7 +26,8 @@ pub struct Crs {
 }
 
 impl Crs {
-    /// `EPSG:n` (a projected CRS), as a scene names it.
+    /// `EPSG:n`, as a scene names it: geographic and with the `.prj` text where the code is
+    /// one that `scene::wkt` knows, else projected and without a `.prj`.
     pub fn parse(text: &str) -> Result<Crs, String> {
         let code = text
             .trim()
@@ -34,18 +36,32 @@ impl Crs {
             .and_then(|c| c.parse::<u32>().ok())
             .filter(|&c| (1024..=32767).contains(&c))
             .ok_or_else(|| format!("expected `EPSG:n` with n in 1024..=32767, found '{text}'"))?;
-        Ok(Crs {
-            epsg: Some(code),
-            geographic: false,
-            wkt: None,
-        })
+        Ok(Crs::of_code(code, false))
+    }
+
+    /// The CRS of an EPSG code; `geographic` is what the caller knows of it, overruled by
+    /// `scene::wkt` for the codes it knows (whose `.prj` text it gives).
+    pub fn of_code(code: u32, geographic: bool) -> Crs {
+        match super::wkt::for_epsg(code) {
+            Some((wkt, geographic)) => Crs {
+                epsg: Some(code),
+                geographic,
+                wkt: Some(wkt),
+            },
+            None => Crs {
+                epsg: Some(code),
+                geographic,
+                wkt: None,
+            },
+        }
     }
 
     /// The CRS of a `.prj` (WKT 1): its text, geographic when it starts with `GEOGCS`, and
-    /// the EPSG code of its outermost `AUTHORITY["EPSG","n"]` (the last one in WKT 1) if any.
+    /// the EPSG code of its outermost `AUTHORITY["EPSG","n"]` (the last one in WKT 1), or
+    /// the code whose ESRI WKT it is (`scene::wkt`), if any.
     pub fn from_prj(text: &str) -> Crs {
         let t = text.trim();
-        let epsg = t.rfind("AUTHORITY[\"EPSG\",").and_then(|at| {
+        let authority = t.rfind("AUTHORITY[\"EPSG\",").and_then(|at| {
             let rest = &t[at + 17..];
             let code: String = rest
                 .trim_start_matches('"')
@@ -54,6 +70,7 @@ impl Crs {
                 .collect();
             code.parse().ok()
         });
+        let epsg = authority.or_else(|| super::wkt::epsg_of(t));
         Crs {
             epsg,
             geographic: t.starts_with("GEOGCS"),
@@ -74,11 +91,7 @@ impl Crs {
             (_, Some(g)) if g != 32767 => (g, true),
             _ => return None,
         };
-        Some(Crs {
-            epsg: Some(code as u32),
-            geographic,
-            wkt: None,
-        })
+        Some(Crs::of_code(code as u32, geographic))
     }
 
     /// The GeoKeys that say this CRS: (key, value) pairs, GTModelType first.
@@ -119,7 +132,27 @@ mod tests {
         for (k, v) in c.geokeys() {
             keys.extend([k, 0, 1, v]);
         }
-        assert_eq!(Crs::from_geokeys(&keys), Some(c));
+        assert_eq!(Crs::from_geokeys(&keys), Some(c.clone()));
+        // A known code brings its `.prj` text, and 4326 is geographic whatever is said.
+        assert!(
+            c.wkt
+                .as_deref()
+                .is_some_and(|w| w.starts_with("PROJCS[\"CH1903+_LV95\""))
+        );
+        let w = Crs::parse("EPSG:4326").unwrap();
+        assert!(w.geographic && w.wkt.as_deref().is_some_and(|w| w.starts_with("GEOGCS")));
+        assert_eq!(
+            w.geokeys(),
+            vec![(MODEL_TYPE_KEY, 2), (GEOGRAPHIC_KEY, 4326)]
+        );
+        let esri = Crs::from_prj(c.wkt.as_deref().unwrap());
+        assert_eq!(
+            esri.epsg,
+            Some(2056),
+            "an ESRI .prj without AUTHORITY, by its text"
+        );
+        let unknown = Crs::parse("EPSG:21781").unwrap();
+        assert_eq!((unknown.epsg, unknown.wkt), (Some(21781), None));
         assert_eq!(Crs::from_geokeys(&[PROJECTED_KEY, 0, 1, 32767]), None);
     }
 }

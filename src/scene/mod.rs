@@ -28,6 +28,7 @@ pub mod raster;
 pub mod schema;
 pub mod shapes;
 mod validate;
+pub mod wkt;
 
 use std::path::Path;
 
