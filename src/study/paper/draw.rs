@@ -3,7 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{RunName, cells_at, read};
+use super::{ByCorrection, RunName, cells_at, read};
+use crate::physics::correction::Correction;
 use crate::study::figures::{Chart, Map, Series, write_map};
 use crate::study::folder::Cells;
 
@@ -21,6 +22,30 @@ pub fn series(label: String, colour: usize, dashed: bool, points: Vec<(f64, f64)
 pub fn profile(c: &Cells, j: usize) -> Vec<(f64, f64)> {
     let nx = c.nx();
     (j * nx..(j + 1) * nx).map(|k| (c.x[k], c.h[k])).collect()
+}
+
+/// The centre-line profiles of one run per correction at three output times, a colour per
+/// run, the middle time dashed; `model` names them in the legend (`RP35` → `RP35-J, t = …`).
+pub fn profiles_at(
+    dir: &Path,
+    runs: &[Correction],
+    times: [f64; 3],
+    model: &str,
+) -> Result<Vec<Series>, String> {
+    let mut s = Vec::new();
+    for (n, &c) in runs.iter().enumerate() {
+        let r = read(dir, ByCorrection(c))?;
+        for (k, t) in times.into_iter().enumerate() {
+            let cells = cells_at(&r, t)?;
+            s.push(series(
+                format!("{model}-{}, t = {t} s", c.label()),
+                n,
+                k == 1,
+                profile(&cells, cells.centre_row()),
+            ));
+        }
+    }
+    Ok(s)
 }
 
 /// A chart over the whole range of its series.

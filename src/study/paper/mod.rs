@@ -35,6 +35,17 @@ pub trait RunName: Copy {
     fn folder(self) -> String;
 }
 
+/// The run of a test that has one run per correction, in a folder named after it (`J`,
+/// `NC`, `Mixedstar`).
+#[derive(Clone, Copy)]
+struct ByCorrection(Correction);
+
+impl RunName for ByCorrection {
+    fn folder(self) -> String {
+        tag(self.0)
+    }
+}
+
 /// One run a test needs.
 #[derive(Clone, Debug)]
 pub struct Spec {

@@ -3,8 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use super::draw::{chart, profile, series};
-use super::{RunName, Spec, Test, cells_at, no_data, or_failed, read, set_correction, stop, tag};
+use super::ByCorrection as Run;
+use super::draw::{chart, profiles_at};
+use super::{Spec, Test, no_data, or_failed, read, set_correction, stop};
 use crate::physics::correction::Correction::{self, J, MixedStar, NC};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::figures::write_chart;
@@ -15,16 +16,6 @@ const SCENE: &str = "test4-viroulet-35.ron";
 
 /// The three runs, to 3 s.
 const RUNS: [Correction; 3] = [NC, J, MixedStar];
-
-/// A correction's run.
-#[derive(Clone, Copy)]
-struct Run(Correction);
-
-impl RunName for Run {
-    fn folder(self) -> String {
-        tag(self.0)
-    }
-}
 
 pub fn test() -> Test {
     Test {
@@ -135,19 +126,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
 }
 
 fn figures(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
-    let mut s = Vec::new();
-    for (n, c) in RUNS.into_iter().enumerate() {
-        let r = read(dir, Run(c))?;
-        for (k, t) in [0.1, 0.2, 0.4].into_iter().enumerate() {
-            let cells = cells_at(&r, t)?;
-            s.push(series(
-                format!("RP35-{}, t = {t} s", c.label()),
-                n,
-                k == 1,
-                profile(&cells, 0),
-            ));
-        }
-    }
+    let s = profiles_at(dir, &RUNS, [0.1, 0.2, 0.4], "RP35")?;
     let mut ch = chart(
         "Test 4: first stages, dashed t = 0.2 s (cf. Fig. 21; no experimental data)",
         "X (m)",

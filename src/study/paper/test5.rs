@@ -3,24 +3,16 @@
 
 use std::path::{Path, PathBuf};
 
+use super::ByCorrection as Run;
+use super::RunName;
 use super::draw::{Field, Maps};
-use super::{RunName, Spec, Test, cells_at, or_failed, pick, read, set_correction};
-use crate::physics::correction::Correction::{self, J, NC};
+use super::{Spec, Test, cells_at, or_failed, pick, read, set_correction};
+use crate::physics::correction::Correction::{J, NC};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::folder::RunFolder;
 use crate::study::measure;
 
 const SCENE: &str = "test5-parabola-45-2d.ron";
-
-/// A correction's run, to 0.5 s with outputs every 0.1 s.
-#[derive(Clone, Copy)]
-struct Run(Correction);
-
-impl RunName for Run {
-    fn folder(self) -> String {
-        self.0.label().into()
-    }
-}
 
 pub fn test(quick: bool) -> Test {
     let cells = pick(quick, "cells=240x160", "cells=480x320");

@@ -3,8 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use super::draw::{chart, profile, series};
-use super::{RunName, Spec, Test, cells_at, no_data, or_failed, pick, read, set_correction};
+use super::ByCorrection as Run;
+use super::RunName;
+use super::draw::{chart, profiles_at};
+use super::{Spec, Test, cells_at, no_data, or_failed, pick, read, set_correction};
 use crate::physics::correction::Correction::{self, J, Mixed, NC};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::figures::write_chart;
@@ -14,16 +16,6 @@ const SCENE: &str = "test7-pouliquen-cap-23.ron";
 
 /// The three runs, to 1.5 s.
 const RUNS: [Correction; 3] = [NC, J, Mixed];
-
-/// A correction's run.
-#[derive(Clone, Copy)]
-struct Run(Correction);
-
-impl RunName for Run {
-    fn folder(self) -> String {
-        self.0.label().into()
-    }
-}
 
 pub fn test(quick: bool) -> Test {
     let cells = pick(quick, "cells=240x75", "cells=960x300");
@@ -82,19 +74,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
 }
 
 fn figures(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
-    let mut s = Vec::new();
-    for (n, c) in RUNS.into_iter().enumerate() {
-        let r = read(dir, Run(c))?;
-        for (k, t) in [0.5, 1.0, 1.5].into_iter().enumerate() {
-            let cells = cells_at(&r, t)?;
-            s.push(series(
-                format!("RP23-{}, t = {t} s", c.label()),
-                n,
-                k % 2 == 1,
-                profile(&cells, cells.centre_row()),
-            ));
-        }
-    }
+    let s = profiles_at(dir, &RUNS, [0.5, 1.0, 1.5], "RP23")?;
     let mut ch = chart(
         "Test 7: centre-line profiles, dashed t = 1 s (cf. Fig. 29; no experimental data)",
         "X (m)",
