@@ -36,6 +36,15 @@
 //!   (LL, L, R, RR), the outer cells reaching the ghosts.
 //! ```
 //!
+//! # One vocabulary for both models
+//!
+//! `rp::sweep` and `general::sweep` name their parts alike: `Padded` (a row of the state
+//! mapped through the boundaries, `G` ghost cells a side), `Lane` (one face's stencil, along
+//! X or along Y), `reconstruct` and `Recon` (a face's limited reconstruction and its
+//! result), `Faces` (a row of faces: fluxes, held flags, rest terms), `CellsIn` (what a
+//! row's update reads). The general model's `RowView` adds to its `Padded` the bed
+//! geometry padded once per solver (`PaddedTopo`), and its `Swept` pairs its kernel with it.
+//!
 //! Also here, shared by the models' row buffers: [`Span`] (a range of columns),
 //! [`pad_row`] (a row with `G` ghost cells a side mapped through the X boundaries) and
 //! [`RowOut`] (a band's or a row's slices of the stage's outputs).

@@ -158,7 +158,7 @@ pub struct GeneralModel {
     /// Step with the plain face-by-face kernel (`reference`) instead of the sweep.
     reference: bool,
     /// The sweep's buffers, one per band of rows.
-    bands: Cache<Vec<Band<sweep::GDyn, sweep::GFaces, sweep::Work>>>,
+    bands: Cache<Vec<Band<sweep::Padded, sweep::Faces, sweep::Work>>>,
     /// The bed geometry padded for the sweep, built on first use.
     padded: Cache<sweep::PaddedTopo>,
     /// The reference kernel's X faces in 1D (2D computes them per row), and Y faces.

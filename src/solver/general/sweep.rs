@@ -153,7 +153,7 @@ impl PaddedTopo {
 /// One row of the state mapped through the boundaries, padded with `G` ghost cells on each
 /// side (padded index p is column p − G), with what the faces need of it.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct GDyn {
+pub(crate) struct Padded {
     /// The row it holds.
     r: isize,
     h: Vec<f64>,
@@ -175,7 +175,7 @@ pub(crate) struct GDyn {
 
 /// A padded row as the sweep reads it: its state and its bed geometry.
 #[derive(Clone, Copy)]
-pub(crate) struct GRow<'a> {
+pub(crate) struct RowView<'a> {
     h: &'a [f64],
     qx: &'a [f64],
     qy: &'a [f64],
@@ -194,11 +194,11 @@ pub(crate) struct GRow<'a> {
 
 /// The ring's rows as views.
 #[inline(always)]
-fn views<'a>(dyns: &'a [GDyn; RING], topo: &'a PaddedTopo) -> [GRow<'a>; RING] {
+fn views<'a>(rows: &'a [Padded; RING], topo: &'a PaddedTopo) -> [RowView<'a>; RING] {
     std::array::from_fn(|s| {
-        let d = &dyns[s];
+        let d = &rows[s];
         let t = topo.row(d.r);
-        GRow {
+        RowView {
             h: &d.h,
             qx: &d.qx,
             qy: &d.qy,
@@ -217,7 +217,7 @@ fn views<'a>(dyns: &'a [GDyn; RING], topo: &'a PaddedTopo) -> [GRow<'a>; RING] {
     })
 }
 
-impl GDyn {
+impl Padded {
     /// Fills the row from row `r` of the kernel's input (any integer: mapped through the Y
     /// boundary; ghosts through the X boundary, walls reversing the normal momentum).
     #[inline(always)]
@@ -280,7 +280,7 @@ impl GDyn {
 /// Cells of a face stencil in one direction: H, η, normal and tangential velocity, c, and
 /// the normal and tangential components of ∇B.
 #[derive(Clone, Copy)]
-struct GLane<'a> {
+struct Lane<'a> {
     h: &'a [f64],
     eta: &'a [f64],
     un: &'a [f64],
@@ -290,16 +290,16 @@ struct GLane<'a> {
     bt: &'a [f64],
 }
 
-impl<'a> GLane<'a> {
+impl<'a> Lane<'a> {
     #[inline(always)]
-    fn of(r: &GRow<'a>, from: usize, n: usize, along_x: bool) -> Self {
+    fn of(r: &RowView<'a>, from: usize, n: usize, along_x: bool) -> Self {
         let s = from..from + n;
         let (un, ut, bn, bt) = if along_x {
             (r.u, r.v, r.bx, r.by)
         } else {
             (r.v, r.u, r.by, r.bx)
         };
-        GLane {
+        Lane {
             h: &r.h[s.clone()],
             eta: &r.eta[s.clone()],
             un: &un[s.clone()],
@@ -313,7 +313,7 @@ impl<'a> GLane<'a> {
 
 /// A reconstructed face state (H, η, u_n, u_t) and half the cell's in-cell sources.
 #[derive(Clone, Copy)]
-struct GRecon {
+struct Recon {
     h: f64,
     eta: f64,
     un: f64,
@@ -325,16 +325,16 @@ struct GRecon {
 /// `reference::Kernel::recon` of cell `q` of `c` between `m` and `p`, on its high face (`HIGH`)
 /// or its low face.
 #[inline(always)]
-fn recon<const SECOND: bool, const HIGH: bool>(
-    m: &GLane,
-    c: &GLane,
-    p: &GLane,
+fn reconstruct<const SECOND: bool, const HIGH: bool>(
+    m: &Lane,
+    c: &Lane,
+    p: &Lane,
     q: usize,
     g: f64,
     inv_d: f64,
-) -> GRecon {
+) -> Recon {
     let (h, eta, un, ut) = (c.h[q], c.eta[q], c.un[q], c.ut[q]);
-    let first = GRecon {
+    let first = Recon {
         h,
         eta,
         un,
@@ -358,7 +358,7 @@ fn recon<const SECOND: bool, const HIGH: bool>(
         (h - 0.5 * sh, eta - 0.5 * se, un - 0.5 * sun, ut - 0.5 * sut)
     };
     let dry = h <= H_DRY;
-    GRecon {
+    Recon {
         h: if dry { h } else { hf },
         eta: if dry { eta } else { ef },
         un: if dry { un } else { unf },
@@ -371,7 +371,7 @@ fn recon<const SECOND: bool, const HIGH: bool>(
 /// A row of faces: mass flux (raw, left to right), normal momentum to the low and high
 /// cell, tangential flux (divided by d), and the isotropic pressure parts to each side.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct GFaces {
+pub(crate) struct Faces {
     mass: Vec<f64>,
     to_low: Vec<f64>,
     to_high: Vec<f64>,
@@ -380,7 +380,7 @@ pub(crate) struct GFaces {
     iso_high: Vec<f64>,
 }
 
-impl GFaces {
+impl Faces {
     fn resize(&mut self, n: usize) {
         for a in [
             &mut self.mass,
@@ -410,13 +410,13 @@ impl GFaces {
 #[inline(always)]
 fn faces<const SECOND: bool>(
     n: usize,
-    [ll, l, r, rr]: [GLane; 4],
+    [ll, l, r, rr]: [Lane; 4],
     g: f64,
     inv_d: f64,
-    out: &mut GFaces,
+    out: &mut Faces,
     from: usize,
 ) {
-    let GFaces {
+    let Faces {
         mass,
         to_low,
         to_high,
@@ -442,7 +442,7 @@ fn faces<const SECOND: bool>(
 #[allow(clippy::too_many_arguments)]
 fn face_loop<const SECOND: bool>(
     n: usize,
-    [ll, l, r, rr]: [&GLane; 4],
+    [ll, l, r, rr]: [&Lane; 4],
     g: f64,
     inv_d: f64,
     // Separate `&mut` parameters, not an array of them: only parameters carry LLVM's
@@ -464,9 +464,9 @@ fn face_loop<const SECOND: bool>(
         let c_f = 1.0 / inv_cf;
         let alpha = 1.0 + gt_b * gt_b;
         let inv_ad = inv_d / alpha;
-        let a = recon::<SECOND, true>(ll, l, r, f, g, inv_d);
-        let b = recon::<SECOND, false>(l, r, rr, f, g, inv_d);
-        let side = |c: f64, s: &GRecon| Side {
+        let a = reconstruct::<SECOND, true>(ll, l, r, f, g, inv_d);
+        let b = reconstruct::<SECOND, false>(l, r, rr, f, g, inv_d);
+        let side = |c: f64, s: &Recon| Side {
             h: c * s.h * inv_cf,
             z: (s.eta - c * s.h) * inv_cf,
             un: s.un,
@@ -528,16 +528,16 @@ impl Kernel<'_> {
         k: &Consts,
         wall: Wall,
         along_x: bool,
-        (l, pl): (&GRow<'_>, usize),
-        (r, pr): (&GRow<'_>, usize),
-        tangential: &dyn Fn(&GRow<'_>, usize) -> (f64, f64),
+        (l, pl): (&RowView<'_>, usize),
+        (r, pr): (&RowView<'_>, usize),
+        tangential: &dyn Fn(&RowView<'_>, usize) -> (f64, f64),
     ) -> bool {
         let (inv_d, sn) = if along_x {
             (k.inv_dx, (l.sx[pl], r.sx[pr]))
         } else {
             (k.inv_dy, (l.sy[pl], r.sy[pr]))
         };
-        let pick = |row: &GRow<'_>, p: usize| {
+        let pick = |row: &RowView<'_>, p: usize| {
             if along_x {
                 (row.bx[p], row.by[p])
             } else {
@@ -583,15 +583,15 @@ impl Kernel<'_> {
         k: &Consts,
         j: isize,
         cells: Span,
-        rows: &[GRow<'_>; RING],
-        out: &mut GFaces,
+        rows: &[RowView<'_>; RING],
+        out: &mut Faces,
     ) -> f64 {
         let nx = self.stage.grid.nx;
         let row = &rows[slot(j)];
         let (f0, n) = (cells.lo, cells.len() + 1);
         out.resize(nx + 1);
         // Face f lies between padded cells f + 1 and f + 2.
-        let lane = |o: usize| GLane::of(row, f0 + o, n, true);
+        let lane = |o: usize| Lane::of(row, f0 + o, n, true);
         let stencil = if SECOND {
             [lane(0), lane(1), lane(2), lane(3)]
         } else {
@@ -600,7 +600,7 @@ impl Kernel<'_> {
         faces::<SECOND>(n, stencil, k.g, k.inv_dx, out, f0);
         let (below, above) = (&rows[slot(j - 1)], &rows[slot(j + 1)]);
         // (∂_t η, J's tangential part ∂_t(s_t H) or s_t ∂_t H) at a cell of this row, centred in Y.
-        let tangential = |_: &GRow<'_>, p: usize| {
+        let tangential = |_: &RowView<'_>, p: usize| {
             if TWO_D {
                 let e = row.eta[p];
                 (
@@ -656,8 +656,8 @@ impl Kernel<'_> {
         k: &Consts,
         fj: usize,
         cols: Span,
-        rows: &[GRow<'_>; RING],
-        out: &mut GFaces,
+        rows: &[RowView<'_>; RING],
+        out: &mut Faces,
     ) -> f64 {
         let (nx, ny) = (self.stage.grid.nx, self.stage.grid.ny);
         out.resize(nx);
@@ -665,13 +665,13 @@ impl Kernel<'_> {
             return 0.0;
         }
         let (jl, jr) = (fj as isize - 1, fj as isize);
-        let lane = |r: isize| GLane::of(&rows[slot(r)], G + cols.lo, cols.len(), false);
+        let lane = |r: isize| Lane::of(&rows[slot(r)], G + cols.lo, cols.len(), false);
         let (reach_l, reach_r) = if SECOND { (jl - 1, jr + 1) } else { (jl, jr) };
         let stencil = [lane(reach_l), lane(jl), lane(jr), lane(reach_r)];
         faces::<SECOND>(cols.len(), stencil, k.g, k.inv_dy, out, cols.lo);
         let (rl, rr) = (&rows[slot(jl)], &rows[slot(jr)]);
         // (∂_t η, J's tangential part) at a cell, centred in X within its row.
-        let tangential = |row: &GRow<'_>, p: usize| {
+        let tangential = |row: &RowView<'_>, p: usize| {
             let e = row.eta[p];
             (
                 (eta_seen(row.eta[p + 1], row.h[p + 1], e)
@@ -727,9 +727,9 @@ impl Kernel<'_> {
         k: &Consts,
         j: usize,
         cells: Span,
-        rows: &[GRow<'_>; RING],
-        xf: &GFaces,
-        yf: &[GFaces; 2],
+        rows: &[RowView<'_>; RING],
+        xf: &Faces,
+        yf: &[Faces; 2],
         out: RowOut,
         wave: &mut Work,
         mu_of: M,
@@ -836,12 +836,12 @@ pub(crate) struct Swept<'a> {
 }
 
 impl Rows for Swept<'_> {
-    type Row = GDyn;
-    type Faces = GFaces;
+    type Row = Padded;
+    type Faces = Faces;
     type Work = Work;
     type Consts = Consts;
     type View<'a>
-        = [GRow<'a>; RING]
+        = [RowView<'a>; RING]
     where
         Self: 'a;
 
@@ -856,29 +856,29 @@ impl Rows for Swept<'_> {
     }
 
     #[inline(always)]
-    fn gather<const TWO_D: bool>(&self, r: isize, row: &mut GDyn) {
+    fn gather<const TWO_D: bool>(&self, r: isize, row: &mut Padded) {
         row.gather::<TWO_D>(self.k, r, self.padded);
     }
 
     #[inline(always)]
-    fn view<'a>(&'a self, rows: &'a [GDyn; RING]) -> [GRow<'a>; RING] {
+    fn view<'a>(&'a self, rows: &'a [Padded; RING]) -> [RowView<'a>; RING] {
         views(rows, self.padded)
     }
 
     #[inline(always)]
-    fn wet(row: &GDyn) -> Span {
+    fn wet(row: &Padded) -> Span {
         row.wet
     }
 
     #[inline(always)]
-    fn thickness<'a>(row: &'a GDyn) -> impl Fn(usize) -> f64 + 'a {
+    fn thickness<'a>(row: &'a Padded) -> impl Fn(usize) -> f64 + 'a {
         let h: &[f64] = &row.h;
         move |i| h[i + G]
     }
 
     /// J = 1 − ∇·(sH) is 1 where nothing is wet around.
     #[inline(always)]
-    fn rest_jacobian<'a>(_: &'a Consts, _: &'a GDyn) -> impl Fn(usize) -> f64 + 'a {
+    fn rest_jacobian<'a>(_: &'a Consts, _: &'a Padded) -> impl Fn(usize) -> f64 + 'a {
         |_| 1.0
     }
 
@@ -888,8 +888,8 @@ impl Rows for Swept<'_> {
         k: &Consts,
         fj: usize,
         cols: Span,
-        rows: &[GRow<'_>; RING],
-        out: &mut GFaces,
+        rows: &[RowView<'_>; RING],
+        out: &mut Faces,
     ) -> f64 {
         self.k.sweep_y_faces::<SECOND>(k, fj, cols, rows, out)
     }
@@ -900,8 +900,8 @@ impl Rows for Swept<'_> {
         k: &Consts,
         j: usize,
         cells: Span,
-        rows: &[GRow<'_>; RING],
-        out: &mut GFaces,
+        rows: &[RowView<'_>; RING],
+        out: &mut Faces,
     ) -> f64 {
         self.k
             .sweep_x_faces::<TWO_D, SECOND>(k, j as isize, cells, rows, out)
@@ -913,9 +913,9 @@ impl Rows for Swept<'_> {
         k: &Consts,
         j: usize,
         cells: Span,
-        rows: &[GRow<'_>; RING],
-        xf: &GFaces,
-        yf: &[GFaces; 2],
+        rows: &[RowView<'_>; RING],
+        xf: &Faces,
+        yf: &[Faces; 2],
         out: RowOut,
         work: &mut Work,
         mu_of: M,
