@@ -223,7 +223,7 @@ fn every_shipped_scene_loads_and_builds() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     let mut n = 0;
     let (mut lessons, mut files) = (0, Vec::new());
-    for d in [dir.clone(), dir.join("lessons")] {
+    for d in [dir.clone(), dir.join("lessons"), dir.join("bench")] {
         for e in std::fs::read_dir(&d).unwrap() {
             files.push(e.unwrap().path());
         }

@@ -32,56 +32,18 @@ pub struct Case {
 
 /// A dam break with a wet/dry front on a 512 × 512 grid (the performance issue's case): a
 /// layer of 1 m released on a 30° plane with Coulomb 20°, flowing into a dry domain.
-const DAM_512: &str = r#"Scene(
-    name: "bench: dam break 512 x 512",
-    model: ReferencePlane(theta: 30.0),
-    domain: Plane(x: (-4.0, 4.0), y: (-4.0, 4.0), cells: (512, 512)),
-    mass: Thickness("if(X > 1.0, 1.0, 0.0) * if(abs(Y) < 2.0, 1.0, 0.0)"),
-    friction: Coulomb(delta0: 20.0),
-    correction: J,
-    cfl: 0.9,
-    t_end: 1.0,
-)"#;
+const DAM_512: &str = include_str!("../../scenes/bench/dam-512.ron");
 
 /// The same dam break with the general-topography model (eq. 32) over the bed
 /// z = X tan30°: same physics, so the two rows compare the schemes' costs.
-const DAM_512_GENERAL: &str = r#"Scene(
-    name: "bench: dam break 512 x 512, general model",
-    model: Topography(curvature: true),
-    domain: Plane(x: (-4.0, 4.0), y: (-4.0, 4.0), cells: (512, 512)),
-    bed: Cartesian("tan(rad(30)) * x"),
-    mass: Thickness("if(X > 1.0, 1.0, 0.0) * if(abs(Y) < 2.0, 1.0, 0.0)"),
-    friction: Coulomb(delta0: 20.0),
-    correction: J,
-    cfl: 0.9,
-    t_end: 1.0,
-)"#;
+const DAM_512_GENERAL: &str = include_str!("../../scenes/bench/dam-512-general.ron");
 
 /// The same dam break onto a layer 5 cm thick that covers the whole plane: no dry cell, so
 /// the sweep skips nothing (the dry-cell skipping is part of the speed of the other cases).
-const DAM_512_WET: &str = r#"Scene(
-    name: "bench: dam break 512 x 512 onto a wet layer",
-    model: ReferencePlane(theta: 30.0),
-    domain: Plane(x: (-4.0, 4.0), y: (-4.0, 4.0), cells: (512, 512)),
-    mass: Thickness("0.05 + if(X > 1.0, 1.0, 0.0) * if(abs(Y) < 2.0, 1.0, 0.0)"),
-    friction: Coulomb(delta0: 20.0),
-    correction: J,
-    cfl: 0.9,
-    t_end: 1.0,
-)"#;
+const DAM_512_WET: &str = include_str!("../../scenes/bench/dam-512-wet.ron");
 
 /// The wet dam break with the general-topography model.
-const DAM_512_WET_GENERAL: &str = r#"Scene(
-    name: "bench: dam break 512 x 512 onto a wet layer, general model",
-    model: Topography(curvature: true),
-    domain: Plane(x: (-4.0, 4.0), y: (-4.0, 4.0), cells: (512, 512)),
-    bed: Cartesian("tan(rad(30)) * x"),
-    mass: Thickness("0.05 + if(X > 1.0, 1.0, 0.0) * if(abs(Y) < 2.0, 1.0, 0.0)"),
-    friction: Coulomb(delta0: 20.0),
-    correction: J,
-    cfl: 0.9,
-    t_end: 1.0,
-)"#;
+const DAM_512_WET_GENERAL: &str = include_str!("../../scenes/bench/dam-512-wet-general.ron");
 
 /// The cases, embedded so that `repose bench` runs from anywhere.
 pub fn cases() -> Vec<Case> {
