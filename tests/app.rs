@@ -74,7 +74,7 @@ fn switching_the_correction_live_changes_the_next_step() {
     updates(&mut app, 4);
     let rear0 = rear_of_row(&sim(&mut app).runs[0].solver, 0);
     assert_eq!(rear0, 60.9975, "with J the rear rests");
-    sim(&mut app).set_correction(0, Correction::NC);
+    sim(&mut app).edit_live(Some(0), |s| s.correction = Correction::NC);
     assert_eq!(
         sim(&mut app).runs[0].solver.physics.correction,
         Correction::NC
@@ -86,7 +86,7 @@ fn switching_the_correction_live_changes_the_next_step() {
         "after switching to NC the rear climbs: {rear1}"
     );
     // Friction too.
-    sim(&mut app).set_friction(0, Friction::glass_beads());
+    sim(&mut app).edit_live(Some(0), |s| s.friction = Friction::glass_beads());
     assert!(matches!(
         sim(&mut app).runs[0].solver.physics.friction,
         FrictionLaw::Pouliquen(_)
@@ -100,20 +100,22 @@ fn switching_the_correction_live_changes_the_next_step() {
 fn live_changes_go_to_the_scene_and_the_solver_takes_them_from_it() {
     let mut app = app(Some(&["correction=NC".to_string()]));
     let mut s = sim(&mut app);
-    s.set_cfl(0.3);
-    s.set_correction(1, Correction::MixedStar);
-    s.set_friction(0, Friction::glass_beads());
+    s.edit_live(None, |s| s.cfl = 0.3);
+    s.edit_live(Some(1), |s| s.correction = Correction::MixedStar);
+    s.edit_live(Some(0), |s| s.friction = Friction::glass_beads());
     let abs = repose::physics::readings::Readings {
         j_factor: repose::physics::readings::JFactor::Abs,
         ..Default::default()
     };
-    s.set_readings(1, abs);
+    s.edit_live(Some(1), |s| s.readings = abs);
     // RPθ's default is Centred: the change to OneSided must reach the solver.
     assert_eq!(
         s.runs[0].solver.numerics.rest,
         repose::solver::RestCriterion::Centred
     );
-    s.set_rest_criterion(0, repose::solver::RestCriterion::OneSided);
+    s.edit_live(Some(0), |s| {
+        s.rest_criterion = Some(repose::solver::RestCriterion::OneSided)
+    });
     assert_eq!(s.runs[1].solver.physics.readings, abs);
     assert_eq!(
         s.runs[0].solver.numerics.rest,
@@ -128,7 +130,7 @@ fn live_changes_go_to_the_scene_and_the_solver_takes_them_from_it() {
     }
     let g = s.runs[0].solver.physics.g;
     s.set_on_reset("gravity=5").unwrap();
-    s.set_correction(0, Correction::J);
+    s.edit_live(Some(0), |s| s.correction = Correction::J);
     assert_eq!(
         s.runs[0].solver.physics.g, g,
         "gravity applies on reset only"
@@ -188,7 +190,7 @@ fn background_stepping_advances_and_takes_live_changes() {
     let rear0 = rear_of_row(&sim(&mut app).runs[0].solver, 0);
     assert_eq!(rear0, 60.9975, "with J the rear rests");
     // A live change waits for the batch in flight, then applies to the next batch.
-    sim(&mut app).set_correction(0, Correction::NC);
+    sim(&mut app).edit_live(Some(0), |s| s.correction = Correction::NC);
     let t1 = sim(&mut app).time();
     for _ in 0..200 {
         app.update();
@@ -306,7 +308,11 @@ fn the_curvature_switch_changes_a_general_topography_run() {
         Some(&["curvature=true".to_string()]),
     );
     let mut app = app_with(sim0.unwrap(), 50);
-    sim(&mut app).set_curvature(1, false);
+    sim(&mut app).edit_live(Some(1), |s| {
+        if let repose::scene::Model::Topography { curvature } = &mut s.model {
+            *curvature = false
+        }
+    });
     assert!(!sim(&mut app).runs[1].solver.physics.curvature);
     assert!(sim(&mut app).runs[0].solver.physics.curvature);
     sim(&mut app).run_to(3.0).unwrap();
@@ -514,7 +520,7 @@ fn the_gpu_solver_steps_the_window_and_takes_live_changes() {
     assert!(sim(&mut app).solver_note.is_none());
     let rear0 = rear_of_row(&sim(&mut app).runs[0].solver, 0);
     assert_eq!(rear0, 60.9975, "with J the rear rests");
-    sim(&mut app).set_correction(0, Correction::NC);
+    sim(&mut app).edit_live(Some(0), |s| s.correction = Correction::NC);
     let t1 = sim(&mut app).time();
     until(&mut app, t1 + 0.05);
     let s = sim(&mut app);

@@ -39,11 +39,9 @@ use bevy::prelude::*;
 
 use super::sandbox::{Before, Sandbox, Tool};
 use crate::engine::{Engine, SolverKind};
-use crate::physics::correction::Correction;
-use crate::physics::readings::Readings;
-use crate::scene::{Friction, LoadedScene, Model, Scene, SceneError, overrides};
+use crate::scene::{LoadedScene, Scene, SceneError, overrides};
 use crate::solver::diagnostics::Diagnostics;
-use crate::solver::{RestCriterion, Solver, Source};
+use crate::solver::{Solver, Source};
 
 /// One simulation of a scene.
 #[derive(Clone)]
@@ -68,19 +66,20 @@ impl Run {
         })
     }
 
-    /// Takes the parameters that change live (correction, friction, 𝓗, the readings, CFL,
-    /// the rest criterion) from the scene,
-    /// through the scene's own `physics()` and `numerics()`; the others (the model, gravity,
-    /// the order, the cells) wait for a reset, which rebuilds the solver from the scene.
+    /// Takes the solver's parameters from the scene, through the scene's own `physics()` and
+    /// `numerics()`: all of them but those that wait for a reset, which rebuilds the solver
+    /// from the scene (gravity and the order; the reference plane, which the sandbox's tilt
+    /// turns without changing the scene; the model and the cells are not parameters of a
+    /// built solver). A new parameter of `Physics` or `Numerics` is therefore live without a
+    /// change here.
     fn take_live_parameters(&mut self) {
-        let (physics, numerics) = (self.loaded.physics(), self.loaded.numerics());
-        let p = &mut self.solver.physics;
-        p.correction = physics.correction;
-        p.friction = physics.friction;
-        p.curvature = physics.curvature;
-        p.readings = physics.readings;
-        self.solver.numerics.cfl = numerics.cfl;
-        self.solver.numerics.rest = numerics.rest;
+        let (mut physics, mut numerics) = (self.loaded.physics(), self.loaded.numerics());
+        let (now_p, now_n) = (&self.solver.physics, &self.solver.numerics);
+        physics.g = now_p.g;
+        physics.plane = now_p.plane;
+        numerics.order = now_n.order;
+        self.solver.physics = physics;
+        self.solver.numerics = numerics;
     }
 }
 
@@ -722,8 +721,12 @@ impl Simulation {
     }
 
     /// Edits the scene of run `k` (of every run with `None`), the owner of the parameters
-    /// that change live, and hands them to the solver: effective on the next step.
-    fn edit_live(&mut self, k: Option<usize>, mut edit: impl FnMut(&mut Scene)) {
+    /// that change live, and hands them to the solver, effective on its next step: the one
+    /// way the panel changes a live parameter (the correction, the friction law, 𝓗, the
+    /// readings, the rest criterion, the CFL number), e.g.
+    /// `sim.edit_live(Some(0), |s| s.correction = Correction::NC)`. Parameters that wait for
+    /// a reset go through [`Self::set_on_reset`].
+    pub fn edit_live(&mut self, k: Option<usize>, mut edit: impl FnMut(&mut Scene)) {
         self.settle();
         for (n, r) in self.runs.iter_mut().enumerate() {
             if k.is_none_or(|k| k == n) {
@@ -733,47 +736,10 @@ impl Simulation {
         }
     }
 
-    /// Sets the correction of run `k`, effective on its next step.
-    pub fn set_correction(&mut self, k: usize, c: Correction) {
-        self.edit_live(Some(k), |s| s.correction = c);
-    }
-
-    /// Sets the friction law of run `k`, effective on its next step.
-    pub fn set_friction(&mut self, k: usize, f: Friction) {
-        self.edit_live(Some(k), |s| s.friction = f.clone());
-    }
-
-    /// Switches 𝓗 in the friction's bed pressure of run `k` (general model), effective on its
-    /// next step.
-    pub fn set_curvature(&mut self, k: usize, on: bool) {
-        self.edit_live(Some(k), |s| {
-            if let Model::Topography { curvature } = &mut s.model {
-                *curvature = on;
-            }
-        });
-    }
-
-    /// Sets the readings of the paper's open choices of run `k` (`physics::readings`),
-    /// effective on its next step.
-    pub fn set_readings(&mut self, k: usize, r: Readings) {
-        self.edit_live(Some(k), |s| s.readings = r);
-    }
-
-    /// Sets the rest criterion of run `k` (RPθ runs; `solver::RestCriterion`), effective on
-    /// its next step.
-    pub fn set_rest_criterion(&mut self, k: usize, r: RestCriterion) {
-        self.edit_live(Some(k), |s| s.rest_criterion = Some(r));
-    }
-
     /// Chooses the solver of the stepping thread (`crate::engine`), from its next start.
     pub fn set_solver(&mut self, solver: SolverKind) {
         self.settle();
         self.solver = solver;
-    }
-
-    /// Sets the CFL number of every run, effective on the next step.
-    pub fn set_cfl(&mut self, cfl: f64) {
-        self.edit_live(None, |s| s.cfl = cfl);
     }
 
     /// Applies a `--set` override to every run's scene, effective on reset.

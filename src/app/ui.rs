@@ -26,7 +26,7 @@ use super::view::CaptureTarget;
 use crate::engine::SolverKind;
 use crate::physics::correction::Correction;
 use crate::physics::readings::{JFactor, Jacobian, Readings, SpeedMax};
-use crate::scene::Friction;
+use crate::scene::{Friction, Model};
 use crate::solver::RestCriterion;
 use crate::solver::diagnostics::{Diagnostics, ThresholdClass};
 
@@ -463,7 +463,11 @@ pub fn physics_ui(ui: &mut egui::Ui, sim: &mut Simulation, k: usize, controls: &
             .on_hover_text("off: the curvature tensor is set to 0 in the friction, as the paper's \"SHALTOP (H = 0)\"")
             .changed()
         {
-            sim.set_curvature(k, curvature);
+            sim.edit_live(Some(k), |s| {
+                if let Model::Topography { curvature: on } = &mut s.model {
+                    *on = curvature;
+                }
+            });
         }
     } else {
         ui.label(format!(
@@ -483,22 +487,22 @@ pub fn physics_ui(ui: &mut egui::Ui, sim: &mut Simulation, k: usize, controls: &
     ui.label("correction (Table 1)");
     let mut c = sim.runs[k].loaded.scene.correction;
     if correction_ui(ui, &mut c) {
-        sim.set_correction(k, c);
+        sim.edit_live(Some(k), |s| s.correction = c);
     }
     let mut r = sim.runs[k].loaded.scene.readings;
     if readings_ui(ui, &mut r, general) {
-        sim.set_readings(k, r);
+        sim.edit_live(Some(k), |s| s.readings = r);
     }
     if !general {
         let mut rest = sim.runs[k].loaded.scene.rest();
         if rest_criterion_ui(ui, &mut rest) {
-            sim.set_rest_criterion(k, rest);
+            sim.edit_live(Some(k), |s| s.rest_criterion = Some(rest));
         }
     }
     ui.label("friction");
     let mut f = sim.runs[k].loaded.scene.friction.clone();
     if friction_ui(ui, &mut f) {
-        sim.set_friction(k, f);
+        sim.edit_live(Some(k), |s| s.friction = f.clone());
     }
     if k == 0 {
         let mut cfl = sim.runs[0].loaded.scene.cfl;
@@ -506,7 +510,7 @@ pub fn physics_ui(ui: &mut egui::Ui, sim: &mut Simulation, k: usize, controls: &
             .add(egui::Slider::new(&mut cfl, 0.05..=1.0).text("CFL"))
             .changed()
         {
-            sim.set_cfl(cfl);
+            sim.edit_live(None, |s| s.cfl = cfl);
         }
         ui.horizontal(|ui| {
             ui.label("cells (on reset)");
