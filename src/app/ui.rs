@@ -26,7 +26,7 @@ use super::view::CaptureTarget;
 use crate::engine::SolverKind;
 use crate::physics::correction::Correction;
 use crate::physics::readings::{JFactor, Jacobian, Readings, SpeedMax};
-use crate::scene::{Friction, Model};
+use crate::scene::{Friction, Model, PouliquenParameters};
 use crate::solver::RestCriterion;
 use crate::solver::diagnostics::{Diagnostics, ThresholdClass};
 
@@ -310,8 +310,8 @@ pub fn friction_ui(ui: &mut egui::Ui, f: &mut Friction) -> bool {
             )
         })
         .inner;
-    if to_coulomb && let Friction::Pouliquen { delta1, .. } = f {
-        *f = Friction::Coulomb { delta0: *delta1 };
+    if to_coulomb && let Friction::Pouliquen(p) = f {
+        *f = Friction::Coulomb { delta0: p.delta1 };
     }
     if to_pouliquen {
         *f = Friction::glass_beads();
@@ -324,14 +324,15 @@ pub fn friction_ui(ui: &mut egui::Ui, f: &mut Friction) -> bool {
                     .max_decimals(2),
             );
         }
-        Friction::Pouliquen {
-            beta,
-            l,
-            gamma,
-            delta1,
-            delta2,
-            delta3,
-        } => {
+        Friction::Pouliquen(p) => {
+            let PouliquenParameters {
+                beta,
+                l,
+                gamma,
+                delta1,
+                delta2,
+                delta3,
+            } = p;
             ui.add(
                 egui::Slider::new(delta1, 0.0..=60.0)
                     .text("δ1 [°]")

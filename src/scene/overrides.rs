@@ -75,10 +75,8 @@ pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
         "friction" => {
             scene.friction = match (value.to_ascii_lowercase().as_str(), &scene.friction) {
                 ("coulomb", Friction::Coulomb { delta0 }) => Friction::Coulomb { delta0: *delta0 },
-                ("coulomb", Friction::Pouliquen { delta1, .. }) => {
-                    Friction::Coulomb { delta0: *delta1 }
-                }
-                ("pouliquen", Friction::Pouliquen { .. }) => scene.friction.clone(),
+                ("coulomb", Friction::Pouliquen(p)) => Friction::Coulomb { delta0: p.delta1 },
+                ("pouliquen", Friction::Pouliquen(_)) => scene.friction.clone(),
                 ("pouliquen", Friction::Coulomb { .. }) => Friction::glass_beads(),
                 _ => {
                     return Err(format!(
@@ -98,21 +96,14 @@ pub fn apply(scene: &mut Scene, assignment: &str) -> Result<(), String> {
         "delta1" | "delta2" | "delta3" | "beta" | "L" | "gamma" => {
             let v = num()?;
             match &mut scene.friction {
-                Friction::Pouliquen {
-                    beta,
-                    l,
-                    gamma,
-                    delta1,
-                    delta2,
-                    delta3,
-                } => {
+                Friction::Pouliquen(p) => {
                     *match key {
-                        "delta1" => delta1,
-                        "delta2" => delta2,
-                        "delta3" => delta3,
-                        "beta" => beta,
-                        "L" => l,
-                        _ => gamma,
+                        "delta1" => &mut p.delta1,
+                        "delta2" => &mut p.delta2,
+                        "delta3" => &mut p.delta3,
+                        "beta" => &mut p.beta,
+                        "L" => &mut p.l,
+                        _ => &mut p.gamma,
                     } = v
                 }
                 _ => {

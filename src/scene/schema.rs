@@ -393,29 +393,36 @@ pub enum Measured {
 pub enum Friction {
     /// μ = tan δ0 (eq. 4).
     Coulomb { delta0: f64 },
-    /// Pouliquen–Forterre (eq. 3); `L` in metres.
-    Pouliquen {
-        beta: f64,
-        #[serde(rename = "L")]
-        l: f64,
-        gamma: f64,
-        delta1: f64,
-        delta2: f64,
-        delta3: f64,
-    },
+    /// Pouliquen–Forterre (eq. 3): `Pouliquen(beta: …, L: …, gamma: …, delta1: …, …)`.
+    Pouliquen(PouliquenParameters),
+}
+
+/// The parameters of Pouliquen–Forterre's law (eq. 3) as a scene writes them, angles in
+/// degrees (all required).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PouliquenParameters {
+    pub beta: f64,
+    /// L, metres.
+    #[serde(rename = "L")]
+    pub l: f64,
+    pub gamma: f64,
+    pub delta1: f64,
+    pub delta2: f64,
+    pub delta3: f64,
 }
 
 impl Friction {
     /// The glass-bead parameters of the paper's section 1.
     pub fn glass_beads() -> Friction {
-        Friction::Pouliquen {
+        Friction::Pouliquen(PouliquenParameters {
             beta: 0.136,
             l: 0.65e-3,
             gamma: 1e-3,
             delta1: 21.0,
             delta2: 30.7,
             delta3: 22.2,
-        }
+        })
     }
 
     /// The physics form, in radians.
@@ -424,20 +431,13 @@ impl Friction {
             Friction::Coulomb { delta0 } => FrictionLaw::Coulomb {
                 delta0: delta0.to_radians(),
             },
-            Friction::Pouliquen {
-                beta,
-                l,
-                gamma,
-                delta1,
-                delta2,
-                delta3,
-            } => FrictionLaw::Pouliquen(Pouliquen {
-                beta,
-                l,
-                gamma,
-                delta1: delta1.to_radians(),
-                delta2: delta2.to_radians(),
-                delta3: delta3.to_radians(),
+            Friction::Pouliquen(p) => FrictionLaw::Pouliquen(Pouliquen {
+                beta: p.beta,
+                l: p.l,
+                gamma: p.gamma,
+                delta1: p.delta1.to_radians(),
+                delta2: p.delta2.to_radians(),
+                delta3: p.delta3.to_radians(),
             }),
         }
     }

@@ -192,24 +192,18 @@ impl LoadedScene {
         };
         match s.friction {
             Friction::Coulomb { delta0 } => angle(delta0, "delta0")?,
-            Friction::Pouliquen {
-                beta,
-                l,
-                gamma,
-                delta1,
-                delta2,
-                delta3,
-            } => {
+            Friction::Pouliquen(p) => {
+                let (delta1, delta2) = (p.delta1, p.delta2);
                 angle(delta1, "delta1")?;
                 angle(delta2, "delta2")?;
-                angle(delta3, "delta3")?;
+                angle(p.delta3, "delta3")?;
                 if delta2 < delta1 {
                     return Err(self.error_at(
                         "delta2",
                         format!("expected δ2 ≥ δ1, found δ1 = {delta1}, δ2 = {delta2}"),
                     ));
                 }
-                for (v, name) in [(beta, "beta"), (l, "L"), (gamma, "gamma")] {
+                for (v, name) in [(p.beta, "beta"), (p.l, "L"), (p.gamma, "gamma")] {
                     if !(v > 0.0 && v.is_finite()) {
                         return Err(self.error_at(name, format!("expected {name} > 0, found {v}")));
                     }
