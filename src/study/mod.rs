@@ -12,7 +12,7 @@
 //! - [`paper`]: the eight tests of section 5 and the exact solutions, one file each: runs,
 //!   claims and figures.
 //! - [`figures`]: line charts and maps as PNG and SVG (plotters).
-//! - [`report`]: `report.md`.
+//! - [`report`]: the report, `report.md`.
 
 pub mod claims;
 pub mod exact;
