@@ -136,15 +136,8 @@ pub fn for_epsg(code: u32) -> Option<(String, bool)> {
 pub fn epsg_of(text: &str) -> Option<u32> {
     let squeeze = |s: &str| s.chars().filter(|c| !c.is_whitespace()).collect::<String>();
     let t = squeeze(text);
-    let known = [4326, 4258, 4269, 3857, 2056]
-        .into_iter()
-        .chain(32601..=32660)
-        .chain(32701..=32760)
-        .chain(25828..=25838)
-        .chain(26901..=26923);
-    known
-        .into_iter()
-        .find(|&c| for_epsg(c).is_some_and(|(w, _)| squeeze(&w) == t))
+    // Every EPSG code; `for_epsg` returns at once for those it does not know.
+    (1024..=32767).find(|&c| for_epsg(c).is_some_and(|(w, _)| squeeze(&w) == t))
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@ use super::{RunName, Spec, Test, or_failed, read};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::exact::{DamBreak, Similarity, SlidingLayer};
 use crate::study::figures::write_chart;
+use crate::study::folder::Cells;
 
 #[derive(Clone, Copy)]
 enum Run {
@@ -169,6 +170,11 @@ fn judge(dir: &Path) -> Vec<Claim> {
     v
 }
 
+/// (s, value) along a profile: s = −X / cosθ, the distance down the plane.
+fn along(c: &Cells, cos: f64, value: impl Fn(usize) -> f64) -> Vec<(f64, f64)> {
+    (0..c.len()).map(|k| (-c.x[k] / cos, value(k))).collect()
+}
+
 fn figures(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
     let fig = out.join("figures");
     let mut files = Vec::new();
@@ -176,27 +182,24 @@ fn figures(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
     let c = read(dir, Run::Dam(1040, 1))?.final_cells()?;
     let c2 = read(dir, Run::Dam(520, 2))?.final_cells()?;
     let cos = dam.theta.to_radians().cos();
-    let along = |x: &[f64], h: &[f64]| -> Vec<(f64, f64)> {
-        x.iter().zip(h).map(|(&x, &h)| (-x / cos, h)).collect()
-    };
     let s = vec![
         series(
             "exact (Mangeney et al. 2000)".into(),
             5,
             false,
-            c.x.iter().map(|&x| (-x / cos, dam.h(x))).collect(),
+            along(&c, cos, |k| dam.h(c.x[k])),
         ),
         series(
             "RP35-NC, first order, 1040 cells".into(),
             0,
             false,
-            along(&c.x, &c.h),
+            along(&c, cos, |k| c.h[k]),
         ),
         series(
             "RP35-NC, second order, 520 cells".into(),
             1,
             true,
-            along(&c2.x, &c2.h),
+            along(&c2, cos, |k| c2.h[k]),
         ),
     ];
     files.extend(write_chart(
@@ -216,13 +219,13 @@ fn figures(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
             "exact (Savage–Hutter similarity solution)".into(),
             5,
             false,
-            c.x.iter().map(|&x| (-x / cos, sim.h(x))).collect(),
+            along(&c, cos, |k| sim.h(c.x[k])),
         ),
         series(
             "RP35-NC, first order, 900 cells".into(),
             0,
             true,
-            c.x.iter().zip(&c.h).map(|(&x, &h)| (-x / cos, h)).collect(),
+            along(&c, cos, |k| c.h[k]),
         ),
     ];
     let mut ch = chart(
