@@ -2130,3 +2130,66 @@ mod table1_in_solver {
         );
     }
 }
+
+mod axes {
+    //! The X and Y faces of the RPθ scheme are one kernel (`solver::sweep::FaceRow`): on a
+    //! horizontal reference plane (θ = 0, where nothing tells X from Y) the same pile on a
+    //! bed falling along +X and along +Y is held the same, exactly, and flows the same, to
+    //! round-off (the update sums its X and its Y faces in one order, so a transposed run
+    //! is not bit for bit the same).
+    use super::*;
+
+    /// A mound of 5 cm over a radius of 0.3 m on a bed falling at 20° along `axis`.
+    fn mound_on_ramp(axis: &str, delta0: f64, order: u8) -> Solver {
+        solver_from(&format!(
+            "Scene(name: \"ramp\", model: ReferencePlane(theta: 0.0),
+              domain: Plane(x: (-1.0, 1.0), y: (-1.0, 1.0), cells: (48, 48)),
+              bed: Offset(\"-tan(rad(20))*{axis}\"),
+              mass: Paraboloid(center: (0.0, 0.0), amplitude: 0.05, radius: 0.3),
+              friction: Coulomb(delta0: {delta0}), correction: J, cfl: 0.9, order: {order},
+              t_end: 1.0)"
+        ))
+    }
+
+    #[test]
+    fn a_pile_falling_along_x_or_along_y_is_held_and_flows_alike() {
+        // The free surface is at most atan(tan 20° + 2 · 0.05/0.3) = 34.9° steep: δ = 38°
+        // holds it on both axes; with δ = 15°, below the bed's 20°, the whole mound slides.
+        for order in [1, 2] {
+            assert_exact_rest(mound_on_ramp("X", 38.0, order), 300);
+            assert_exact_rest(mound_on_ramp("Y", 38.0, order), 300);
+            let (mut x, mut y) = (
+                mound_on_ramp("X", 15.0, order),
+                mound_on_ramp("Y", 15.0, order),
+            );
+            x.advance_to(0.3).unwrap();
+            y.advance_to(0.3).unwrap();
+            let n = 48;
+            let hmax = x.state.h.iter().cloned().fold(0.0, f64::max);
+            let moving = x.moving.iter().filter(|&&m| m == 1).count();
+            assert!(
+                moving > 100,
+                "order {order}: the mound must flow ({moving} moving)"
+            );
+            let qmax = x.state.qx.iter().fold(0.0f64, |m, q| m.max(q.abs()));
+            let (mut dh, mut dq) = (0.0f64, 0.0f64);
+            for j in 0..n {
+                for i in 0..n {
+                    let (a, b) = (j * n + i, i * n + j);
+                    dh = dh.max((x.state.h[a] - y.state.h[b]).abs());
+                    dq = dq.max((x.state.qx[a] - y.state.qy[b]).abs());
+                    dq = dq.max((x.state.qy[a] - y.state.qx[b]).abs());
+                }
+            }
+            println!(
+                "order {order}: transposed |ΔH|/H {:.1e}, |Δq|/q {:.1e}",
+                dh / hmax,
+                dq / qmax
+            );
+            assert!(
+                dh <= 1e-11 * hmax && dq <= 1e-11 * qmax,
+                "order {order}: {dh:e} {dq:e}"
+            );
+        }
+    }
+}

@@ -2,8 +2,11 @@
 //! band swept in order with a ring of padded input rows, so that every face is computed once
 //! and nothing round-trips through a whole-grid buffer. Like Clawpack's stepper, which is
 //! passed a Riemann solver and knows nothing of it, the driver knows nothing of the
-//! equations: a model implements [`Rows`] (gather a row, its X faces, the Y faces between two
-//! rows, the cell update of a row) and the driver calls it.
+//! equations: a model implements [`Rows`] (gather a row, a row of faces, the cell update of a
+//! row) and the driver calls it. A row of faces is one type for both axes ([`FaceRow`]: the X
+//! faces of a row, or the Y faces between two rows), and a face's cells are read by their
+//! steps along its normal and across it ([`Stencil`]), so that each model writes its face
+//! kernel once for X and Y: the axes are a const parameter, not a second copy.
 //!
 //! For a band starting at row j0 the driver keeps rows j − 2..=j + 2 around the current row
 //! j in the ring (the second-order stencil of the faces of rows j and j + 1, and the wet
@@ -34,6 +37,11 @@
 //!   through its Y sides (`grid::map`) as columns beyond it are through its X sides.
 //!   A face's low side is L and its high side R; at second order the stencil of a face is
 //!   (LL, L, R, RR), the outer cells reaching the ghosts.
+//!
+//!   Stencil::at(n, t), n along the normal, t across:    X face f of row j   Y face (fj, i)
+//!        (0, 0) L      (1, 0) R                         (j, f + 1)          (fj − 1, i + G)
+//!        (−1, 0) LL    (2, 0) RR                        (j, f), (j, f + 3)  (fj − 2, ·), (fj + 1, ·)
+//!        (n, ±1) the tangential neighbours of cell n    rows j ± 1          columns ± 1
 //! ```
 //!
 //! # One vocabulary for both models
@@ -41,8 +49,9 @@
 //! `rp::sweep` and `general::sweep` name their parts alike: `Padded` (a row of the state
 //! mapped through the boundaries, `G` ghost cells a side), `Lane` (one face's stencil, along
 //! X or along Y), `reconstruct` and `Recon` (a face's limited reconstruction and its
-//! result), `Faces` (a row of faces: fluxes, held flags, rest terms), `CellsIn` (what a
-//! row's update reads). The general model's `RowView` adds to its `Padded` the bed
+//! result), `Faces` (a row of faces: fluxes, held flags, rest terms), `faces` (a
+//! `FaceRow`'s fluxes and holds, one function for both axes), `held` (a face's hold from its
+//! `Stencil`), `CellsIn` (what a row's update reads). The general model's `RowView` adds to its `Padded` the bed
 //! geometry padded once per solver (`PaddedTopo`), and its `Swept` pairs its kernel with it.
 //!
 //! Also here, shared by the models' row buffers: [`Span`] (a range of columns),
@@ -51,7 +60,7 @@
 
 use rayon::prelude::*;
 
-use super::grid::{Boundary, Grid, map};
+use super::grid::{Boundaries, Boundary, Grid, map};
 use super::stage::{Out, Stage, Stats};
 
 /// Ghost cells on each side of a padded row (the second-order stencil reaches two cells).
@@ -233,6 +242,11 @@ impl Span {
         self.hi.saturating_sub(self.lo)
     }
 
+    #[inline(always)]
+    pub(crate) fn contains(self, i: usize) -> bool {
+        self.lo <= i && i < self.hi
+    }
+
     /// The smallest span holding both.
     #[inline(always)]
     pub(crate) fn hull(self, o: Span) -> Span {
@@ -258,6 +272,169 @@ pub(crate) fn pad_row(src: &[f64], dst: &mut Vec<f64>, lo: Boundary, hi: Boundar
     for p in (0..G).chain(G + nx..w) {
         let (ii, flip) = map(nx, lo, hi, p as isize - G as isize);
         dst[p] = if reverse && flip { -src[ii] } else { src[ii] };
+    }
+}
+
+/// A row of faces as a model's face kernel walks it, one type for both axes: with `ALONG_X`
+/// the X faces of a row (normal X), otherwise the Y faces between two rows (normal Y). It
+/// says which faces, where their cells lie in the ring, and which of them lie on the
+/// domain's sides; each face's cells are read through its [`Stencil`]. Face f's low cell L
+/// lies in ring row `low_row`, at padded column f + 1 for an X face and f + G for a Y face
+/// (the index convention above).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FaceRow<const ALONG_X: bool> {
+    /// The faces, as indices into the row's face arrays (X: faces cells.lo..=cells.hi of
+    /// 0..=nx; Y: columns).
+    pub faces: Span,
+    /// How many faces a whole row has (nx + 1 along X, nx along Y): the face arrays' length.
+    pub count: usize,
+    /// The ring row of the faces' low cells: the row j of X faces, row fj − 1 below Y faces.
+    pub low_row: isize,
+    /// Those of `faces` on the domain's low and on its high side: X faces 0 and nx where
+    /// `faces` holds them; all the Y faces of row fj = 0 or fj = ny.
+    pub sides: [Span; 2],
+    /// Whether the low and the high side is a wall.
+    pub walls: [bool; 2],
+}
+
+impl FaceRow<true> {
+    /// The X faces of row `j` that touch its cells `cells` (faces cells.lo..=cells.hi).
+    pub(crate) fn x(grid: &Grid, bc: &Boundaries, j: usize, cells: Span) -> Self {
+        let nx = grid.nx;
+        let faces = Span {
+            lo: cells.lo,
+            hi: cells.hi + 1,
+        };
+        let only = |f: usize| {
+            if faces.contains(f) {
+                Span { lo: f, hi: f + 1 }
+            } else {
+                Span::EMPTY
+            }
+        };
+        FaceRow {
+            faces,
+            count: nx + 1,
+            low_row: j as isize,
+            sides: [only(0), only(nx)],
+            walls: [bc.x_min == Boundary::Wall, bc.x_max == Boundary::Wall],
+        }
+    }
+}
+
+impl FaceRow<false> {
+    /// The Y faces between rows `fj − 1` and `fj` (`fj` in 0..=ny) in columns `cols`.
+    pub(crate) fn y(grid: &Grid, bc: &Boundaries, fj: usize, cols: Span) -> Self {
+        let all_if = |side: bool| if side { cols } else { Span::EMPTY };
+        FaceRow {
+            faces: cols,
+            count: grid.nx,
+            low_row: fj as isize - 1,
+            sides: [all_if(fj == 0), all_if(fj == grid.ny)],
+            walls: [bc.y_min == Boundary::Wall, bc.y_max == Boundary::Wall],
+        }
+    }
+}
+
+impl<const ALONG_X: bool> FaceRow<ALONG_X> {
+    /// The ring row and the padded column of the first face's cell `n` steps along the
+    /// normal from its low cell (−1: LL, 0: L, 1: R, 2: RR): where a lane of the face loop
+    /// starts.
+    #[inline(always)]
+    fn lane_start(&self, n: isize) -> (isize, usize) {
+        if ALONG_X {
+            (self.low_row, (self.faces.lo + 1).wrapping_add_signed(n))
+        } else {
+            (self.low_row + n, self.faces.lo + G)
+        }
+    }
+
+    /// The face loop's four lanes (LL, L, R, RR), `lane(row, column)` making one from its
+    /// ring row and first padded column; at first order (L, L, R, R), the outer ones unread.
+    #[inline(always)]
+    pub(crate) fn lanes<const SECOND: bool, L>(&self, lane: impl Fn(isize, usize) -> L) -> [L; 4] {
+        let at = |n: isize| {
+            let (r, p) = self.lane_start(n);
+            lane(r, p)
+        };
+        if SECOND {
+            [at(-1), at(0), at(1), at(2)]
+        } else {
+            [at(0), at(0), at(1), at(1)]
+        }
+    }
+
+    /// The ring rows the faces' stencils read, `near[m + 1]` holding row `low_row + m`
+    /// (m in −1..=2: the tangential neighbours of X faces, the normal stencil of Y faces).
+    #[inline(always)]
+    pub(crate) fn near<'a, R>(&self, rows: &'a [R; RING]) -> [&'a R; 4] {
+        std::array::from_fn(|m| &rows[slot(self.low_row + m as isize - 1)])
+    }
+
+    /// The stencil of face `f`, over the rows `near` (`FaceRow::near`).
+    #[inline(always)]
+    pub(crate) fn stencil<'a, R>(&self, near: &'a [&'a R; 4], f: usize) -> Stencil<'a, R, ALONG_X> {
+        Stencil {
+            near,
+            p: if ALONG_X { f + 1 } else { f + G },
+        }
+    }
+
+    /// Whether face `f` is on a side of the domain that is a wall.
+    #[inline(always)]
+    pub(crate) fn on_wall(&self, f: usize) -> bool {
+        (self.walls[0] && self.sides[0].contains(f)) || (self.walls[1] && self.sides[1].contains(f))
+    }
+
+    /// The faces on a side of the domain that is a wall.
+    #[inline(always)]
+    pub(crate) fn wall_faces(&self) -> impl Iterator<Item = usize> {
+        let wall = |s: usize| {
+            if self.walls[s] {
+                self.sides[s]
+            } else {
+                Span::EMPTY
+            }
+        };
+        let (low, high) = (wall(0), wall(1));
+        (low.lo..low.hi).chain(high.lo..high.hi)
+    }
+
+    /// The rate of mass leaving the domain through these faces, of mass flux `mass`
+    /// (face-indexed, low to high) and length `len`.
+    #[inline(always)]
+    pub(crate) fn outflow(&self, mass: &[f64], len: f64) -> f64 {
+        let mut outflow = 0.0;
+        for &m in &mass[self.sides[0].lo..self.sides[0].hi] {
+            outflow -= m * len;
+        }
+        for &m in &mass[self.sides[1].lo..self.sides[1].hi] {
+            outflow += m * len;
+        }
+        outflow
+    }
+}
+
+/// The cells around one face of a [`FaceRow`], by their steps from its low cell L: `n`
+/// along the face's normal (−1: LL, 0: L, 1: R, 2: RR) and `t` across it (±1: the
+/// tangential neighbours). The hold of both axes reads its stencil through it, so that X
+/// and Y faces are one piece of code with the axes named, not swapped by hand.
+pub(crate) struct Stencil<'a, R, const ALONG_X: bool> {
+    near: &'a [&'a R; 4],
+    /// The padded column of L.
+    p: usize,
+}
+
+impl<'a, R, const ALONG_X: bool> Stencil<'a, R, ALONG_X> {
+    /// The row and the padded column of the cell `n` steps along the normal from L and `t`
+    /// across.
+    #[inline(always)]
+    pub(crate) fn at(&self, n: isize, t: isize) -> (&'a R, usize) {
+        if ALONG_X {
+            (self.near[(t + 1) as usize], self.p.wrapping_add_signed(n))
+        } else {
+            (self.near[(n + 1) as usize], self.p.wrapping_add_signed(t))
+        }
     }
 }
 
@@ -296,23 +473,13 @@ pub(crate) trait Rows: Sync {
     fn view<'a>(&'a self, rows: &'a [Self::Row; RING]) -> Self::View<'a>;
     /// The padded cells of a row from the first to the last with H > 0.
     fn wet(row: &Self::Row) -> Span;
-    /// The Y faces between rows `fj − 1` and `fj` (`fj` in 0..=ny) in columns `cols`, held
-    /// faces cleared; returns the outflow rate through the domain's Y sides.
-    fn y_faces<const SECOND: bool>(
+    /// The faces `at` (the X faces of a row or the Y faces between two rows, [`FaceRow`]):
+    /// their fluxes, then the hold of those between two cells at rest; returns the outflow
+    /// rate through the domain's sides. Y faces come with `TWO_D` true.
+    fn faces<const TWO_D: bool, const SECOND: bool, const ALONG_X: bool>(
         &self,
         k: &Self::Consts,
-        fj: usize,
-        cols: Span,
-        rows: &Self::View<'_>,
-        out: &mut Self::Faces,
-    ) -> f64;
-    /// The X faces of row `j` that touch its cells `cells` (faces cells.lo..=cells.hi),
-    /// held faces cleared; returns the outflow rate through the domain's X sides.
-    fn x_faces<const TWO_D: bool, const SECOND: bool>(
-        &self,
-        k: &Self::Consts,
-        j: usize,
-        cells: Span,
+        at: &FaceRow<ALONG_X>,
         rows: &Self::View<'_>,
         out: &mut Self::Faces,
     ) -> f64;
@@ -463,7 +630,9 @@ fn band<K: Rows, const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> (f64,
         let below = active::<K, true>(rows, j0i - 1, nx);
         cells = active::<K, true>(rows, j0i, nx);
         let v = k.view(rows);
-        st.outflow_rate += k.y_faces::<SECOND>(&c, j0, below.hull(cells), &v, &mut yf[0]);
+        let (grid, bc) = (k.stage().grid, &k.stage().bc);
+        let at = FaceRow::y(grid, bc, j0, below.hull(cells));
+        st.outflow_rate += k.faces::<true, SECOND, false>(&c, &at, &v, &mut yf[0]);
     } else {
         k.gather::<false>(0, &mut rows[slot(0)]);
         cells = active::<K, false>(rows, 0, nx);
@@ -478,10 +647,14 @@ fn band<K: Rows, const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> (f64,
         }
         let v = k.view(rows);
         if TWO_D {
-            st.outflow_rate += k.y_faces::<SECOND>(&c, j + 1, cells.hull(above), &v, &mut yf[1]);
+            let (grid, bc) = (k.stage().grid, &k.stage().bc);
+            let at = FaceRow::y(grid, bc, j + 1, cells.hull(above));
+            st.outflow_rate += k.faces::<true, SECOND, false>(&c, &at, &v, &mut yf[1]);
         }
         if !cells.is_empty() {
-            st.outflow_rate += k.x_faces::<TWO_D, SECOND>(&c, j, cells, &v, xf);
+            let (grid, bc) = (k.stage().grid, &k.stage().bc);
+            let at = FaceRow::x(grid, bc, j, cells);
+            st.outflow_rate += k.faces::<TWO_D, SECOND, true>(&c, &at, &v, xf);
         }
         let (this, rest) = out.split(nx);
         let row = &rows[slot(ji)];
@@ -518,4 +691,109 @@ fn band<K: Rows, const TWO_D: bool, const SECOND: bool, M: Fn(f64, f64) -> (f64,
         }
     }
     st
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A row type that only says where it is: `rows[slot(r)]` holds `r`.
+    fn ring() -> [isize; RING] {
+        let mut rows = [0; RING];
+        for r in -2..3 {
+            rows[slot(r)] = r;
+        }
+        rows
+    }
+
+    /// The stencil reads the cells the index convention names, on both axes: an X face's
+    /// normal runs along its row, a Y face's across the rows.
+    #[test]
+    fn a_face_stencil_reads_its_cells_along_and_across_the_normal() {
+        let rows = ring();
+        let x = FaceRow::<true> {
+            faces: Span { lo: 3, hi: 6 },
+            count: 11,
+            low_row: 0,
+            sides: [Span::EMPTY; 2],
+            walls: [false; 2],
+        };
+        let near = x.near(&rows);
+        let s = x.stencil(&near, 4);
+        let at = |n, t| {
+            let (r, p) = s.at(n, t);
+            (*r, p)
+        };
+        // X face 4 lies between columns 3 and 4: padded 5 and 6.
+        assert_eq!(
+            [at(0, 0), at(1, 0), at(-1, 0), at(2, 0)],
+            [(0, 5), (0, 6), (0, 4), (0, 7)]
+        );
+        assert_eq!([at(0, 1), at(1, -1)], [(1, 5), (-1, 6)]);
+        assert_eq!(
+            x.lanes::<true, _>(|r, p| (r, p)),
+            [(0, 3), (0, 4), (0, 5), (0, 6)]
+        );
+        assert_eq!(
+            x.lanes::<false, _>(|r, p| (r, p)),
+            [(0, 4), (0, 4), (0, 5), (0, 5)]
+        );
+        let y = FaceRow::<false> {
+            low_row: -1,
+            ..FaceRow::<false> {
+                faces: x.faces,
+                count: 10,
+                low_row: 0,
+                sides: x.sides,
+                walls: x.walls,
+            }
+        };
+        let near = y.near(&rows);
+        let s = y.stencil(&near, 4);
+        let at = |n, t| {
+            let (r, p) = s.at(n, t);
+            (*r, p)
+        };
+        // Y face (0, 4) lies between rows −1 and 0 in column 4: padded 6.
+        assert_eq!(
+            [at(0, 0), at(1, 0), at(-1, 0), at(2, 0)],
+            [(-1, 6), (0, 6), (-2, 6), (1, 6)]
+        );
+        assert_eq!([at(0, 1), at(1, -1)], [(-1, 7), (0, 5)]);
+        assert_eq!(
+            y.lanes::<true, _>(|r, p| (r, p)),
+            [(-2, 5), (-1, 5), (0, 5), (1, 5)]
+        );
+    }
+
+    /// The faces on the domain's sides: an X row's first and last face, where it holds
+    /// them; a Y row's every face when it is the first or the last; walls pass nothing out,
+    /// the others the mass that crosses them (out at the high side, in at the low one).
+    #[test]
+    fn the_sides_of_a_row_of_faces_and_what_leaves_through_them() {
+        let grid = Grid::plane((0.0, 1.0), (0.0, 1.0), 4, 3);
+        let bc = Boundaries {
+            x_min: Boundary::Wall,
+            x_max: Boundary::Open,
+            y_min: Boundary::Open,
+            y_max: Boundary::Open,
+        };
+        let x = FaceRow::x(&grid, &bc, 1, Span { lo: 0, hi: 4 });
+        assert_eq!(x.faces, Span { lo: 0, hi: 5 });
+        assert_eq!(x.sides, [Span { lo: 0, hi: 1 }, Span { lo: 4, hi: 5 }]);
+        assert!(x.on_wall(0) && !x.on_wall(1) && !x.on_wall(4));
+        assert_eq!(x.wall_faces().collect::<Vec<_>>(), vec![0]);
+        let mass = [1.0, 9.0, 9.0, 9.0, 2.0];
+        assert_eq!(x.outflow(&mass, 0.5), -0.5 + 1.0);
+        let inner = FaceRow::x(&grid, &bc, 1, Span { lo: 1, hi: 3 });
+        assert_eq!(inner.sides, [Span::EMPTY; 2]);
+        assert_eq!(inner.outflow(&mass, 0.5), 0.0);
+        let top = FaceRow::y(&grid, &bc, 3, Span { lo: 1, hi: 3 });
+        assert_eq!(top.low_row, 2);
+        assert_eq!(top.sides, [Span::EMPTY, Span { lo: 1, hi: 3 }]);
+        assert!(!top.on_wall(1));
+        assert_eq!(top.outflow(&[0.0, 1.0, 2.0, 0.0], 0.25), 0.75);
+        let middle = FaceRow::y(&grid, &bc, 2, Span { lo: 0, hi: 4 });
+        assert_eq!(middle.sides, [Span::EMPTY; 2]);
+    }
 }

@@ -450,15 +450,15 @@ fn write_face(buf_is_x: bool, k: u32, v0: vec4<f32>, v1: vec4<f32>) {
     }
 }
 
-// ∂Yζ at cell (i, j), centred, of the surface as the cell sees it (X faces' s_t).
-fn dyz(i: i32, j: i32) -> f32 {
+// The centred Y difference of ζ at cell (i, j) as the cell sees it (X faces' s_t, over 2ΔY).
+fn dzy_seen(i: i32, j: i32) -> f32 {
     if (p.two_d == 0u) {
         return 0.0;
     }
     let zc = cell(i, j).z;
     let a = cell(i, j + 1);
     let b = cell(i, j - 1);
-    return (surface_seen(a.z, a.h, zc, 0.0) - surface_seen(b.z, b.h, zc, 0.0)) * p.inv_2dy;
+    return surface_seen(a.z, a.h, zc, 0.0) - surface_seen(b.z, b.h, zc, 0.0);
 }
 
 @compute @workgroup_size(64, 4)
@@ -501,7 +501,7 @@ fn x_faces(@builtin(global_invocation_id) id: vec3<u32>) {
         let dz = r.z - l.z;
         var s_t = 0.0;
         if (p.two_d != 0u) {
-            s_t = 0.5 * (dyz(f - 1, j) + dyz(f, j));
+            s_t = 0.5 * (dzy_seen(f - 1, j) + dzy_seen(f, j)) * p.inv_2dy;
         }
         // size(L) + size(R) as the CPU sums them: (|z_L| / d + y_L) + (|z_R| / d + y_R).
         var size_l = abs(l.z) * p.inv_dxh;
@@ -542,7 +542,7 @@ fn x_faces(@builtin(global_invocation_id) id: vec3<u32>) {
             }
             let jf2 = 1.0 - p.sin * dzf * p.inv_dx;
             let jb2 = 1.0 - p.sin * (cb.b - ca.b) * p.inv_dx;
-            is_held = shore || holds(mu, s, dyz(w_col, j), jf2, jb2, allowance);
+            is_held = shore || holds(mu, s, dzy_seen(w_col, j) * p.inv_2dy, jf2, jb2, allowance);
         }
         if (p.centred != 0u) {
             let far_l = p.tan + (l.z - cell(f - 2, j).z) * p.inv_dxh;
@@ -576,8 +576,9 @@ fn dbx(i: i32, r: i32) -> f32 {
     return cell(i + 1, r).b - cell(i - 1, r).b;
 }
 
-fn size3(i: i32, r: i32) -> f32 {
-    return abs(cell(i, r).z) + abs(cell(i - 1, r).z) + abs(cell(i + 1, r).z);
+// The magnitudes a Y face's S_f is computed from at cell (i, r), each weighted as it enters.
+fn size_y(i: i32, r: i32) -> f32 {
+    return abs(cell(i, r).z) * p.inv_dy + (abs(cell(i + 1, r).z) + abs(cell(i - 1, r).z)) * p.inv_2dxh;
 }
 
 @compute @workgroup_size(64, 4)
@@ -617,7 +618,7 @@ fn y_faces(@builtin(global_invocation_id) id: vec3<u32>) {
         let db = 0.5 * (dbx(i, jl) + dbx(i, jr));
         let s_n = (r.z - l.z) * p.inv_dy;
         let s_t = p.tan + dz * p.inv_2dxh;
-        let scale = (size3(i, jl) + size3(i, jr)) * (p.inv_dy + p.inv_2dxh) + abs(p.tan);
+        let scale = size_y(i, jl) + size_y(i, jr) + abs(p.tan);
         let allowance = p.round_off * scale;
         let jf = 1.0 - p.sin * dz * p.inv_2dx;
         let jb = 1.0 - p.sin * db * p.inv_2dx;

@@ -26,7 +26,9 @@ use crate::solver::flux::{Side, hydrostatic_hll, minmod};
 use crate::solver::grid::{Boundaries, Boundary, Grid, map};
 use crate::solver::hold::{self, Cone, FaceSlope, Wall};
 use crate::solver::stage::{NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs, Stage, Stats};
-use crate::solver::sweep::{G, RING, RowOut, Rows, Span, pad_row, slot, wet_span};
+use crate::solver::sweep::{
+    FaceRow, G, RING, RowOut, Rows, Span, Stencil, pad_row, slot, wet_span,
+};
 
 /// The bed geometry padded like the rows (rows −2..ny + 2, `G` ghost cells a side, mapped
 /// through the boundaries), computed once per solver rather than copied every stage.
@@ -517,32 +519,49 @@ impl Kernel<'_> {
         }
     }
 
-    /// Whether the face between padded cells `pl` of row `l` and `pr` of row `r` (both at
-    /// rest), a domain side `wall` or not, is held: `reference::Kernel::face`'s static test
-    /// (`hold::curved_face_held`). `(m, p)` are the rows (X faces:
-    /// below and above) or the row (Y faces) that give the tangential differences.
-    #[allow(clippy::too_many_arguments)]
+    /// Whether the face of stencil `s` (both cells at rest), a `wall` or not, is held:
+    /// `reference::Kernel::face`'s static test (`hold::curved_face_held`), its tangential
+    /// parts from the centred differences across the face (in Y for X faces, in X for Y
+    /// faces; none for X faces in 1D).
     #[inline(always)]
-    fn held_face<const TWO_D: bool>(
+    fn held<const TWO_D: bool, const ALONG_X: bool>(
         &self,
         k: &Consts,
         wall: Wall,
-        along_x: bool,
-        (l, pl): (&RowView<'_>, usize),
-        (r, pr): (&RowView<'_>, usize),
-        tangential: &dyn Fn(&RowView<'_>, usize) -> (f64, f64),
+        s: &Stencil<RowView<'_>, ALONG_X>,
     ) -> bool {
-        let (inv_d, sn) = if along_x {
+        let ((l, pl), (r, pr)) = (s.at(0, 0), s.at(1, 0));
+        let (inv_d, sn) = if ALONG_X {
             (k.inv_dx, (l.sx[pl], r.sx[pr]))
         } else {
             (k.inv_dy, (l.sy[pl], r.sy[pr]))
         };
         let pick = |row: &RowView<'_>, p: usize| {
-            if along_x {
+            if ALONG_X {
                 (row.bx[p], row.by[p])
             } else {
                 (row.by[p], row.bx[p])
             }
+        };
+        // (∂_t η, J's tangential part ∂_t(s_t H) or s_t ∂_t H) at cell n, centred across.
+        let tangential = |n: isize| {
+            if !TWO_D && ALONG_X {
+                return (0.0, 0.0);
+            }
+            let ((c, p), (m, pm), (a, pa)) = (s.at(n, 0), s.at(n, -1), s.at(n, 1));
+            // s's tangential component, and 1/(2 d) across.
+            let st = |row: &RowView<'_>, p: usize| if ALONG_X { row.sy[p] } else { row.sx[p] };
+            let inv = if ALONG_X { k.inv_2dy } else { k.inv_2dx };
+            let e = c.eta[p];
+            (
+                (eta_seen(a.eta[pa], a.h[pa], e) - eta_seen(m.eta[pm], m.h[pm], e)) * inv,
+                j_part(
+                    k.paper,
+                    st(c, p),
+                    (st(m, pm), m.h[pm]),
+                    (st(a, pa), a.h[pa]),
+                ) * inv,
+            )
         };
         let ((bnl, btl), (bnr, btr)) = (pick(l, pl), pick(r, pr));
         let gn_b = 0.5 * (bnl + bnr);
@@ -550,8 +569,8 @@ impl Kernel<'_> {
         let inv_cf = (1.0 + gn_b * gn_b + gt_b * gt_b).sqrt();
         let c_f = 1.0 / inv_cf;
         let (sn_f, st_f) = (gn_b * c_f, gt_b * c_f);
-        let (el, hl) = tangential(l, pl);
-        let (er, hr) = tangential(r, pr);
+        let (el, hl) = tangential(0);
+        let (er, hr) = tangential(1);
         let g_n = (r.eta[pr] - l.eta[pl]) * inv_d;
         let g_t = 0.5 * (el + er);
         let slope = driving_slope(c_f, sn_f, st_f, g_n, g_t);
@@ -561,7 +580,7 @@ impl Kernel<'_> {
         let cone = Cone::at(&self.stage, 0.5 * (l.h[pl] + r.h[pr]));
         let inv_dt = if !TWO_D {
             0.0
-        } else if along_x {
+        } else if ALONG_X {
             k.inv_dy
         } else {
             k.inv_dx
@@ -575,147 +594,52 @@ impl Kernel<'_> {
         hold::curved_face_held(&cone, wall, face, allowance)
     }
 
-    /// The X faces of row `j` touching `cells` (faces cells.lo..=cells.hi), held faces
-    /// cleared; returns the outflow rate through the X sides.
+    /// The faces `at`, X or Y (`FaceRow`): fluxes (`faces`), held faces between two cells
+    /// at rest cleared; returns the outflow rate through the domain's sides.
     #[inline(always)]
-    fn sweep_x_faces<const TWO_D: bool, const SECOND: bool>(
+    fn sweep_faces<const TWO_D: bool, const SECOND: bool, const ALONG_X: bool>(
         &self,
         k: &Consts,
-        j: isize,
-        cells: Span,
+        at: &FaceRow<ALONG_X>,
         rows: &[RowView<'_>; RING],
         out: &mut Faces,
     ) -> f64 {
-        let nx = self.stage.grid.nx;
-        let row = &rows[slot(j)];
-        let (f0, n) = (cells.lo, cells.len() + 1);
-        out.resize(nx + 1);
-        // Face f lies between padded cells f + 1 and f + 2.
-        let lane = |o: usize| Lane::of(row, f0 + o, n, true);
-        let stencil = if SECOND {
-            [lane(0), lane(1), lane(2), lane(3)]
-        } else {
-            [lane(1), lane(1), lane(2), lane(2)]
-        };
-        faces::<SECOND>(n, stencil, k.g, k.inv_dx, out, f0);
-        let (below, above) = (&rows[slot(j - 1)], &rows[slot(j + 1)]);
-        // (∂_t η, J's tangential part ∂_t(s_t H) or s_t ∂_t H) at a cell of this row, centred in Y.
-        let tangential = |_: &RowView<'_>, p: usize| {
-            if TWO_D {
-                let e = row.eta[p];
-                (
-                    (eta_seen(above.eta[p], above.h[p], e) - eta_seen(below.eta[p], below.h[p], e))
-                        * k.inv_2dy,
-                    j_part(
-                        k.paper,
-                        row.sy[p],
-                        (below.sy[p], below.h[p]),
-                        (above.sy[p], above.h[p]),
-                    ) * k.inv_2dy,
-                )
-            } else {
-                (0.0, 0.0)
-            }
-        };
-        for f in f0..f0 + n {
-            let (pl, pr) = (f + 1, f + 2);
-            if !(row.rest[pl] && row.rest[pr]) || (row.h[pl] <= 0.0 && row.h[pr] <= 0.0) {
+        out.resize(at.count);
+        let n = at.faces.len();
+        if n == 0 {
+            return 0.0;
+        }
+        let inv_d = if ALONG_X { k.inv_dx } else { k.inv_dy };
+        let lanes = at.lanes::<SECOND, _>(|r, p| Lane::of(&rows[slot(r)], p, n, ALONG_X));
+        faces::<SECOND>(n, lanes, k.g, inv_d, out, at.faces.lo);
+        let near = at.near(rows);
+        for f in at.faces.lo..at.faces.hi {
+            let s = at.stencil(&near, f);
+            let ((l, pl), (r, pr)) = (s.at(0, 0), s.at(1, 0));
+            if !(l.rest[pl] && r.rest[pr]) || (l.h[pl] <= 0.0 && r.h[pr] <= 0.0) {
                 continue;
             }
-            let wall = (f == 0 && self.stage.bc.x_min == Boundary::Wall)
-                || (f == nx && self.stage.bc.x_max == Boundary::Wall);
             // A wall holds unless its ghost's bed rises (continued beyond an upslope wall).
-            let side = Wall::of(wall, row.b[pl] != row.b[pr]);
-            if self.held_face::<TWO_D>(k, side, true, (row, pl), (row, pr), &tangential) {
+            let wall = Wall::of(at.on_wall(f), l.b[pl] != r.b[pr]);
+            if self.held::<TWO_D, ALONG_X>(k, wall, &s) {
                 out.clear(f);
             }
         }
         // A wall whose ghost continues the bed passes no mass and no tangential momentum.
-        for (f, wall) in [(0, self.stage.bc.x_min), (nx, self.stage.bc.x_max)] {
-            if wall == Boundary::Wall && (f0..f0 + n).contains(&f) && row.b[f + 1] != row.b[f + 2] {
+        for f in at.wall_faces() {
+            let s = at.stencil(&near, f);
+            let ((l, pl), (r, pr)) = (s.at(0, 0), s.at(1, 0));
+            if l.b[pl] != r.b[pr] {
                 out.mass[f] = 0.0;
                 out.tang[f] = 0.0;
             }
         }
-        let len = if TWO_D { self.stage.grid.dy } else { 1.0 };
-        let mut outflow = 0.0;
-        if f0 == 0 {
-            outflow -= out.mass[0] * len;
-        }
-        if f0 + n == nx + 1 {
-            outflow += out.mass[nx] * len;
-        }
-        outflow
-    }
-
-    /// The Y faces between rows `fj − 1` and `fj` in columns `cols`, held faces cleared;
-    /// returns the outflow rate through the Y sides.
-    #[inline(always)]
-    fn sweep_y_faces<const SECOND: bool>(
-        &self,
-        k: &Consts,
-        fj: usize,
-        cols: Span,
-        rows: &[RowView<'_>; RING],
-        out: &mut Faces,
-    ) -> f64 {
-        let (nx, ny) = (self.stage.grid.nx, self.stage.grid.ny);
-        out.resize(nx);
-        if cols.is_empty() {
-            return 0.0;
-        }
-        let (jl, jr) = (fj as isize - 1, fj as isize);
-        let lane = |r: isize| Lane::of(&rows[slot(r)], G + cols.lo, cols.len(), false);
-        let (reach_l, reach_r) = if SECOND { (jl - 1, jr + 1) } else { (jl, jr) };
-        let stencil = [lane(reach_l), lane(jl), lane(jr), lane(reach_r)];
-        faces::<SECOND>(cols.len(), stencil, k.g, k.inv_dy, out, cols.lo);
-        let (rl, rr) = (&rows[slot(jl)], &rows[slot(jr)]);
-        // (∂_t η, J's tangential part) at a cell, centred in X within its row.
-        let tangential = |row: &RowView<'_>, p: usize| {
-            let e = row.eta[p];
-            (
-                (eta_seen(row.eta[p + 1], row.h[p + 1], e)
-                    - eta_seen(row.eta[p - 1], row.h[p - 1], e))
-                    * k.inv_2dx,
-                j_part(
-                    k.paper,
-                    row.sx[p],
-                    (row.sx[p - 1], row.h[p - 1]),
-                    (row.sx[p + 1], row.h[p + 1]),
-                ) * k.inv_2dx,
-            )
+        let len = match (ALONG_X, TWO_D) {
+            (true, true) => self.stage.grid.dy,
+            (true, false) => 1.0,
+            (false, _) => self.stage.grid.dx,
         };
-        let wall = (fj == 0 && self.stage.bc.y_min == Boundary::Wall)
-            || (fj == ny && self.stage.bc.y_max == Boundary::Wall);
-        for i in cols.lo..cols.hi {
-            let p = i + G;
-            if !(rl.rest[p] && rr.rest[p]) || (rl.h[p] <= 0.0 && rr.h[p] <= 0.0) {
-                continue;
-            }
-            let side = Wall::of(wall, rl.b[p] != rr.b[p]);
-            if self.held_face::<true>(k, side, false, (rl, p), (rr, p), &tangential) {
-                out.clear(i);
-            }
-        }
-        if wall {
-            for i in cols.lo..cols.hi {
-                if rl.b[i + G] != rr.b[i + G] {
-                    out.mass[i] = 0.0;
-                    out.tang[i] = 0.0;
-                }
-            }
-        }
-        let mut outflow = 0.0;
-        if fj == 0 {
-            for &m in &out.mass[cols.lo..cols.hi] {
-                outflow -= m * self.stage.grid.dx;
-            }
-        } else if fj == ny {
-            for &m in &out.mass[cols.lo..cols.hi] {
-                outflow += m * self.stage.grid.dx;
-            }
-        }
-        outflow
+        at.outflow(&out.mass, len)
     }
 
     /// Row `j`'s update (`reference::Kernel::update_row`) over `cells`; the other cells stay
@@ -883,28 +807,15 @@ impl Rows for Swept<'_> {
     }
 
     #[inline(always)]
-    fn y_faces<const SECOND: bool>(
+    fn faces<const TWO_D: bool, const SECOND: bool, const ALONG_X: bool>(
         &self,
         k: &Consts,
-        fj: usize,
-        cols: Span,
-        rows: &[RowView<'_>; RING],
-        out: &mut Faces,
-    ) -> f64 {
-        self.k.sweep_y_faces::<SECOND>(k, fj, cols, rows, out)
-    }
-
-    #[inline(always)]
-    fn x_faces<const TWO_D: bool, const SECOND: bool>(
-        &self,
-        k: &Consts,
-        j: usize,
-        cells: Span,
+        at: &FaceRow<ALONG_X>,
         rows: &[RowView<'_>; RING],
         out: &mut Faces,
     ) -> f64 {
         self.k
-            .sweep_x_faces::<TWO_D, SECOND>(k, j as isize, cells, rows, out)
+            .sweep_faces::<TWO_D, SECOND, ALONG_X>(k, at, rows, out)
     }
 
     #[inline(always)]

@@ -390,6 +390,61 @@ impl Consts {
             tan_dxh: p.tan * dxh,
         }
     }
+
+    /// 1/d along the normal of the faces of one axis (`ALONG_X`: X faces, d = ΔX̂; Y faces,
+    /// d = ΔY).
+    #[inline(always)]
+    pub(super) fn inv_n<const ALONG_X: bool>(&self) -> f64 {
+        if ALONG_X { self.inv_dxh } else { self.inv_dy }
+    }
+
+    /// 1/(2d) across those faces (centred tangential differences).
+    #[inline(always)]
+    pub(super) fn inv_2t<const ALONG_X: bool>(&self) -> f64 {
+        if ALONG_X { self.inv_2dy } else { self.inv_2dxh }
+    }
+
+    /// tanθ along the normal (the plane's slope: X faces only).
+    #[inline(always)]
+    pub(super) fn tan_n<const ALONG_X: bool>(&self) -> f64 {
+        if ALONG_X { self.tan } else { 0.0 }
+    }
+
+    /// How much the plane's part of the potential z = B̃ + X̂ tanθ rises from a face's low
+    /// cell to its high one: tanθ ΔX̂ on X faces, 0 on Y faces.
+    #[inline(always)]
+    pub(super) fn rise_n<const ALONG_X: bool>(&self) -> f64 {
+        if ALONG_X { self.tan_dxh } else { 0.0 }
+    }
+
+    /// How much ζ changes along a level free surface from a cell to its tangential
+    /// neighbour t = +1: nothing across X faces (along Y), −tanθ ΔX̂ across Y faces.
+    #[inline(always)]
+    pub(super) fn level_t<const ALONG_X: bool>(&self) -> f64 {
+        if ALONG_X { 0.0 } else { -self.tan_dxh }
+    }
+
+    /// The normal driving slope of a face whose ζ rises by `dz` from L to R: tanθ + dz/ΔX̂
+    /// on an X face, dz/ΔY on a Y face (the components of S = (tanθ + ∂X̂ζ, ∂Yζ)).
+    #[inline(always)]
+    pub(super) fn normal_slope<const ALONG_X: bool>(&self, dz: f64) -> f64 {
+        if ALONG_X {
+            self.tan + dz * self.inv_dxh
+        } else {
+            dz * self.inv_dy
+        }
+    }
+
+    /// The tangential driving slope of a face from the centred difference `dt` of ζ across
+    /// it (ζ two cells apart): dt/(2ΔY) on an X face, tanθ + dt/(2ΔX̂) on a Y face.
+    #[inline(always)]
+    pub(super) fn tangential_slope<const ALONG_X: bool>(&self, dt: f64) -> f64 {
+        if ALONG_X {
+            dt * self.inv_2dy
+        } else {
+            self.tan + dt * self.inv_2dxh
+        }
+    }
 }
 
 /// The wave-speed bound and speed of one cell, as `wave_bound` takes them.

@@ -19,7 +19,9 @@ use crate::solver::grid::{Boundary, map};
 use crate::solver::hold::{self, Cone, Far, PlaneFace, RestStencil, Wall};
 use crate::solver::stage::ROUND_OFF;
 use crate::solver::stage::{NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs, Stage, Stats};
-use crate::solver::sweep::{G, RING, RowOut, Rows, Span, pad_row, slot, wet_span};
+use crate::solver::sweep::{
+    FaceRow, G, RING, RowOut, Rows, Span, Stencil, pad_row, slot, wet_span,
+};
 
 /// One row of the input mapped through the boundaries, with `G` ghost cells on each side:
 /// padded index p is column p − G.
@@ -578,6 +580,107 @@ impl Kernel<'_> {
             }
         }
     }
+
+    /// Whether the face of stencil `s`, between two cells at rest, is held
+    /// (`hold::plane_face_held`, a `wall` or not): its driving slope S_f = (s_n, s_t), its
+    /// J_f and J_B̃,f and the round-off allowance of S_f, read from the stencil the same way
+    /// on both axes (`Consts::normal_slope`, `Consts::tangential_slope`), and at a shore the
+    /// same of the face beyond the wet cell (`hold::Far`).
+    #[inline(always)]
+    fn held<const TWO_D: bool, const ALONG_X: bool>(
+        &self,
+        k: &Consts,
+        s: &Stencil<Padded, ALONG_X>,
+        wall: Wall,
+    ) -> bool {
+        // Whether the cells have tangential neighbours (not X faces in 1D).
+        let across = TWO_D || !ALONG_X;
+        // The centred tangential differences at cell n: of ζ as the cell sees it
+        // (`surface_seen`: ζ falls by `level` along a level surface towards t = +1), and of B̃.
+        let level = k.level_t::<ALONG_X>();
+        let dt = |n: isize| {
+            if across {
+                surface_seen(s.z(n, 1), s.h(n, 1), s.z(n, 0), level)
+                    - surface_seen(s.z(n, -1), s.h(n, -1), s.z(n, 0), -level)
+            } else {
+                0.0
+            }
+        };
+        let dbt = |n: isize| if across { s.b(n, 1) - s.b(n, -1) } else { 0.0 };
+        // J = 1 − sinθ ∂Xζ and J_B̃ at the face between cells n and n + 1: ∂X across it on an X
+        // face, the mean of its two cells' centred differences along it on a Y face.
+        let jacobians = |n: isize| {
+            if ALONG_X {
+                (
+                    1.0 - k.sin * (s.z(n + 1, 0) - s.z(n, 0)) * k.inv_dx,
+                    1.0 - k.sin * (s.b(n + 1, 0) - s.b(n, 0)) * k.inv_dx,
+                )
+            } else {
+                let (dz, db) = (0.5 * (dt(n) + dt(n + 1)), 0.5 * (dbt(n) + dbt(n + 1)));
+                (1.0 - k.sin * dz * k.inv_2dx, 1.0 - k.sin * db * k.inv_2dx)
+            }
+        };
+        let s_n = |n: isize| k.normal_slope::<ALONG_X>(s.z(n + 1, 0) - s.z(n, 0));
+        // The magnitudes S_f is computed from, each weighted as it enters.
+        let size = |n: isize| {
+            let t = if across {
+                (s.z(n, 1).abs() + s.z(n, -1).abs()) * k.inv_2t::<ALONG_X>()
+            } else {
+                0.0
+            };
+            s.z(n, 0).abs() * k.inv_n::<ALONG_X>() + t
+        };
+        let (j, j_b) = jacobians(0);
+        let face = PlaneFace {
+            h: [s.h(0, 0), s.h(1, 0)],
+            s_n: s_n(0),
+            s_t: k.tangential_slope::<ALONG_X>(0.5 * (dt(0) + dt(1))),
+            j,
+            j_b,
+            allowance: ROUND_OFF * (size(0) + size(1) + k.tan.abs()),
+        };
+        // The face beyond the wet cell w, between cells n and n + 1, when the other side is a
+        // shore; `outer` is its cell beyond w.
+        let far = || {
+            let (n, w, outer, low_dry) = if s.h(1, 0) <= H_DRY {
+                (-1, 0, -1, true)
+            } else {
+                (1, 1, 2, false)
+            };
+            let slope = s_n(n);
+            let (j, j_b) = jacobians(n);
+            Far {
+                s_n: slope,
+                s_t: k.tangential_slope::<ALONG_X>(dt(w)),
+                j,
+                j_b,
+                shore: s.h(outer, 0) <= H_DRY && if low_dry { slope <= 0.0 } else { slope >= 0.0 },
+            }
+        };
+        let cone = Cone::at(&self.stage, 0.5 * (face.h[0] + face.h[1]));
+        hold::plane_face_held(&cone, wall, &face, far)
+    }
+}
+
+/// H, ζ and B̃ of the cell (n, t) of a face's stencil (`Stencil::at`).
+impl<const ALONG_X: bool> Stencil<'_, Padded, ALONG_X> {
+    #[inline(always)]
+    fn h(&self, n: isize, t: isize) -> f64 {
+        let (r, p) = self.at(n, t);
+        r.h[p]
+    }
+
+    #[inline(always)]
+    fn z(&self, n: isize, t: isize) -> f64 {
+        let (r, p) = self.at(n, t);
+        r.z[p]
+    }
+
+    #[inline(always)]
+    fn b(&self, n: isize, t: isize) -> f64 {
+        let (r, p) = self.at(n, t);
+        r.b[p]
+    }
 }
 
 impl Rows for Kernel<'_> {
@@ -631,264 +734,74 @@ impl Rows for Kernel<'_> {
         move |i| 1.0 - sin * (z[i + G + 1] - z[i + G - 1]) * inv_2dx
     }
 
-    /// The Y faces between rows `fj − 1` and `fj` (`fj` in 0..=ny) in columns `cols`, held
-    /// faces cleared. Returns the outflow rate through the domain's Y sides.
+    /// The faces `at`, X or Y (`FaceRow`): fluxes (`faces`), then each face between two cells
+    /// at rest held or not (`Kernel::held`) and settled (`Faces::settle`), with under the
+    /// centred criterion what it gives its cells at rest (`hold::rest_terms`). Returns the
+    /// outflow rate through the domain's sides.
     #[inline(always)]
-    fn y_faces<const SECOND: bool>(
+    fn faces<const TWO_D: bool, const SECOND: bool, const ALONG_X: bool>(
         &self,
         k: &Consts,
-        fj: usize,
-        cols: Span,
+        at: &FaceRow<ALONG_X>,
         rows: &&[Padded; RING],
         out: &mut Faces,
     ) -> f64 {
-        let (nx, ny) = (self.stage.grid.nx, self.stage.grid.ny);
-        let (jl, jr) = (fj as isize - 1, fj as isize);
-        let (rl, rr) = (&rows[slot(jl)], &rows[slot(jr)]);
-        let lane = |r: isize| Lane::of(&rows[slot(r)], G + cols.lo..G + cols.hi, false);
-        // The outer rows matter only to the second-order reconstruction.
-        let (reach_l, reach_r) = if SECOND { (jl - 1, jr + 1) } else { (jl, jr) };
-        let stencil = [lane(reach_l), lane(jl), lane(jr), lane(reach_r)];
+        let n = at.faces.len();
+        let lanes = at.lanes::<SECOND, _>(|r, p| Lane::of(&rows[slot(r)], p..p + n, ALONG_X));
+        let (inv_n, rise_n) = (k.inv_n::<ALONG_X>(), k.rise_n::<ALONG_X>());
         faces::<SECOND>(
-            cols.len(),
-            stencil,
+            n,
+            lanes,
             k.gn,
-            k.inv_dy,
-            0.0,
-            out.out(nx, cols.lo),
+            inv_n,
+            rise_n,
+            out.out(at.count, at.faces.lo),
         );
         let centred = self.stage.centred;
         if centred {
-            out.start_held(nx, cols.lo, cols.hi);
+            out.start_held(at.count, at.faces.lo, at.faces.hi);
         }
-        // Faces between two cells at rest: held by a wall, or by friction (module docs).
-        let wall = (fj == 0 && self.stage.bc.y_min == Boundary::Wall)
-            || (fj == ny && self.stage.bc.y_max == Boundary::Wall);
-        for i in cols.lo..cols.hi {
-            let p = i + G;
-            if !(rl.rest[p] && rr.rest[p]) || (rl.h[p] <= 0.0 && rr.h[p] <= 0.0) {
+        let near = at.near(rows);
+        for f in at.faces.lo..at.faces.hi {
+            let s = at.stencil(&near, f);
+            let ((l, pl), (r, pr)) = (s.at(0, 0), s.at(1, 0));
+            if !(l.rest[pl] && r.rest[pr]) || (l.h[pl] <= 0.0 && r.h[pr] <= 0.0) {
                 continue;
             }
-            // A wall holds unless B̃ rises beyond it (`continue_y_wall`): then the static
-            // test decides.
-            let side = Wall::of(wall, rl.b[p] != rr.b[p]);
-            let held = {
-                // Centred X differences of ζ (the free surface as the cell sees it,
-                // `surface_seen`) and of B̃ on both rows.
-                let dzx = |r: &Padded| {
-                    surface_seen(r.z[p + 1], r.h[p + 1], r.z[p], -k.tan_dxh)
-                        - surface_seen(r.z[p - 1], r.h[p - 1], r.z[p], k.tan_dxh)
-                };
-                let dz = 0.5 * (dzx(rl) + dzx(rr));
-                let db = 0.5 * ((rl.b[p + 1] - rl.b[p - 1]) + (rr.b[p + 1] - rr.b[p - 1]));
-                let (s_n, s_t) = ((rr.z[p] - rl.z[p]) * k.inv_dy, k.tan + dz * k.inv_2dxh);
-                let size = |r: &Padded| r.z[p].abs() + r.z[p - 1].abs() + r.z[p + 1].abs();
-                let scale = (size(rl) + size(rr)) * (k.inv_dy + k.inv_2dxh) + k.tan.abs();
-                // The face beyond the wet cell, when the other side is a shore.
-                let far = || {
-                    let (w, f, s, shore) = if rr.h[p] <= H_DRY {
-                        let f = &rows[slot(jl - 1)];
-                        let s = (rl.z[p] - f.z[p]) * k.inv_dy;
-                        (rl, f, s, f.h[p] <= H_DRY && s <= 0.0)
-                    } else {
-                        let f = &rows[slot(jr + 1)];
-                        let s = (f.z[p] - rr.z[p]) * k.inv_dy;
-                        (rr, f, s, f.h[p] <= H_DRY && s >= 0.0)
-                    };
-                    let dz = 0.5 * (dzx(w) + dzx(f));
-                    let db = 0.5 * ((w.b[p + 1] - w.b[p - 1]) + (f.b[p + 1] - f.b[p - 1]));
-                    Far {
-                        s_n: s,
-                        s_t: k.tan + dzx(w) * k.inv_2dxh,
-                        j: 1.0 - k.sin * dz * k.inv_2dx,
-                        j_b: 1.0 - k.sin * db * k.inv_2dx,
-                        shore,
-                    }
-                };
-                let face = PlaneFace {
-                    h: [rl.h[p], rr.h[p]],
-                    s_n,
-                    s_t,
-                    j: 1.0 - k.sin * dz * k.inv_2dx,
-                    j_b: 1.0 - k.sin * db * k.inv_2dx,
-                    allowance: ROUND_OFF * scale,
-                };
-                let cone = Cone::at(&self.stage, 0.5 * (face.h[0] + face.h[1]));
-                hold::plane_face_held(&cone, side, &face, far)
-            };
-            let rest = || {
-                let stencil = RestStencil {
-                    h: [rl.h[p], rr.h[p]],
-                    z: [rl.z[p], rr.z[p]],
-                    far: [
-                        (rl.z[p] - rows[slot(jl - 1)].z[p]) * k.inv_dy,
-                        (rows[slot(jr + 1)].z[p] - rr.z[p]) * k.inv_dy,
-                    ],
-                };
-                hold::rest_terms(&stencil, 0.0, 0.0, k.inv_dy, 0.5 * k.gn)
-            };
-            out.settle(i, held, centred, rest);
-        }
-        // A wall passes no mass (a mirrored ghost gives none by symmetry, so this changes no
-        // bit there; a continued one would).
-        if wall {
-            out.mass[cols.lo..cols.hi].fill(0.0);
-            out.tang[cols.lo..cols.hi].fill(0.0);
-        }
-        let dxh = self.stage.grid.dx / self.stage.ph.plane.cos;
-        let mut outflow = 0.0;
-        if fj == 0 {
-            for &m in &out.mass[cols.lo..cols.hi] {
-                outflow -= m * dxh;
-            }
-        } else if fj == ny {
-            for &m in &out.mass[cols.lo..cols.hi] {
-                outflow += m * dxh;
-            }
-        }
-        outflow
-    }
-
-    /// The X faces of row `j` that touch its cells `cells` (faces cells.lo..=cells.hi),
-    /// held faces cleared. Returns the outflow rate through the domain's X sides.
-    #[inline(always)]
-    fn x_faces<const TWO_D: bool, const SECOND: bool>(
-        &self,
-        k: &Consts,
-        j: usize,
-        cells: Span,
-        rows: &&[Padded; RING],
-        out: &mut Faces,
-    ) -> f64 {
-        let nx = self.stage.grid.nx;
-        let ji = j as isize;
-        let row = &rows[slot(ji)];
-        // Face f lies between padded cells f + 1 and f + 2.
-        let (f0, n) = (cells.lo, cells.len() + 1);
-        let lane = Lane::of(row, f0..f0 + n + 3, true);
-        let stencil = if SECOND {
-            [
-                lane.shift(0, n),
-                lane.shift(1, n),
-                lane.shift(2, n),
-                lane.shift(3, n),
-            ]
-        } else {
-            [
-                lane.shift(1, n),
-                lane.shift(1, n),
-                lane.shift(2, n),
-                lane.shift(2, n),
-            ]
-        };
-        faces::<SECOND>(n, stencil, k.gn, k.inv_dxh, k.tan_dxh, out.out(nx + 1, f0));
-        let centred = self.stage.centred;
-        if centred {
-            out.start_held(nx + 1, f0, f0 + n);
-        }
-        // ∂Yζ at padded column p of this row, centred, of the free surface as the cell sees
-        // it (`surface_seen`).
-        let dyz = |p: usize| {
-            if TWO_D {
-                let (a, b) = (&rows[slot(ji + 1)], &rows[slot(ji - 1)]);
-                let zc = row.z[p];
-                (surface_seen(a.z[p], a.h[p], zc, 0.0) - surface_seen(b.z[p], b.h[p], zc, 0.0))
-                    * k.inv_2dy
+            // A wall holds what presses against it unless the potential rises beyond it
+            // (X: `wall_ghosts`, Y: `continue_y_wall`); then the static test decides.
+            let rises = if ALONG_X {
+                l.rises[(f != 0) as usize]
             } else {
-                0.0
-            }
-        };
-        for f in f0..f0 + n {
-            let (pl, pr) = (f + 1, f + 2);
-            if !(row.rest[pl] && row.rest[pr]) || (row.h[pl] <= 0.0 && row.h[pr] <= 0.0) {
-                continue;
-            }
-            // A wall holds what presses against it: its face is held unless the potential
-            // rises beyond it (`wall_ghosts`); then the static test decides, as for any face.
-            let low_wall = f == 0 && self.stage.bc.x_min == Boundary::Wall;
-            let high_wall = f == nx && self.stage.bc.x_max == Boundary::Wall;
-            let wall = Wall::of(
-                low_wall || high_wall,
-                if low_wall { row.rises[0] } else { row.rises[1] },
-            );
-            let held = {
-                let dz = row.z[pr] - row.z[pl];
-                let s_t = if TWO_D {
-                    0.5 * (dyz(pl) + dyz(pr))
-                } else {
-                    0.0
-                };
-                let size = |p: usize| {
-                    let y = if TWO_D {
-                        (rows[slot(ji + 1)].z[p].abs() + rows[slot(ji - 1)].z[p].abs()) * k.inv_2dy
-                    } else {
-                        0.0
-                    };
-                    row.z[p].abs() * k.inv_dxh + y
-                };
-                let scale = size(pl) + size(pr) + k.tan.abs();
-                // The face beyond the wet cell, when the other side is a shore.
-                let far = || {
-                    // The far face lies between padded cells (a, a + 1), the wet cell `w`.
-                    let (a, w, low_dry) = if row.h[pr] <= H_DRY {
-                        (pl - 1, pl, true)
-                    } else {
-                        (pr, pr, false)
-                    };
-                    let dz = row.z[a + 1] - row.z[a];
-                    let s = k.tan + dz * k.inv_dxh;
-                    let dry = if low_dry { row.h[a] } else { row.h[a + 1] };
-                    Far {
-                        s_n: s,
-                        s_t: dyz(w),
-                        j: 1.0 - k.sin * dz * k.inv_dx,
-                        j_b: 1.0 - k.sin * (row.b[a + 1] - row.b[a]) * k.inv_dx,
-                        shore: dry <= H_DRY && if low_dry { s <= 0.0 } else { s >= 0.0 },
-                    }
-                };
-                let face = PlaneFace {
-                    h: [row.h[pl], row.h[pr]],
-                    s_n: k.tan + dz * k.inv_dxh,
-                    s_t,
-                    j: 1.0 - k.sin * dz * k.inv_dx,
-                    j_b: 1.0 - k.sin * (row.b[pr] - row.b[pl]) * k.inv_dx,
-                    allowance: ROUND_OFF * scale,
-                };
-                let cone = Cone::at(&self.stage, 0.5 * (face.h[0] + face.h[1]));
-                hold::plane_face_held(&cone, wall, &face, far)
+                l.b[pl] != r.b[pr]
             };
+            let held = self.held::<TWO_D, ALONG_X>(k, &s, Wall::of(at.on_wall(f), rises));
             let rest = || {
-                let (zl, zr) = (row.z[pl], row.z[pr]);
                 let stencil = RestStencil {
-                    h: [row.h[pl], row.h[pr]],
-                    z: [zl, zr],
+                    h: [l.h[pl], r.h[pr]],
+                    z: [l.z[pl], r.z[pr]],
                     far: [
-                        k.tan + (zl - row.z[pl - 1]) * k.inv_dxh,
-                        k.tan + (row.z[pr + 1] - zr) * k.inv_dxh,
+                        k.normal_slope::<ALONG_X>(l.z[pl] - s.z(-1, 0)),
+                        k.normal_slope::<ALONG_X>(s.z(2, 0) - r.z[pr]),
                     ],
                 };
-                hold::rest_terms(&stencil, k.tan, -k.tan_dxh, k.inv_dxh, 0.5 * k.gn)
+                hold::rest_terms(&stencil, k.tan_n::<ALONG_X>(), -rise_n, inv_n, 0.5 * k.gn)
             };
             out.settle(f, held, centred, rest);
         }
         // A wall passes no mass: an exactly mirrored ghost gives none by symmetry (so this
         // changes no bit there), a continued one (a rising potential) would, and so would the
         // round-off of a mirrored potential on an inclined plane.
-        for (f, wall) in [(0, self.stage.bc.x_min), (nx, self.stage.bc.x_max)] {
-            if wall == Boundary::Wall && (f0..f0 + n).contains(&f) {
-                out.mass[f] = 0.0;
-                out.tang[f] = 0.0;
-            }
+        for f in at.wall_faces() {
+            out.mass[f] = 0.0;
+            out.tang[f] = 0.0;
         }
-        let ylen = if TWO_D { k.dy } else { 1.0 };
-        let mut outflow = 0.0;
-        if f0 + n == nx + 1 {
-            outflow += out.mass[nx] * ylen;
-        }
-        if f0 == 0 {
-            outflow -= out.mass[0] * ylen;
-        }
-        outflow
+        let len = match (ALONG_X, TWO_D) {
+            (true, true) => k.dy,
+            (true, false) => 1.0,
+            (false, _) => self.stage.grid.dx / self.stage.ph.plane.cos,
+        };
+        at.outflow(&out.mass, len)
     }
 
     /// Row `j`'s residual from its faces, the update and the friction projection, into
