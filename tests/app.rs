@@ -11,7 +11,7 @@ use std::time::Duration;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use common::{load, rear_of_row};
-use repose::app::sim::{Simulation, SimulationPlugin};
+use repose::app::sim::{Announce, Shown, ShownRuns, Simulation, SimulationPlugin};
 use repose::physics::correction::Correction;
 use repose::physics::friction::FrictionLaw;
 use repose::scene::Friction;
@@ -226,10 +226,10 @@ fn the_stepping_thread_follows_the_wall_clock_between_frames() {
     std::thread::sleep(Duration::from_millis(300));
     // The snapshot asked for by the first tick comes in, then the one asked for after the
     // gap: what the thread did while no tick ran.
-    let v0 = sim(&mut app).version;
+    let n0 = sim(&mut app).runs[0].history.len();
     for _ in 0..500 {
         app.update();
-        if sim(&mut app).version >= v0 + 2 {
+        if sim(&mut app).runs[0].history.len() >= n0 + 2 {
             break;
         }
         std::thread::sleep(Duration::from_millis(1));
@@ -571,4 +571,61 @@ fn the_gpu_solver_steps_the_window_and_takes_live_changes() {
         note.contains("RPθ model only") && note.contains("on the CPU"),
         "{note}"
     );
+}
+
+/// How often what draws the state would have redrawn: counts the frames in which Bevy's
+/// change detection saw [`Shown`] (the state) and [`ShownRuns`] (the runs, the bed) changed.
+#[derive(Resource, Default, Debug, PartialEq)]
+struct Redraws {
+    state: usize,
+    runs: usize,
+}
+
+fn count_redraws(shown: Res<Shown>, runs: Res<ShownRuns>, mut n: ResMut<Redraws>) {
+    n.state += shown.is_changed() as usize;
+    n.runs += runs.is_changed() as usize;
+}
+
+/// Redraws follow what changed, not the frames: none while paused (though the panels and
+/// the keys borrow the simulation mutably every frame, as `sim()` does here), one per
+/// single step, one per frame while playing, and the meshes made again only for new runs
+/// (a reset) or an edited bed.
+#[test]
+fn the_view_redraws_when_the_state_changes_and_only_then() {
+    let mut app = app(None);
+    app.init_resource::<Redraws>()
+        .add_systems(Update, count_redraws.after(Announce));
+    app.update();
+    let counted = |app: &mut App| {
+        let r = app.world().resource::<Redraws>();
+        (r.state, r.runs)
+    };
+    // The first frame draws everything.
+    assert_eq!(counted(&mut app), (1, 1));
+    for _ in 0..5 {
+        sim(&mut app).speed = 0.1;
+        app.update();
+    }
+    assert_eq!(counted(&mut app), (1, 1), "redrawn while paused");
+    sim(&mut app).single_step();
+    updates(&mut app, 3);
+    assert_eq!(
+        counted(&mut app),
+        (2, 1),
+        "one step, one redraw of the state"
+    );
+    sim(&mut app).playing = true;
+    updates(&mut app, 4);
+    assert_eq!(
+        counted(&mut app),
+        (6, 1),
+        "playing: the state each frame, the bed never"
+    );
+    sim(&mut app).playing = false;
+    sim(&mut app).reset();
+    updates(&mut app, 2);
+    assert_eq!(counted(&mut app), (7, 2), "a reset makes the meshes again");
+    sim(&mut app).tilt(5.0);
+    app.update();
+    assert_eq!(counted(&mut app), (8, 3), "a tilt turns the bed");
 }

@@ -13,7 +13,7 @@ use bevy_egui::input::EguiWantsInput;
 
 use super::camera::Orbit;
 use super::controls::{Controls, PendingRequests};
-use super::sim::Simulation;
+use super::sim::{Announce, Simulation};
 use super::view::{self, ViewSync};
 use crate::output::{self, write_atomic};
 
@@ -26,6 +26,7 @@ impl Plugin for InteractionPlugin {
             Update,
             (keyboard, handle_requests, orbit_input)
                 .chain()
+                .before(Announce)
                 .before(ViewSync),
         );
     }

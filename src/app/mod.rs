@@ -5,7 +5,8 @@
 //! ```text
 //! ReposePlugin (here)  SimulationPlugin + ViewPlugin + InteractionPlugin + UiPlugin
 //!                      + RecordPlugin
-//!   sim.rs             SimulationPlugin   Simulation: the runs, stepped in FixedUpdate
+//!   sim.rs             SimulationPlugin   Simulation: the runs, stepped in FixedUpdate;
+//!                                         Shown, ShownRuns: what changed (Announce)
 //!   view.rs            ViewPlugin         camera, lights, mesh entities (ViewSync);
 //!                                         Controls, Orbit, Drawn, CaptureTarget
 //!   interaction.rs     InteractionPlugin  mouse and keys; carries out PendingRequests
@@ -31,8 +32,9 @@
 //! ```
 //!
 //! The parameters that the panels change live (correction, friction, 𝓗, CFL) belong to each
-//! run's scene: the panels read them there, the setters of [`sim::Simulation`] write them
-//! there, and the solver takes them from it. The cells, like any `--set`, go to the scene
+//! run's scene: the panels read them there, [`sim::Simulation::edit_live`] writes them
+//! there, and the solver takes them from it. What draws the state redraws on Bevy's change
+//! detection of `Shown`, `ShownRuns` and `Controls`. The cells, like any `--set`, go to the scene
 //! and apply on reset.
 
 pub mod camera;

@@ -21,6 +21,11 @@
 //! `physics()` and `numerics()`, the functions that built it. Without `background` (tests, captures) the steps run
 //! inline within a 12 ms budget per tick.
 //!
+//! What changed reaches the view through Bevy's change detection: the simulation notes it
+//! where it happens (a step or a snapshot: the state; a load, a reset or an edit of the
+//! bed: the runs), and [`announce_changes`] marks [`Shown`] and [`ShownRuns`] changed once a
+//! frame, before the systems that draw ([`Announce`]).
+//!
 //! The stepping thread steps each run with the solver chosen ([`Simulation::solver`],
 //! `crate::engine`): the CPU one, or the GPU one, which it sets up from the runs it is handed
 //! each time it starts (so every edit, which stops it, reaches the GPU) and whose state the
@@ -92,10 +97,6 @@ pub struct Simulation {
     pub speed: f64,
     /// Wall-clock budget for stepping in one fixed tick.
     pub budget: Duration,
-    /// Incremented whenever a state changes (meshes and plots follow it).
-    pub version: u64,
-    /// Incremented whenever the runs are replaced (load, reset): the topography is redrawn.
-    pub generation: u64,
     /// Solver steps per real second over the last second.
     pub steps_per_s: f64,
     /// Simulated time per real time over the last second.
@@ -113,6 +114,8 @@ pub struct Simulation {
     pub running_on: Vec<String>,
     /// Why a run asked to step on the GPU steps on the CPU, if one does.
     pub solver_note: Option<String>,
+    /// What changed since [`announce_changes`] last told the view (`Shown`, `ShownRuns`).
+    changed: Changed,
     /// The stepping thread, while playing in background mode.
     worker: Option<Worker>,
     window: (Instant, u64, f64),
@@ -324,8 +327,7 @@ impl Default for Simulation {
             playing: false,
             speed: 1.0,
             budget: Duration::from_millis(12),
-            version: 0,
-            generation: 0,
+            changed: Changed::default(),
             steps_per_s: 0.0,
             real_time_factor: 0.0,
             error: None,
@@ -376,8 +378,7 @@ impl Simulation {
             ..Sandbox::for_solver(&runs[0].solver)
         };
         self.runs = runs;
-        self.version += 1;
-        self.generation += 1;
+        self.changed.replaced();
         self.error = None;
         Ok(())
     }
@@ -460,7 +461,7 @@ impl Simulation {
             r.history
                 .push(Diagnostics::of(&r.solver, r.loaded.scene.wet_threshold));
         }
-        self.version += 1;
+        self.changed.state = true;
     }
 
     /// One fixed tick of `real_dt` seconds: advances by `speed × real_dt` when playing.
@@ -579,8 +580,7 @@ impl Simulation {
             }
         }
         self.runs = runs;
-        self.version += 1;
-        self.generation += 1;
+        self.changed.replaced();
         self.sandbox.undo = None;
         self.sandbox.pouring = false;
         self.sandbox.points.clear();
@@ -716,8 +716,7 @@ impl Simulation {
             r.history
                 .push(Diagnostics::of(&r.solver, r.loaded.scene.wet_threshold));
         }
-        self.version += 1;
-        self.generation += 1;
+        self.changed.replaced();
     }
 
     /// Edits the scene of run `k` (of every run with `None`), the owner of the parameters
@@ -753,14 +752,68 @@ impl Simulation {
     }
 }
 
-/// Steps the simulation in `FixedUpdate`.
+/// What changed in the runs since the view was last told ([`announce_changes`]).
+#[derive(Clone, Copy, Debug, Default)]
+struct Changed {
+    /// A state: stepped, or edited by the sandbox.
+    state: bool,
+    /// The runs were replaced (a load, a reset) or a bed was edited.
+    runs: bool,
+}
+
+impl Changed {
+    fn replaced(&mut self) {
+        self.state = true;
+        self.runs = true;
+    }
+}
+
+/// The state of the runs on screen, as Bevy's change detection sees it: changed whenever a
+/// run's state changes (a step, a snapshot from the stepping thread, a sandbox edit, a new
+/// run). What draws the state (the free surface, the protractor's beads) redraws on
+/// `Res<Shown>::is_changed()`, after [`Announce`].
+#[derive(Resource, Default)]
+pub struct Shown;
+
+/// The runs on screen and their beds: changed when the runs are replaced (a load, a reset)
+/// or a bed is edited, so that the mesh entities are made again.
+#[derive(Resource, Default)]
+pub struct ShownRuns;
+
+/// The system that marks [`Shown`] and [`ShownRuns`] changed: systems that draw the state
+/// run after it.
+#[derive(SystemSet, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Announce;
+
+/// Steps the simulation in `FixedUpdate`, and tells the view what changed.
 pub struct SimulationPlugin;
 
 impl Plugin for SimulationPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<Simulation>()
+            .init_resource::<Shown>()
+            .init_resource::<ShownRuns>()
             .add_systems(Startup, catch_up_slow_frames)
-            .add_systems(FixedUpdate, step_simulation);
+            .add_systems(FixedUpdate, step_simulation)
+            .add_systems(Update, announce_changes.in_set(Announce));
+    }
+}
+
+/// Marks [`Shown`] and [`ShownRuns`] changed when the runs changed since the last frame
+/// (in the fixed steps, the panels or the sandbox's tools). The panels borrow the
+/// simulation mutably every frame, so its own change flag says nothing; it records what
+/// really changed where that happens, and this carries it to Bevy's change detection.
+fn announce_changes(
+    mut sim: ResMut<Simulation>,
+    mut shown: ResMut<Shown>,
+    mut runs: ResMut<ShownRuns>,
+) {
+    let changed = std::mem::take(&mut sim.bypass_change_detection().changed);
+    if changed.state {
+        shown.set_changed();
+    }
+    if changed.runs {
+        runs.set_changed();
     }
 }
 

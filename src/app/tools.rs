@@ -15,7 +15,7 @@ use bevy_egui::input::EguiWantsInput;
 
 use super::camera::MainCamera;
 use super::sandbox::{self, Tool};
-use super::sim::Simulation;
+use super::sim::{Announce, Shown, Simulation};
 use super::view::run_offset;
 
 /// The mouse and keys of the sandbox's tools.
@@ -23,7 +23,10 @@ pub struct ToolsPlugin;
 
 impl Plugin for ToolsPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Update, (tool_input, draw_protractor));
+        app.add_systems(
+            Update,
+            (tool_input.before(Announce), draw_protractor.after(Announce)),
+        );
     }
 }
 
@@ -32,24 +35,23 @@ impl Plugin for ToolsPlugin {
 struct ProtractorMark;
 
 /// The protractor's points as red beads on the free surface of every run (redrawn when the
-/// points or the state change).
-#[allow(clippy::too_many_arguments)]
+/// points or the state, [`Shown`], change).
 fn draw_protractor(
     mut commands: Commands,
     sim: Res<Simulation>,
-    mut drawn: Local<Option<(Vec<(f64, f64)>, u64)>>,
+    shown: Res<Shown>,
+    mut drawn: Local<Option<Vec<(f64, f64)>>>,
     marks: Query<Entity, With<ProtractorMark>>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
-    let now = (sim.sandbox.points.clone(), sim.version);
-    if drawn.as_ref() == Some(&now) {
+    if !shown.is_changed() && drawn.as_ref() == Some(&sim.sandbox.points) {
         return;
     }
     for e in &marks {
         commands.entity(e).despawn();
     }
-    *drawn = Some(now);
+    *drawn = Some(sim.sandbox.points.clone());
     if sim.sandbox.points.is_empty() {
         return;
     }
@@ -167,7 +169,6 @@ fn tool_input(
                 points.clear();
             }
             points.push(at);
-            sim.version += 1;
         }
         _ => {}
     }

@@ -117,7 +117,7 @@ pub fn ui_system(
     mut contexts: EguiContexts,
     mut camera: Query<&mut Camera, With<MainCamera>>,
     mut sim: ResMut<Simulation>,
-    mut controls: ResMut<Controls>,
+    mut shown_controls: ResMut<Controls>,
     mut pending: ResMut<PendingRequests>,
     mut frame: ResMut<FrameTime>,
     time: Res<Time<Real>>,
@@ -140,6 +140,9 @@ pub fn ui_system(
             .max_rect(ctx.viewport_rect()),
     );
     let requests = &mut pending.0;
+    // The panels edit a copy, which replaces the controls only where it differs: Bevy's
+    // change detection of `Controls` then says when the view must be redrawn.
+    let mut controls = shown_controls.clone();
     egui::Panel::left("controls")
         .resizable(true)
         .default_size(330.0)
@@ -210,6 +213,7 @@ pub fn ui_system(
     if let Ok(mut camera) = camera.single_mut() {
         fit_viewport(&mut camera, free, ctx.pixels_per_point());
     }
+    shown_controls.set_if_neq(controls);
     Ok(())
 }
 

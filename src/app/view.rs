@@ -11,7 +11,7 @@ use bevy::prelude::*;
 use super::camera::{MainCamera, Orbit, View};
 use super::controls::Controls;
 use super::meshes::{self, MeshData};
-use super::sim::{Run, Simulation};
+use super::sim::{Announce, Run, Shown, ShownRuns, Simulation};
 
 /// Camera, lights and the meshes of every run, kept in sync with the simulation.
 pub struct ViewPlugin;
@@ -22,6 +22,7 @@ impl Plugin for ViewPlugin {
             .init_resource::<Orbit>()
             .init_resource::<Drawn>()
             .add_systems(Startup, setup_view)
+            .configure_sets(Update, ViewSync.after(Announce))
             .add_systems(Update, (sync_meshes, apply_orbit).chain().in_set(ViewSync));
     }
 }
@@ -89,14 +90,13 @@ pub struct RunMesh {
     pub surface: bool,
 }
 
-/// What the meshes currently show.
+/// What the meshes were made for, of what change detection does not say.
 #[derive(Resource, Default)]
 pub struct Drawn {
-    generation: Option<u64>,
     /// The scene file of the first run the camera was last framed on ([`View::Opening`]).
     framed_scene: Option<String>,
-    version: u64,
-    controls: Option<Controls>,
+    /// The vertices per side of the meshes (`Controls::mesh_side`).
+    mesh_side: Option<usize>,
 }
 
 /// A Bevy mesh from mesh data.
@@ -184,10 +184,15 @@ fn surface(sim: &Simulation, k: usize, c: &Controls) -> MeshData {
     )
 }
 
+/// Makes the mesh entities of every run again when the runs or their beds changed
+/// ([`ShownRuns`]) or the mesh's detail did; otherwise redraws the free surfaces when the
+/// state ([`Shown`]) or what the controls ask changed: Bevy's change detection of those
+/// resources says when.
 #[allow(clippy::too_many_arguments)]
 fn sync_meshes(
     mut commands: Commands,
     sim: Res<Simulation>,
+    (shown, shown_runs): (Res<Shown>, Res<ShownRuns>),
     controls: Res<Controls>,
     mut drawn: ResMut<Drawn>,
     mut orbit: ResMut<Orbit>,
@@ -195,11 +200,7 @@ fn sync_meshes(
     mut materials: ResMut<Assets<StandardMaterial>>,
     existing: Query<(Entity, &RunMesh, &Mesh3d)>,
 ) {
-    let detail_changed = drawn
-        .controls
-        .as_ref()
-        .is_some_and(|c| c.mesh_side != controls.mesh_side);
-    if drawn.generation != Some(sim.generation) || detail_changed {
+    if shown_runs.is_changed() || drawn.mesh_side != Some(controls.mesh_side) {
         for (e, _, _) in &existing {
             commands.entity(e).despawn();
         }
@@ -244,12 +245,10 @@ fn sync_meshes(
             frame(&sim, &mut orbit, View::Opening);
             drawn.framed_scene = file;
         }
-        drawn.generation = Some(sim.generation);
-        drawn.version = sim.version;
-        drawn.controls = Some(controls.clone());
+        drawn.mesh_side = Some(controls.mesh_side);
         return;
     }
-    if drawn.version == sim.version && drawn.controls.as_ref() == Some(&*controls) {
+    if !shown.is_changed() && !controls.is_changed() {
         return;
     }
     for (_, rm, handle) in &existing {
@@ -260,6 +259,4 @@ fn sync_meshes(
             *m = to_mesh(surface(&sim, rm.run, &controls));
         }
     }
-    drawn.version = sim.version;
-    drawn.controls = Some(controls.clone());
 }
