@@ -593,164 +593,6 @@ impl Kernel<'_> {
         let allowance = round_off_allowance(l.eta[pl], r.eta[pr], inv_d, inv_dt);
         hold::curved_face_held(&cone, wall, face, allowance)
     }
-
-    /// The faces `at`, X or Y (`FaceRow`): fluxes (`faces`), held faces between two cells
-    /// at rest cleared; returns the outflow rate through the domain's sides.
-    #[inline(always)]
-    fn sweep_faces<const TWO_D: bool, const SECOND: bool, const ALONG_X: bool>(
-        &self,
-        k: &Consts,
-        at: &FaceRow<ALONG_X>,
-        rows: &[RowView<'_>; RING],
-        out: &mut Faces,
-    ) -> f64 {
-        out.resize(at.count);
-        let n = at.faces.len();
-        if n == 0 {
-            return 0.0;
-        }
-        let inv_d = if ALONG_X { k.inv_dx } else { k.inv_dy };
-        let lanes = at.lanes::<SECOND, _>(|r, p| Lane::of(&rows[slot(r)], p, n, ALONG_X));
-        faces::<SECOND>(n, lanes, k.g, inv_d, out, at.faces.lo);
-        let near = at.near(rows);
-        for f in at.faces.lo..at.faces.hi {
-            let s = at.stencil(&near, f);
-            let ((l, pl), (r, pr)) = (s.at(0, 0), s.at(1, 0));
-            if !(l.rest[pl] && r.rest[pr]) || (l.h[pl] <= 0.0 && r.h[pr] <= 0.0) {
-                continue;
-            }
-            // A wall holds unless its ghost's bed rises (continued beyond an upslope wall).
-            let wall = Wall::of(at.on_wall(f), l.b[pl] != r.b[pr]);
-            if self.held::<TWO_D, ALONG_X>(k, wall, &s) {
-                out.clear(f);
-            }
-        }
-        // A wall whose ghost continues the bed passes no mass and no tangential momentum.
-        for f in at.wall_faces() {
-            let s = at.stencil(&near, f);
-            let ((l, pl), (r, pr)) = (s.at(0, 0), s.at(1, 0));
-            if l.b[pl] != r.b[pr] {
-                out.mass[f] = 0.0;
-                out.tang[f] = 0.0;
-            }
-        }
-        let len = match (ALONG_X, TWO_D) {
-            (true, true) => self.stage.grid.dy,
-            (true, false) => 1.0,
-            (false, _) => self.stage.grid.dx,
-        };
-        at.outflow(&out.mass, len)
-    }
-
-    /// Row `j`'s update (`reference::Kernel::update_row`) over `cells`; the other cells stay
-    /// dry and at rest.
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn sweep_update<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64)>(
-        &self,
-        k: &Consts,
-        j: usize,
-        cells: Span,
-        rows: &[RowView<'_>; RING],
-        xf: &Faces,
-        yf: &[Faces; 2],
-        out: RowOut,
-        wave: &mut Work,
-        mu_of: M,
-        st: &mut Stats,
-    ) {
-        let nx = self.stage.grid.nx;
-        let ji = j as isize;
-        let row = &rows[slot(ji)];
-        let RowOut {
-            h: oh,
-            qx: oqx,
-            qy: oqy,
-            j: oj,
-            c: oc,
-            moving: om,
-        } = out;
-        let (lo, hi) = (cells.lo, cells.hi);
-        let n = hi - lo;
-        let (below, above) = if TWO_D {
-            (&rows[slot(ji - 1)], &rows[slot(ji + 1)])
-        } else {
-            (row, row)
-        };
-        for w in wave.iter_mut() {
-            w.resize(nx, 0.0);
-        }
-        let [wa, ws, th, tqx, tqy, tsl, tsp] = wave;
-        let t = self.topo;
-        let base = j * nx + lo;
-        let ny_ = if TWO_D { n } else { 0 };
-        let (low, high) = (&yf[0], &yf[1]);
-        let inp = CellsIn {
-            xm: &xf.mass[lo..lo + n + 1],
-            xl: &xf.to_low[lo..lo + n + 1],
-            xh: &xf.to_high[lo..lo + n + 1],
-            xt: &xf.tang[lo..lo + n + 1],
-            xil: &xf.iso_low[lo..lo + n + 1],
-            xih: &xf.iso_high[lo..lo + n + 1],
-            ym: sub::<TWO_D>(&low.mass, lo, ny_),
-            yh: sub::<TWO_D>(&low.to_high, lo, ny_),
-            yt: sub::<TWO_D>(&low.tang, lo, ny_),
-            yih: sub::<TWO_D>(&low.iso_high, lo, ny_),
-            zm: sub::<TWO_D>(&high.mass, lo, ny_),
-            zl: sub::<TWO_D>(&high.to_low, lo, ny_),
-            zt: sub::<TWO_D>(&high.tang, lo, ny_),
-            zil: sub::<TWO_D>(&high.iso_low, lo, ny_),
-            h: &row.h[lo..lo + n + 2 * G],
-            qx: &row.qx[lo..lo + n + 2 * G],
-            qy: &row.qy[lo..lo + n + 2 * G],
-            sx: &row.sx[lo..lo + n + 2 * G],
-            sxh: &row.sxh[lo..lo + n + 2 * G],
-            sy: &row.sy[lo..lo + n + 2 * G],
-            c: &row.c[lo..lo + n + 2 * G],
-            bx: &row.bx[lo..lo + n + 2 * G],
-            by: &row.by[lo..lo + n + 2 * G],
-            eta: &row.eta[lo..lo + n + 2 * G],
-            u: &row.u[lo..lo + n + 2 * G],
-            v: &row.v[lo..lo + n + 2 * G],
-            bh: &below.h[lo..lo + n + 2 * G],
-            bsy: &below.sy[lo..lo + n + 2 * G],
-            beta: &below.eta[lo..lo + n + 2 * G],
-            ah: &above.h[lo..lo + n + 2 * G],
-            asy: &above.sy[lo..lo + n + 2 * G],
-            aeta: &above.eta[lo..lo + n + 2 * G],
-            hxx: &t.hxx[base..base + n],
-            hxy: &t.hxy[base..base + n],
-            hyy: &t.hyy[base..base + n],
-        };
-        let oqy = if TWO_D { &mut oqy[lo..hi] } else { oqy };
-        let (oh, oqx, oj, oc) = (
-            &mut oh[lo..hi],
-            &mut oqx[lo..hi],
-            &mut oj[lo..hi],
-            &mut oc[lo..hi],
-        );
-        let (om, wa_, ws_) = (&mut om[lo..hi], &mut wa[lo..hi], &mut ws[lo..hi]);
-        let tmp = [
-            &mut th[lo..hi],
-            &mut tqx[lo..hi],
-            &mut tqy[lo..hi],
-            &mut tsl[lo..hi],
-            &mut tsp[lo..hi],
-        ];
-        let negative = match self.stage.needs {
-            Needs::BoundAndSpeed => update_cells::<TWO_D, M, NEED_ALL>(
-                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, tmp, mu_of,
-            ),
-            Needs::Speed => update_cells::<TWO_D, M, NEED_SPEED>(
-                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, tmp, mu_of,
-            ),
-            Needs::Nothing => update_cells::<TWO_D, M, NEED_NOTHING>(
-                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, tmp, mu_of,
-            ),
-        };
-        st.negative |= negative;
-        st.take_bounds(self.stage.needs, &wa[lo..hi], &ws[lo..hi]);
-    }
 }
 
 /// The general model's kernel with its padded bed geometry: what the sweep driver runs.
@@ -806,6 +648,8 @@ impl Rows for Swept<'_> {
         |_| 1.0
     }
 
+    /// The faces `at`, X or Y (`FaceRow`): fluxes (`faces`), held faces between two cells
+    /// at rest cleared; returns the outflow rate through the domain's sides.
     #[inline(always)]
     fn faces<const TWO_D: bool, const SECOND: bool, const ALONG_X: bool>(
         &self,
@@ -814,10 +658,47 @@ impl Rows for Swept<'_> {
         rows: &[RowView<'_>; RING],
         out: &mut Faces,
     ) -> f64 {
-        self.k
-            .sweep_faces::<TWO_D, SECOND, ALONG_X>(k, at, rows, out)
+        out.resize(at.count);
+        let n = at.faces.len();
+        if n == 0 {
+            return 0.0;
+        }
+        let inv_d = if ALONG_X { k.inv_dx } else { k.inv_dy };
+        let lanes = at.lanes::<SECOND, _>(|r, p| Lane::of(&rows[slot(r)], p, n, ALONG_X));
+        faces::<SECOND>(n, lanes, k.g, inv_d, out, at.faces.lo);
+        let near = at.near(rows);
+        for f in at.faces.lo..at.faces.hi {
+            let s = at.stencil(&near, f);
+            let ((l, pl), (r, pr)) = (s.at(0, 0), s.at(1, 0));
+            if !(l.rest[pl] && r.rest[pr]) || (l.h[pl] <= 0.0 && r.h[pr] <= 0.0) {
+                continue;
+            }
+            // A wall holds unless its ghost's bed rises (continued beyond an upslope wall).
+            let wall = Wall::of(at.on_wall(f), l.b[pl] != r.b[pr]);
+            if self.k.held::<TWO_D, ALONG_X>(k, wall, &s) {
+                out.clear(f);
+            }
+        }
+        // A wall whose ghost continues the bed passes no mass and no tangential momentum.
+        for f in at.wall_faces() {
+            let s = at.stencil(&near, f);
+            let ((l, pl), (r, pr)) = (s.at(0, 0), s.at(1, 0));
+            if l.b[pl] != r.b[pr] {
+                out.mass[f] = 0.0;
+                out.tang[f] = 0.0;
+            }
+        }
+        let len = match (ALONG_X, TWO_D) {
+            (true, true) => self.k.stage.grid.dy,
+            (true, false) => 1.0,
+            (false, _) => self.k.stage.grid.dx,
+        };
+        at.outflow(&out.mass, len)
     }
 
+    /// Row `j`'s update (`reference::Kernel::update_row`) over `cells`; the other cells stay
+    /// dry and at rest.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn update<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64)>(
         &self,
@@ -828,12 +709,101 @@ impl Rows for Swept<'_> {
         xf: &Faces,
         yf: &[Faces; 2],
         out: RowOut,
-        work: &mut Work,
+        wave: &mut Work,
         mu_of: M,
         st: &mut Stats,
     ) {
-        self.k
-            .sweep_update::<TWO_D, M>(k, j, cells, rows, xf, yf, out, work, mu_of, st)
+        let nx = self.k.stage.grid.nx;
+        let ji = j as isize;
+        let row = &rows[slot(ji)];
+        let RowOut {
+            h: oh,
+            qx: oqx,
+            qy: oqy,
+            j: oj,
+            c: oc,
+            moving: om,
+        } = out;
+        let (lo, hi) = (cells.lo, cells.hi);
+        let n = hi - lo;
+        let (below, above) = if TWO_D {
+            (&rows[slot(ji - 1)], &rows[slot(ji + 1)])
+        } else {
+            (row, row)
+        };
+        for w in wave.iter_mut() {
+            w.resize(nx, 0.0);
+        }
+        let [wa, ws, th, tqx, tqy, tsl, tsp] = wave;
+        let t = self.k.topo;
+        let base = j * nx + lo;
+        let ny_ = if TWO_D { n } else { 0 };
+        let (low, high) = (&yf[0], &yf[1]);
+        let inp = CellsIn {
+            x_mass: &xf.mass[lo..lo + n + 1],
+            x_to_low: &xf.to_low[lo..lo + n + 1],
+            x_to_high: &xf.to_high[lo..lo + n + 1],
+            x_tang: &xf.tang[lo..lo + n + 1],
+            x_iso_low: &xf.iso_low[lo..lo + n + 1],
+            x_iso_high: &xf.iso_high[lo..lo + n + 1],
+            below_mass: sub::<TWO_D>(&low.mass, lo, ny_),
+            below_to_high: sub::<TWO_D>(&low.to_high, lo, ny_),
+            below_tang: sub::<TWO_D>(&low.tang, lo, ny_),
+            below_iso_high: sub::<TWO_D>(&low.iso_high, lo, ny_),
+            above_mass: sub::<TWO_D>(&high.mass, lo, ny_),
+            above_to_low: sub::<TWO_D>(&high.to_low, lo, ny_),
+            above_tang: sub::<TWO_D>(&high.tang, lo, ny_),
+            above_iso_low: sub::<TWO_D>(&high.iso_low, lo, ny_),
+            h: &row.h[lo..lo + n + 2 * G],
+            qx: &row.qx[lo..lo + n + 2 * G],
+            qy: &row.qy[lo..lo + n + 2 * G],
+            sx: &row.sx[lo..lo + n + 2 * G],
+            sxh: &row.sxh[lo..lo + n + 2 * G],
+            sy: &row.sy[lo..lo + n + 2 * G],
+            c: &row.c[lo..lo + n + 2 * G],
+            bx: &row.bx[lo..lo + n + 2 * G],
+            by: &row.by[lo..lo + n + 2 * G],
+            eta: &row.eta[lo..lo + n + 2 * G],
+            u: &row.u[lo..lo + n + 2 * G],
+            v: &row.v[lo..lo + n + 2 * G],
+            below_h: &below.h[lo..lo + n + 2 * G],
+            below_sy: &below.sy[lo..lo + n + 2 * G],
+            below_eta: &below.eta[lo..lo + n + 2 * G],
+            above_h: &above.h[lo..lo + n + 2 * G],
+            above_sy: &above.sy[lo..lo + n + 2 * G],
+            above_eta: &above.eta[lo..lo + n + 2 * G],
+            hxx: &t.hxx[base..base + n],
+            hxy: &t.hxy[base..base + n],
+            hyy: &t.hyy[base..base + n],
+        };
+        let oqy = if TWO_D { &mut oqy[lo..hi] } else { oqy };
+        let (oh, oqx, oj, oc) = (
+            &mut oh[lo..hi],
+            &mut oqx[lo..hi],
+            &mut oj[lo..hi],
+            &mut oc[lo..hi],
+        );
+        let (om, wa_, ws_) = (&mut om[lo..hi], &mut wa[lo..hi], &mut ws[lo..hi]);
+        let tmp = [
+            &mut th[lo..hi],
+            &mut tqx[lo..hi],
+            &mut tqy[lo..hi],
+            &mut tsl[lo..hi],
+            &mut tsp[lo..hi],
+        ];
+        let negative = match self.k.stage.needs {
+            Needs::BoundAndSpeed => update_cells::<TWO_D, M, NEED_ALL>(
+                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, tmp, mu_of,
+            ),
+            Needs::Speed => update_cells::<TWO_D, M, NEED_SPEED>(
+                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, tmp, mu_of,
+            ),
+            Needs::Nothing => update_cells::<TWO_D, M, NEED_NOTHING>(
+                k, &inp, oh, oqx, oqy, oj, oc, om, wa_, ws_, tmp, mu_of,
+            ),
+        };
+        st.negative |= negative;
+        st.take_bounds(self.k.stage.needs, &wa[lo..hi], &ws[lo..hi]);
     }
 }
 
@@ -844,23 +814,29 @@ fn sub<const TWO_D: bool>(a: &[f64], lo: usize, n: usize) -> &[f64] {
 }
 
 /// What `update_cells` reads, from the first active cell on: the X faces (n + 1), the Y
-/// faces below (`y*`) and above (`z*`) (n, 2D only), the padded cells of the row and of the
-/// rows below (`b*`) and above (`a*`), and 𝓗 of the cells.
+/// faces below and above (n, 2D only), the padded cells of the row and of the rows below
+/// and above, and 𝓗 of the cells; named as `rp::sweep::CellsIn` names the same things.
 struct CellsIn<'a> {
-    xm: &'a [f64],
-    xl: &'a [f64],
-    xh: &'a [f64],
-    xt: &'a [f64],
-    xil: &'a [f64],
-    xih: &'a [f64],
-    ym: &'a [f64],
-    yh: &'a [f64],
-    yt: &'a [f64],
-    yih: &'a [f64],
-    zm: &'a [f64],
-    zl: &'a [f64],
-    zt: &'a [f64],
-    zil: &'a [f64],
+    /// X faces lo..=hi of the row (`Faces`): mass flux, what the low and the high cell
+    /// receive, tangential flux, and the isotropic pressure parts to each side. Cell i reads
+    /// faces i (its low face, as the high side) and i + 1 (its high face, as the low side).
+    x_mass: &'a [f64],
+    x_to_low: &'a [f64],
+    x_to_high: &'a [f64],
+    x_tang: &'a [f64],
+    x_iso_low: &'a [f64],
+    x_iso_high: &'a [f64],
+    /// The Y faces below the row (it is their high side) and above it (their low side), one
+    /// per column; empty in 1D.
+    below_mass: &'a [f64],
+    below_to_high: &'a [f64],
+    below_tang: &'a [f64],
+    below_iso_high: &'a [f64],
+    above_mass: &'a [f64],
+    above_to_low: &'a [f64],
+    above_tang: &'a [f64],
+    above_iso_low: &'a [f64],
+    /// The row's padded cells (padded index p = i + G) and its bed geometry.
     h: &'a [f64],
     qx: &'a [f64],
     qy: &'a [f64],
@@ -873,12 +849,14 @@ struct CellsIn<'a> {
     eta: &'a [f64],
     u: &'a [f64],
     v: &'a [f64],
-    bh: &'a [f64],
-    bsy: &'a [f64],
-    beta: &'a [f64],
-    ah: &'a [f64],
-    asy: &'a [f64],
-    aeta: &'a [f64],
+    /// H, s_Y and η of the padded rows below and above (J's and the slope's Y differences).
+    below_h: &'a [f64],
+    below_sy: &'a [f64],
+    below_eta: &'a [f64],
+    above_h: &'a [f64],
+    above_sy: &'a [f64],
+    above_eta: &'a [f64],
+    /// 𝓗 of the row's cells.
     hxx: &'a [f64],
     hxy: &'a [f64],
     hyy: &'a [f64],
@@ -909,25 +887,25 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64), const NEED: u8
     let n = oh.len();
     let w = n + 2 * G;
     let ny_ = if TWO_D { n } else { 0 };
-    let (xm, xl, xh, xt, xil, xih) = (
-        &inp.xm[..n + 1],
-        &inp.xl[..n + 1],
-        &inp.xh[..n + 1],
-        &inp.xt[..n + 1],
-        &inp.xil[..n + 1],
-        &inp.xih[..n + 1],
+    let (x_mass, x_to_low, x_to_high, x_tang, x_iso_low, x_iso_high) = (
+        &inp.x_mass[..n + 1],
+        &inp.x_to_low[..n + 1],
+        &inp.x_to_high[..n + 1],
+        &inp.x_tang[..n + 1],
+        &inp.x_iso_low[..n + 1],
+        &inp.x_iso_high[..n + 1],
     );
-    let (ym, yh, yt, yih) = (
-        &inp.ym[..ny_],
-        &inp.yh[..ny_],
-        &inp.yt[..ny_],
-        &inp.yih[..ny_],
+    let (below_mass, below_to_high, below_tang, below_iso_high) = (
+        &inp.below_mass[..ny_],
+        &inp.below_to_high[..ny_],
+        &inp.below_tang[..ny_],
+        &inp.below_iso_high[..ny_],
     );
-    let (zm, zl, zt, zil) = (
-        &inp.zm[..ny_],
-        &inp.zl[..ny_],
-        &inp.zt[..ny_],
-        &inp.zil[..ny_],
+    let (above_mass, above_to_low, above_tang, above_iso_low) = (
+        &inp.above_mass[..ny_],
+        &inp.above_to_low[..ny_],
+        &inp.above_tang[..ny_],
+        &inp.above_iso_low[..ny_],
     );
     let sxh0 = &inp.sxh[..w];
     let (h0, qx0, qy0, sx0, sy0, c0) = (
@@ -945,13 +923,13 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64), const NEED: u8
         &inp.u[..w],
         &inp.v[..w],
     );
-    let (bh, bsy, beta, ah, asy, aeta) = (
-        &inp.bh[..w],
-        &inp.bsy[..w],
-        &inp.beta[..w],
-        &inp.ah[..w],
-        &inp.asy[..w],
-        &inp.aeta[..w],
+    let (below_h, below_sy, below_eta, above_h, above_sy, above_eta) = (
+        &inp.below_h[..w],
+        &inp.below_sy[..w],
+        &inp.below_eta[..w],
+        &inp.above_h[..w],
+        &inp.above_sy[..w],
+        &inp.above_eta[..w],
     );
     let (hxx, hxy, hyy) = (&inp.hxx[..n], &inp.hxy[..n], &inp.hyy[..n]);
     let (oqx, oj, oc, om, wa, ws) = (
@@ -974,15 +952,15 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64), const NEED: u8
         let p = i + G;
         let (h, qx, qy, sx, sy, c) = (h0[p], qx0[p], qy0[p], sx0[p], sy0[p], c0[p]);
         // This cell is the right side of its low face and the left side of its high face.
-        let mut rm = xm[i] * k.inv_dx - xm[i + 1] * k.inv_dx;
-        let mut rx = xh[i] + xl[i + 1];
-        let mut ry = xt[i] - xt[i + 1];
-        let pix = xih[i] + xil[i + 1];
+        let mut rm = x_mass[i] * k.inv_dx - x_mass[i + 1] * k.inv_dx;
+        let mut rx = x_to_high[i] + x_to_low[i + 1];
+        let mut ry = x_tang[i] - x_tang[i + 1];
+        let pix = x_iso_high[i] + x_iso_low[i + 1];
         if TWO_D {
-            rm += ym[i] * k.inv_dy - zm[i] * k.inv_dy;
-            ry += yh[i] + zl[i];
-            rx += yt[i] - zt[i];
-            let piy = yih[i] + zil[i];
+            rm += below_mass[i] * k.inv_dy - above_mass[i] * k.inv_dy;
+            ry += below_to_high[i] + above_to_low[i];
+            rx += below_tang[i] - above_tang[i];
+            let piy = below_iso_high[i] + above_iso_low[i];
             let off = -sx * sy / (c * c);
             rx += off * piy;
             ry += off * pix;
@@ -1017,8 +995,13 @@ fn update_cells<const TWO_D: bool, M: Fn(f64, f64) -> (f64, f64), const NEED: u8
         let gx = (eta0[p + 1] - eta0[p - 1]) * k.inv_2dx;
         let mut gy = 0.0;
         if TWO_D {
-            jac -= j_part(k.paper, sy, (bsy[p], bh[p]), (asy[p], ah[p])) * k.inv_2dy;
-            gy = (aeta[p] - beta[p]) * k.inv_2dy;
+            jac -= j_part(
+                k.paper,
+                sy,
+                (below_sy[p], below_h[p]),
+                (above_sy[p], above_h[p]),
+            ) * k.inv_2dy;
+            gy = (above_eta[p] - below_eta[p]) * k.inv_2dy;
         }
         oj[i] = jac;
         tsl[i] = driving_slope(c, sx, sy, gx, gy);
