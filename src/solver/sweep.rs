@@ -380,6 +380,22 @@ impl<const ALONG_X: bool> FaceRow<ALONG_X> {
         }
     }
 
+    /// The faces the hold tests, with their stencils: those between two cells at rest
+    /// (momentum exactly zero) with material on at least one side.
+    #[inline(always)]
+    pub(crate) fn resting<'a, R: RestCells>(
+        &self,
+        near: &'a [&'a R; 4],
+    ) -> impl Iterator<Item = (usize, Stencil<'a, R, ALONG_X>)> + 'a {
+        let at = *self;
+        (self.faces.lo..self.faces.hi).filter_map(move |f| {
+            let s = at.stencil(near, f);
+            let ((l, pl), (r, pr)) = (s.at(0, 0), s.at(1, 0));
+            let held_able = l.at_rest(pl) && r.at_rest(pr) && !(l.h(pl) <= 0.0 && r.h(pr) <= 0.0);
+            held_able.then_some((f, s))
+        })
+    }
+
     /// Whether face `f` is on a side of the domain that is a wall.
     #[inline(always)]
     pub(crate) fn on_wall(&self, f: usize) -> bool {
@@ -413,6 +429,13 @@ impl<const ALONG_X: bool> FaceRow<ALONG_X> {
         }
         outflow
     }
+}
+
+/// What [`FaceRow::resting`] reads of a padded row: whether a cell's momentum is exactly
+/// zero, and its thickness.
+pub(crate) trait RestCells {
+    fn at_rest(&self, p: usize) -> bool;
+    fn h(&self, p: usize) -> f64;
 }
 
 /// The cells around one face of a [`FaceRow`], by their steps from its low cell L: `n`

@@ -27,7 +27,7 @@ use crate::solver::grid::{Boundaries, Boundary, Grid, map};
 use crate::solver::hold::{self, Cone, FaceSlope, Wall};
 use crate::solver::stage::{NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs, Stage, Stats};
 use crate::solver::sweep::{
-    FaceRow, G, RING, RowOut, Rows, Span, Stencil, pad_row, slot, wet_span,
+    FaceRow, G, RING, RestCells, RowOut, Rows, Span, Stencil, pad_row, slot, wet_span,
 };
 
 /// The bed geometry padded like the rows (rows −2..ny + 2, `G` ghost cells a side, mapped
@@ -192,6 +192,18 @@ pub(crate) struct RowView<'a> {
     c: &'a [f64],
     bx: &'a [f64],
     by: &'a [f64],
+}
+
+impl RestCells for RowView<'_> {
+    #[inline(always)]
+    fn at_rest(&self, p: usize) -> bool {
+        self.rest[p]
+    }
+
+    #[inline(always)]
+    fn h(&self, p: usize) -> f64 {
+        self.h[p]
+    }
 }
 
 /// The ring's rows as views.
@@ -667,12 +679,8 @@ impl Rows for Swept<'_> {
         let lanes = at.lanes::<SECOND, _>(|r, p| Lane::of(&rows[slot(r)], p, n, ALONG_X));
         faces::<SECOND>(n, lanes, k.g, inv_d, out, at.faces.lo);
         let near = at.near(rows);
-        for f in at.faces.lo..at.faces.hi {
-            let s = at.stencil(&near, f);
+        for (f, s) in at.resting(&near) {
             let ((l, pl), (r, pr)) = (s.at(0, 0), s.at(1, 0));
-            if !(l.rest[pl] && r.rest[pr]) || (l.h[pl] <= 0.0 && r.h[pr] <= 0.0) {
-                continue;
-            }
             // A wall holds unless its ghost's bed rises (continued beyond an upslope wall).
             let wall = Wall::of(at.on_wall(f), l.b[pl] != r.b[pr]);
             if self.k.held::<TWO_D, ALONG_X>(k, wall, &s) {

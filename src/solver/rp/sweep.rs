@@ -20,7 +20,7 @@ use crate::solver::hold::{self, Cone, Far, PlaneFace, RestStencil, Wall};
 use crate::solver::stage::ROUND_OFF;
 use crate::solver::stage::{NEED_ALL, NEED_NOTHING, NEED_SPEED, Needs, Stage, Stats};
 use crate::solver::sweep::{
-    FaceRow, G, RING, RowOut, Rows, Span, Stencil, pad_row, slot, wet_span,
+    FaceRow, G, RING, RestCells, RowOut, Rows, Span, Stencil, pad_row, slot, wet_span,
 };
 
 /// One row of the input mapped through the boundaries, with `G` ghost cells on each side:
@@ -662,6 +662,18 @@ impl Kernel<'_> {
     }
 }
 
+impl RestCells for Padded {
+    #[inline(always)]
+    fn at_rest(&self, p: usize) -> bool {
+        self.rest[p]
+    }
+
+    #[inline(always)]
+    fn h(&self, p: usize) -> f64 {
+        self.h[p]
+    }
+}
+
 /// H, ζ and B̃ of the cell (n, t) of a face's stencil (`Stencil::at`).
 impl<const ALONG_X: bool> Stencil<'_, Padded, ALONG_X> {
     #[inline(always)]
@@ -762,12 +774,8 @@ impl Rows for Kernel<'_> {
             out.start_held(at.count, at.faces.lo, at.faces.hi);
         }
         let near = at.near(rows);
-        for f in at.faces.lo..at.faces.hi {
-            let s = at.stencil(&near, f);
+        for (f, s) in at.resting(&near) {
             let ((l, pl), (r, pr)) = (s.at(0, 0), s.at(1, 0));
-            if !(l.rest[pl] && r.rest[pr]) || (l.h[pl] <= 0.0 && r.h[pr] <= 0.0) {
-                continue;
-            }
             // A wall holds what presses against it unless the potential rises beyond it
             // (X: `wall_ghosts`, Y: `continue_y_wall`); then the static test decides.
             let rises = if ALONG_X {
