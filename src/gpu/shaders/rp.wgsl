@@ -7,8 +7,9 @@
 //   cells    thread (i, j): residual from the four faces, the update, friction, J and C
 //   heun     thread (i, j): Heun's average with the rest rule (`solver::heun`)
 //
-// Each face reads its stencil (LL, L, R, RR along its normal, and the rows or columns beside
-// it for the tangential differences) through `cell`, which maps any index through the
+// Both kinds of face are one function, `face`, as on the CPU (`sweep::FaceRow`): it reads
+// its stencil (LL, L, R, RR along its normal, and the rows or columns beside it for the
+// tangential differences) by steps along its normal and across (`at`) through `cell`, which maps any index through the
 // boundaries as the CPU's padded rows do (`grid::map`, `sweep::pad_row`, the wall ghosts
 // `rp::sweep::wall_ghosts` and `Kernel::continue_y_wall`). A face writes what it gives its
 // two cells (`rp::sweep::FaceOut`) and, for the centred rest criterion, whether it is held
@@ -450,104 +451,161 @@ fn write_face(buf_is_x: bool, k: u32, v0: vec4<f32>, v1: vec4<f32>) {
     }
 }
 
-// The centred Y difference of ζ at cell (i, j) as the cell sees it (X faces' s_t, over 2ΔY).
-fn dzy_seen(i: i32, j: i32) -> f32 {
-    if (p.two_d == 0u) {
+// The cell `n` steps along the normal of a face from its low cell (li, lj) and `t` across
+// (`sweep::Stencil::at`): along the row for an X face, across the rows for a Y face. Every
+// face is the one function `face` below, for both axes, as on the CPU.
+fn at(along_x: bool, li: i32, lj: i32, n: i32, t: i32) -> Cell {
+    if (along_x) {
+        return cell(li + n, lj + t);
+    }
+    return cell(li + t, lj + n);
+}
+
+// The axes' geometry (`rp::Consts::inv_n`, `inv_2t`, `rise_n`, `normal_slope`,
+// `tangential_slope`).
+fn inv_n(along_x: bool) -> f32 {
+    return select(p.inv_dy, p.inv_dxh, along_x);
+}
+
+fn inv_2t(along_x: bool) -> f32 {
+    return select(p.inv_2dxh, p.inv_2dy, along_x);
+}
+
+fn rise_n(along_x: bool) -> f32 {
+    return select(0.0, p.tan_dxh, along_x);
+}
+
+fn normal_slope(along_x: bool, dz: f32) -> f32 {
+    if (along_x) {
+        return p.tan + dz * p.inv_dxh;
+    }
+    return dz * p.inv_dy;
+}
+
+fn tangential_slope(along_x: bool, dt: f32) -> f32 {
+    if (along_x) {
+        return dt * p.inv_2dy;
+    }
+    return p.tan + dt * p.inv_2dxh;
+}
+
+// Whether a face's cells have tangential neighbours (not X faces in 1D).
+fn across(along_x: bool) -> bool {
+    return p.two_d != 0u || !along_x;
+}
+
+// The centred tangential difference at cell n of ζ as the cell sees it, and of B̃.
+fn dt_seen(along_x: bool, li: i32, lj: i32, n: i32) -> f32 {
+    if (!across(along_x)) {
         return 0.0;
     }
-    let zc = cell(i, j).z;
-    let a = cell(i, j + 1);
-    let b = cell(i, j - 1);
-    return surface_seen(a.z, a.h, zc, 0.0) - surface_seen(b.z, b.h, zc, 0.0);
+    let level = select(-p.tan_dxh, 0.0, along_x);
+    let c = at(along_x, li, lj, n, 0);
+    let a = at(along_x, li, lj, n, 1);
+    let b = at(along_x, li, lj, n, -1);
+    return surface_seen(a.z, a.h, c.z, level) - surface_seen(b.z, b.h, c.z, -level);
 }
 
-@compute @workgroup_size(64, 4)
-fn x_faces(@builtin(global_invocation_id) id: vec3<u32>) {
-    let f = i32(id.x);
-    let j = i32(id.y);
-    if (id.x > p.nx || id.y >= p.ny) {
-        return;
+fn dbt(along_x: bool, li: i32, lj: i32, n: i32) -> f32 {
+    if (!across(along_x)) {
+        return 0.0;
     }
-    let nx = i32(p.nx);
-    let l = cell(f - 1, j);
-    let r = cell(f, j);
+    return at(along_x, li, lj, n, 1).b - at(along_x, li, lj, n, -1).b;
+}
+
+// J and J_B̃ at the face between cells n and n + 1: ∂X across it on an X face, the mean of
+// its two cells' centred differences on a Y face.
+fn jacobians(along_x: bool, li: i32, lj: i32, n: i32) -> vec2<f32> {
+    if (along_x) {
+        let c0 = at(along_x, li, lj, n, 0);
+        let c1 = at(along_x, li, lj, n + 1, 0);
+        return vec2<f32>(1.0 - p.sin * (c1.z - c0.z) * p.inv_dx, 1.0 - p.sin * (c1.b - c0.b) * p.inv_dx);
+    }
+    let dz = 0.5 * (dt_seen(along_x, li, lj, n) + dt_seen(along_x, li, lj, n + 1));
+    let db = 0.5 * (dbt(along_x, li, lj, n) + dbt(along_x, li, lj, n + 1));
+    return vec2<f32>(1.0 - p.sin * dz * p.inv_2dx, 1.0 - p.sin * db * p.inv_2dx);
+}
+
+// The magnitudes S_f is computed from at cell n (whose ζ is `z`), each weighted as it enters.
+fn size_of(along_x: bool, li: i32, lj: i32, n: i32, z: f32) -> f32 {
+    var t = 0.0;
+    if (across(along_x)) {
+        t = (abs(at(along_x, li, lj, n, 1).z) + abs(at(along_x, li, lj, n, -1).z)) * inv_2t(along_x);
+    }
+    return abs(z) * inv_n(along_x) + t;
+}
+
+// The face whose low cell is (li, lj), normal X (`along_x`) or Y: its flux (`rp::sweep::faces`),
+// then between two cells at rest its hold (`Kernel::held`) and its settle, written to face `k`
+// of its buffer. `wall`: the face is on a side of the domain that is a wall.
+fn face(along_x: bool, li: i32, lj: i32, wall: bool, k: u32) {
+    let l = at(along_x, li, lj, 0, 0);
+    let r = at(along_x, li, lj, 1, 0);
+    let d = inv_n(along_x);
+    let rise = rise_n(along_x);
     var a: Side;
     var b: Side;
     if (p.second != 0u) {
-        let ll = cell(f - 2, j);
-        let rr = cell(f + 1, j);
-        a = reconstruct(ll, l, r, true, true, p.inv_dxh, p.tan_dxh);
-        b = reconstruct(l, r, rr, false, true, p.inv_dxh, p.tan_dxh);
+        let ll = at(along_x, li, lj, -1, 0);
+        let rr = at(along_x, li, lj, 2, 0);
+        a = reconstruct(ll, l, r, true, along_x, d, rise);
+        b = reconstruct(l, r, rr, false, along_x, d, rise);
     } else {
-        a = first_order(l, true);
-        b = first_order(r, true);
+        a = first_order(l, along_x);
+        b = first_order(r, along_x);
     }
-    b.z = b.z + p.tan_dxh;
+    b.z = b.z + rise;
     let fl = hydrostatic_hll(a, b, p.gn);
     var mass = fl.mass;
-    var to_low = -fl.mom_l * p.inv_dxh + a.half_source;
-    var to_high = fl.mom_r * p.inv_dxh + b.half_source;
-    var tang = fl.tang * p.inv_dxh;
+    var to_low = -fl.mom_l * d + a.half_source;
+    var to_high = fl.mom_r * d + b.half_source;
+    var tang = fl.tang * d;
     var held = 0.0;
     var rest = vec2<f32>(0.0, 0.0);
     if (l.rest && r.rest && !(l.h <= 0.0 && r.h <= 0.0)) {
-        let low_wall = f == 0 && p.bc_xlo == WALL;
-        let high_wall = f == nx && p.bc_xhi == WALL;
-        var rises = rises_x(1u, j);
-        if (low_wall) {
-            rises = rises_x(0u, j);
+        // A wall holds unless the potential rises beyond it (X: `wall_ghosts`, Y:
+        // `continue_y_wall`).
+        var rises = l.b != r.b;
+        if (along_x) {
+            rises = rises_x(select(1u, 0u, li < 0), lj);
         }
-        let mirrored = (low_wall || high_wall) && !rises;
-        let dz = r.z - l.z;
-        var s_t = 0.0;
-        if (p.two_d != 0u) {
-            s_t = 0.5 * (dzy_seen(f - 1, j) + dzy_seen(f, j)) * p.inv_2dy;
+        let mirrored = wall && !rises;
+        let s_n = normal_slope(along_x, r.z - l.z);
+        // `jacobians(…, 0)` and `size_of`, from the cells and differences already read.
+        let dt_mean = 0.5 * (dt_seen(along_x, li, lj, 0) + dt_seen(along_x, li, lj, 1));
+        let s_t = tangential_slope(along_x, dt_mean);
+        var jf = vec2<f32>(1.0 - p.sin * (r.z - l.z) * p.inv_dx, 1.0 - p.sin * (r.b - l.b) * p.inv_dx);
+        if (!along_x) {
+            let db = 0.5 * (dbt(along_x, li, lj, 0) + dbt(along_x, li, lj, 1));
+            jf = vec2<f32>(1.0 - p.sin * dt_mean * p.inv_2dx, 1.0 - p.sin * db * p.inv_2dx);
         }
-        // size(L) + size(R) as the CPU sums them: (|z_L| / d + y_L) + (|z_R| / d + y_R).
-        var size_l = abs(l.z) * p.inv_dxh;
-        var size_r = abs(r.z) * p.inv_dxh;
-        if (p.two_d != 0u) {
-            size_l = size_l + (abs(cell(f - 1, j + 1).z) + abs(cell(f - 1, j - 1).z)) * p.inv_2dy;
-            size_r = size_r + (abs(cell(f, j + 1).z) + abs(cell(f, j - 1).z)) * p.inv_2dy;
-        }
-        let scale = size_l + size_r + abs(p.tan);
-        let allowance = p.round_off * scale;
-        let s_n = p.tan + dz * p.inv_dxh;
-        let jf = 1.0 - p.sin * dz * p.inv_dx;
-        let jb = 1.0 - p.sin * (r.b - l.b) * p.inv_dx;
+        let size = size_of(along_x, li, lj, 0, l.z) + size_of(along_x, li, lj, 1, r.z);
+        let allowance = p.round_off * (size + abs(p.tan));
         let mu = mu_start(0.5 * (l.h + r.h));
-        var is_held = mirrored || holds(mu, s_n, s_t, jf, jb, allowance);
+        var is_held = mirrored || holds(mu, s_n, s_t, jf.x, jf.y, allowance);
         let shoreline = (l.h <= p.h_dry && s_n <= 0.0) || (r.h <= p.h_dry && s_n >= 0.0);
         if (!is_held && shoreline) {
-            // The face beyond the wet cell: between columns (a, a + 1).
-            var a_col = f;
-            var w_col = f;
-            var low_dry = false;
-            if (r.h <= p.h_dry) {
-                a_col = f - 2;
-                w_col = f - 1;
-                low_dry = true;
-            }
-            let ca = cell(a_col, j);
-            let cb = cell(a_col + 1, j);
-            let dzf = cb.z - ca.z;
-            let s = p.tan + dzf * p.inv_dxh;
-            var dry = cb.h;
+            // The face beyond the wet cell w, between cells n and n + 1; `outer` beyond w.
+            let low_dry = r.h <= p.h_dry;
+            var n = 1;
+            var w = 1;
+            var outer = 2;
             if (low_dry) {
-                dry = ca.h;
+                n = -1;
+                w = 0;
+                outer = -1;
             }
-            var shore = dry <= p.h_dry && s >= 0.0;
-            if (low_dry) {
-                shore = dry <= p.h_dry && s <= 0.0;
-            }
-            let jf2 = 1.0 - p.sin * dzf * p.inv_dx;
-            let jb2 = 1.0 - p.sin * (cb.b - ca.b) * p.inv_dx;
-            is_held = shore || holds(mu, s, dzy_seen(w_col, j) * p.inv_2dy, jf2, jb2, allowance);
+            let s = normal_slope(along_x, at(along_x, li, lj, n + 1, 0).z - at(along_x, li, lj, n, 0).z);
+            let jf2 = jacobians(along_x, li, lj, n);
+            let dry = at(along_x, li, lj, outer, 0).h;
+            let shore = dry <= p.h_dry && select(s >= 0.0, s <= 0.0, low_dry);
+            let st2 = tangential_slope(along_x, dt_seen(along_x, li, lj, w));
+            is_held = shore || holds(mu, s, st2, jf2.x, jf2.y, allowance);
         }
         if (p.centred != 0u) {
-            let far_l = p.tan + (l.z - cell(f - 2, j).z) * p.inv_dxh;
-            let far_r = p.tan + (cell(f + 1, j).z - r.z) * p.inv_dxh;
-            rest = rest_terms(l, r, far_l, far_r, p.tan, -p.tan_dxh, p.inv_dxh);
+            let far_l = normal_slope(along_x, l.z - at(along_x, li, lj, -1, 0).z);
+            let far_r = normal_slope(along_x, at(along_x, li, lj, 2, 0).z - r.z);
+            rest = rest_terms(l, r, far_l, far_r, select(0.0, p.tan, along_x), -rise, d);
         }
         let settled = settle(is_held, rest, vec4<f32>(mass, to_low, to_high, tang));
         mass = settled.x;
@@ -556,116 +614,34 @@ fn x_faces(@builtin(global_invocation_id) id: vec3<u32>) {
         tang = settled.w;
         held = select(0.0, 1.0, is_held);
     }
-    if ((f == 0 && p.bc_xlo == WALL) || (f == nx && p.bc_xhi == WALL)) {
-        mass = 0.0;
-        tang = 0.0;
-    }
-    let k = u32(j) * (p.nx + 1u) + u32(f);
-    write_face(true, k, vec4<f32>(mass, to_low, to_high, tang), vec4<f32>(held, rest.x, rest.y, 0.0));
-}
-
-// The centred X difference of ζ in row r at column i as the cell sees it (Y faces' s_t).
-fn dzx_seen(i: i32, r: i32) -> f32 {
-    let c = cell(i, r);
-    let a = cell(i + 1, r);
-    let b = cell(i - 1, r);
-    return surface_seen(a.z, a.h, c.z, -p.tan_dxh) - surface_seen(b.z, b.h, c.z, p.tan_dxh);
-}
-
-fn dbx(i: i32, r: i32) -> f32 {
-    return cell(i + 1, r).b - cell(i - 1, r).b;
-}
-
-// The magnitudes a Y face's S_f is computed from at cell (i, r), each weighted as it enters.
-fn size_y(i: i32, r: i32) -> f32 {
-    return abs(cell(i, r).z) * p.inv_dy + (abs(cell(i + 1, r).z) + abs(cell(i - 1, r).z)) * p.inv_2dxh;
-}
-
-@compute @workgroup_size(64, 4)
-fn y_faces(@builtin(global_invocation_id) id: vec3<u32>) {
-    let i = i32(id.x);
-    let fj = i32(id.y);
-    if (id.x >= p.nx || id.y > p.ny || p.two_d == 0u) {
-        return;
-    }
-    let ny = i32(p.ny);
-    let jl = fj - 1;
-    let jr = fj;
-    let l = cell(i, jl);
-    let r = cell(i, jr);
-    var a: Side;
-    var b: Side;
-    if (p.second != 0u) {
-        let ll = cell(i, jl - 1);
-        let rr = cell(i, jr + 1);
-        a = reconstruct(ll, l, r, true, false, p.inv_dy, 0.0);
-        b = reconstruct(l, r, rr, false, false, p.inv_dy, 0.0);
-    } else {
-        a = first_order(l, false);
-        b = first_order(r, false);
-    }
-    let fl = hydrostatic_hll(a, b, p.gn);
-    var mass = fl.mass;
-    var to_low = -fl.mom_l * p.inv_dy + a.half_source;
-    var to_high = fl.mom_r * p.inv_dy + b.half_source;
-    var tang = fl.tang * p.inv_dy;
-    var held = 0.0;
-    var rest = vec2<f32>(0.0, 0.0);
-    let wall = (fj == 0 && p.bc_ylo == WALL) || (fj == ny && p.bc_yhi == WALL);
-    if (l.rest && r.rest && !(l.h <= 0.0 && r.h <= 0.0)) {
-        let mirrored = wall && !(l.b != r.b);
-        let dz = 0.5 * (dzx_seen(i, jl) + dzx_seen(i, jr));
-        let db = 0.5 * (dbx(i, jl) + dbx(i, jr));
-        let s_n = (r.z - l.z) * p.inv_dy;
-        let s_t = p.tan + dz * p.inv_2dxh;
-        let scale = size_y(i, jl) + size_y(i, jr) + abs(p.tan);
-        let allowance = p.round_off * scale;
-        let jf = 1.0 - p.sin * dz * p.inv_2dx;
-        let jb = 1.0 - p.sin * db * p.inv_2dx;
-        let mu = mu_start(0.5 * (l.h + r.h));
-        var is_held = mirrored || holds(mu, s_n, s_t, jf, jb, allowance);
-        let shoreline = (l.h <= p.h_dry && s_n <= 0.0) || (r.h <= p.h_dry && s_n >= 0.0);
-        if (!is_held && shoreline) {
-            var w = jr;
-            var fr = jr + 1;
-            var s: f32;
-            var shore: bool;
-            if (r.h <= p.h_dry) {
-                w = jl;
-                fr = jl - 1;
-                let c = cell(i, fr);
-                s = (l.z - c.z) * p.inv_dy;
-                shore = c.h <= p.h_dry && s <= 0.0;
-            } else {
-                let c = cell(i, fr);
-                s = (c.z - r.z) * p.inv_dy;
-                shore = c.h <= p.h_dry && s >= 0.0;
-            }
-            let dz2 = 0.5 * (dzx_seen(i, w) + dzx_seen(i, fr));
-            let db2 = 0.5 * (dbx(i, w) + dbx(i, fr));
-            let st2 = p.tan + dzx_seen(i, w) * p.inv_2dxh;
-            let jf2 = 1.0 - p.sin * dz2 * p.inv_2dx;
-            let jb2 = 1.0 - p.sin * db2 * p.inv_2dx;
-            is_held = shore || holds(mu, s, st2, jf2, jb2, allowance);
-        }
-        if (p.centred != 0u) {
-            let far_l = (l.z - cell(i, jl - 1).z) * p.inv_dy;
-            let far_r = (cell(i, jr + 1).z - r.z) * p.inv_dy;
-            rest = rest_terms(l, r, far_l, far_r, 0.0, 0.0, p.inv_dy);
-        }
-        let settled = settle(is_held, rest, vec4<f32>(mass, to_low, to_high, tang));
-        mass = settled.x;
-        to_low = settled.y;
-        to_high = settled.z;
-        tang = settled.w;
-        held = select(0.0, 1.0, is_held);
-    }
+    // A wall passes no mass.
     if (wall) {
         mass = 0.0;
         tang = 0.0;
     }
-    let k = u32(fj) * p.nx + u32(i);
-    write_face(false, k, vec4<f32>(mass, to_low, to_high, tang), vec4<f32>(held, rest.x, rest.y, 0.0));
+    write_face(along_x, k, vec4<f32>(mass, to_low, to_high, tang), vec4<f32>(held, rest.x, rest.y, 0.0));
+}
+
+@compute @workgroup_size(64, 4)
+fn x_faces(@builtin(global_invocation_id) id: vec3<u32>) {
+    if (id.x > p.nx || id.y >= p.ny) {
+        return;
+    }
+    let f = i32(id.x);
+    let nx = i32(p.nx);
+    let wall = (f == 0 && p.bc_xlo == WALL) || (f == nx && p.bc_xhi == WALL);
+    face(true, f - 1, i32(id.y), wall, id.y * (p.nx + 1u) + id.x);
+}
+
+@compute @workgroup_size(64, 4)
+fn y_faces(@builtin(global_invocation_id) id: vec3<u32>) {
+    if (id.x >= p.nx || id.y > p.ny || p.two_d == 0u) {
+        return;
+    }
+    let fj = i32(id.y);
+    let ny = i32(p.ny);
+    let wall = (fj == 0 && p.bc_ylo == WALL) || (fj == ny && p.bc_yhi == WALL);
+    face(false, i32(id.x), fj - 1, wall, id.y * p.nx + id.x);
 }
 
 fn xface(k: u32) -> array<f32, 7> {
