@@ -5,7 +5,9 @@
 //! separate `&mut` arguments, so that the compiler vectorises them; with AVX2 four faces or
 //! cells go through each division and square root, which is where the time goes. Faces
 //! between two cells at rest are then tested for the hold one by one (they are few where
-//! anything moves).
+//! anything moves). X and Y faces are one function (`faces`, over a `sweep::FaceRow`, the
+//! axis a const parameter), and so is the hold (`Kernel::held`, reading the face's
+//! `sweep::Stencil`).
 //!
 //! The arithmetic is that of the discrete equations of `solver::rp`, operation for
 //! operation: this file only lays them out lane by lane.
