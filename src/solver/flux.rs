@@ -1,4 +1,5 @@
-//! The interface flux: the minmod limiter of the second-order reconstruction, and
+//! The interface flux: the minmod limiter of the second-order reconstruction (and `norm`,
+//! the 2-vector length the faces and cells take), and
 //! hydrostatic reconstruction (Audusse, Bouchut, Bristeau, Klein & Perthame 2004) with the
 //! subcell correction of Chen & Noelle (2017) around an HLL solver for the shallow-water part
 //! of both models, written in the direction normal to a face.
@@ -50,6 +51,14 @@
 //! both corrections a layer of any uniform thickness h on a uniform bed step Δz per cell is
 //! driven by exactly g h Δz/d: the uniform-layer acceleration g(sinθ − μ cosθ) of RPθ holds
 //! at first order to round-off, and a thin film slides at first order as at second.
+
+/// √(a² + b²): `hypot` guards against overflow that thicknesses and speeds never reach, at
+/// several times the cost (11 % of a 2D step when it was used). In 1D (b = 0) it is |a|
+/// exactly, as `hypot` was.
+#[inline(always)]
+pub(crate) fn norm(a: f64, b: f64) -> f64 {
+    (a * a + b * b).sqrt()
+}
 
 /// The minmod limiter of two one-sided differences.
 #[inline]

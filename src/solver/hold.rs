@@ -33,6 +33,7 @@
 
 use crate::physics::correction::{Local, Rule};
 use crate::solver::H_DRY;
+use crate::solver::flux::norm;
 use crate::solver::stage::Stage;
 
 /// What Table 1 and the test read of a face: |S_f| and the Jacobians J_f, J_B̃,f there.
@@ -120,7 +121,7 @@ impl PlaneFace {
     #[inline(always)]
     fn slope(&self) -> FaceSlope {
         FaceSlope {
-            slope: super::rp::norm(self.s_n, self.s_t),
+            slope: norm(self.s_n, self.s_t),
             j: self.j,
             j_b: self.j_b,
         }
@@ -162,7 +163,7 @@ pub(crate) fn plane_face_held(
     face.is_shoreline() && {
         let f = far();
         let beyond = FaceSlope {
-            slope: super::rp::norm(f.s_n, f.s_t),
+            slope: norm(f.s_n, f.s_t),
             j: f.j,
             j_b: f.j_b,
         };

@@ -225,6 +225,7 @@ mod sweep;
 
 use crate::solver::H_DRY;
 use crate::solver::family::Family;
+use crate::solver::flux::norm;
 use crate::solver::grid::Grid;
 use crate::solver::heun::{self, CellBound};
 use crate::solver::params::Physics;
@@ -334,14 +335,6 @@ impl CellBound for ReferencePlaneModel {
             wet_bound::<TWO_D>(gn, dxh, dy, h, qx, qy)
         });
     }
-}
-
-/// √(a² + b²): `hypot` guards against overflow that thicknesses and speeds never reach, at
-/// several times the cost (11 % of a 2D step when it was used). In 1D (b = 0) it is |a|
-/// exactly, as `hypot` was.
-#[inline(always)]
-pub(crate) fn norm(a: f64, b: f64) -> f64 {
-    (a * a + b * b).sqrt()
 }
 
 /// What one stage of the RPθ scheme reads: the stage and the bed offset B̃.

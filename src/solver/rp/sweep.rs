@@ -12,11 +12,11 @@
 //! The arithmetic is that of the discrete equations of `solver::rp`, operation for
 //! operation: this file only lays them out lane by lane.
 
-use super::{Consts, Kernel, norm};
+use super::{Consts, Kernel};
 use crate::physics::correction::{Local, Rule};
 use crate::physics::readings::JFactor;
 use crate::solver::H_DRY;
-use crate::solver::flux::{Side, hydrostatic_hll, minmod};
+use crate::solver::flux::{Side, hydrostatic_hll, minmod, norm};
 use crate::solver::grid::{Boundary, map};
 use crate::solver::hold::{self, Cone, Far, PlaneFace, RestStencil, Wall};
 use crate::solver::stage::ROUND_OFF;
