@@ -762,14 +762,11 @@ mod tests {
             [(0, 4), (0, 4), (0, 5), (0, 5)]
         );
         let y = FaceRow::<false> {
+            faces: x.faces,
+            count: 10,
             low_row: -1,
-            ..FaceRow::<false> {
-                faces: x.faces,
-                count: 10,
-                low_row: 0,
-                sides: x.sides,
-                walls: x.walls,
-            }
+            sides: x.sides,
+            walls: x.walls,
         };
         let near = y.near(&rows);
         let s = y.stencil(&near, 4);
