@@ -48,6 +48,28 @@ pub fn profiles_at(
     Ok(s)
 }
 
+/// The final thickness profile (row 0) of each run, a colour each in the order given, with
+/// its label.
+pub fn final_profiles<R: RunName>(
+    dir: &Path,
+    runs: impl IntoIterator<Item = (R, String)>,
+) -> Result<Vec<Series>, String> {
+    let mut s = Vec::new();
+    for (n, (run, label)) in runs.into_iter().enumerate() {
+        let r = read(dir, run)?.final_cells()?;
+        s.push(series(label, n, false, profile(&r, 0)));
+    }
+    Ok(s)
+}
+
+/// Thickness profiles, H (m) against X (m), over `x` = (from, to).
+pub fn profiles_chart(title: &str, s: Vec<Series>, x: (f64, f64)) -> Chart {
+    Chart {
+        x_range: Some(x),
+        ..chart(title, "X (m)", "H (m)", s)
+    }
+}
+
 /// A chart over the whole range of its series.
 pub fn chart(title: &str, x: &str, y: &str, s: Vec<Series>) -> Chart {
     Chart {

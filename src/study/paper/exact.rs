@@ -6,7 +6,8 @@
 use std::path::{Path, PathBuf};
 
 use super::draw::{chart, series};
-use super::{RunName, Spec, Test, or_failed, read};
+use super::said::exact as said;
+use super::{RunName, Said, Spec, Test, read};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::exact::{DamBreak, Similarity, SlidingLayer};
 use crate::study::figures::write_chart;
@@ -98,13 +99,7 @@ pub fn test() -> Test {
 fn judge(dir: &Path) -> Vec<Claim> {
     let mut v = Vec::new();
     let dam = DamBreak::default();
-    let (id, what, src, paper) = (
-        "X.dam-break",
-        "Dam break on 35°, δ = 20° (Mangeney et al. 2000), t = 1 s: L1 error of H and observed order",
-        "exact solution (§5's scheme)",
-        "order ≈ 1 (first order)",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::DAM_BREAK.judged(|| {
         let mut e = Vec::new();
         for run in DAMS {
             let c = read(dir, run)?.final_cells()?;
@@ -125,30 +120,19 @@ fn judge(dir: &Path) -> Vec<Claim> {
     ] {
         let id = format!("X.layer-{d}");
         let what = format!("Uniform layer on a periodic 30° incline, δ = {d}°, u0 = 2 m/s: {what}");
-        v.push(or_failed(
-            &id,
-            &what,
-            "exact solution",
-            "exact to round-off",
-            || {
-                let c = read(dir, Run::Layer(d))?.final_cells()?;
-                let exact = layer(d).u(1.0);
-                let err = c.u.iter().map(|&u| (-u - exact).abs()).fold(0.0, f64::max);
-                Ok((
-                    format!("max |u − u_exact| at t = 1 s: {err:.1e} m/s"),
-                    Verdict::of(err < 1e-9),
-                ))
-            },
-        ));
+        let said = Said::new(&id, "exact solution", "exact to round-off", &what);
+        v.push(said.judged(|| {
+            let c = read(dir, Run::Layer(d))?.final_cells()?;
+            let exact = layer(d).u(1.0);
+            let err = c.u.iter().map(|&u| (-u - exact).abs()).fold(0.0, f64::max);
+            Ok((
+                format!("max |u − u_exact| at t = 1 s: {err:.1e} m/s"),
+                Verdict::of(err < 1e-9),
+            ))
+        }));
     }
     let sim = Similarity::default();
-    let (id, what, src, paper) = (
-        "X.similarity",
-        "Savage–Hutter similarity solution (Hutter et al. 1993): parabolic cap on 35°, δ = 20°, g0 = 1 m, H0 = 0.1 m, t = 1 s: L1 error of H and observed order",
-        "exact solution",
-        "converges",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::SIMILARITY.judged(|| {
         let mut e = Vec::new();
         for run in SIMILARITY {
             let c = read(dir, run)?.final_cells()?;

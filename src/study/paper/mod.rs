@@ -21,6 +21,7 @@ use crate::physics::correction::Correction;
 
 mod draw;
 mod exact;
+mod said;
 mod test1;
 mod test2;
 mod test3;
@@ -150,23 +151,54 @@ fn stop(r: &RunFolder) -> String {
     }
 }
 
-/// Runs `f`, turning an error into a "could not be measured" claim.
-fn or_failed(
-    id: &str,
-    claim: &str,
-    source: &str,
-    paper: &str,
-    f: impl FnOnce() -> Result<(String, Verdict), String>,
-) -> Claim {
-    match f() {
-        Ok((measured, verdict)) => Claim::new(id, claim, source, paper, measured, verdict),
-        Err(e) => Claim::failed(id, claim, source, paper, &e),
-    }
+/// What the paper says: a claim's stable id, where the paper makes it (section and figure),
+/// the paper's value and the claim itself: the head of a row of the claims table, which
+/// [`Said::judged`] completes with what the runs measured. Each test states its own in a
+/// table (`mod said`) above its judge.
+#[derive(Clone, Copy, Debug)]
+struct Said<'a> {
+    id: &'a str,
+    source: &'a str,
+    paper: &'a str,
+    claim: &'a str,
 }
 
-/// A claim with nothing here to compare with.
-fn no_data(id: &str, claim: &str, source: &str, paper: &str, why: &str) -> Claim {
-    Claim::new(id, claim, source, paper, why.into(), Verdict::NoData)
+impl<'a> Said<'a> {
+    const fn new(id: &'a str, source: &'a str, paper: &'a str, claim: &'a str) -> Self {
+        Said {
+            id,
+            source,
+            paper,
+            claim,
+        }
+    }
+
+    /// The claim with what `measure` gives (the measured value and the verdict), or "could
+    /// not be measured" and the error where the runs failed or their outputs do not read.
+    fn judged(self, measure: impl FnOnce() -> Result<(String, Verdict), String>) -> Claim {
+        let Said {
+            id,
+            source,
+            paper,
+            claim,
+        } = self;
+        match measure() {
+            Ok((measured, verdict)) => Claim::new(id, claim, source, paper, measured, verdict),
+            Err(e) => Claim::failed(id, claim, source, paper, &e),
+        }
+    }
+
+    /// The claim with nothing here to compare with, and why.
+    fn no_data(self, why: &str) -> Claim {
+        Claim::new(
+            self.id,
+            self.claim,
+            self.source,
+            self.paper,
+            why.into(),
+            Verdict::NoData,
+        )
+    }
 }
 
 #[cfg(test)]

@@ -3,8 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use super::draw::{chart, profile, series};
-use super::{RunName, Spec, Test, or_failed, pick, plane45, read, set_correction, tag};
+use super::draw::{final_profiles, profile, profiles_chart, series};
+use super::said::test1 as said;
+use super::{RunName, Said, Spec, Test, pick, plane45, read, set_correction, tag};
 use crate::physics::correction::Correction::{self, J, NC};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::figures::write_chart;
@@ -89,13 +90,7 @@ fn fmt_rear((climbed, rests): (f64, bool)) -> String {
 
 fn judge(dir: &Path) -> Vec<Claim> {
     let mut v = Vec::new();
-    let (id, what, src, paper) = (
-        "T1.angle-rear",
-        "Cartesian slope of the initial free surface at the rear edge, arctan|∂xη| (the initial state only: no physics can fail it)",
-        "§5.1, Fig. 6",
-        "36.95°",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::ANGLE_REAR.judged(|| {
         let c = read(dir, Run::Initial)?.final_cells()?;
         let (_, rear) = measure::edge_slopes(&c, plane45(), 0);
         Ok((
@@ -115,7 +110,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             }
         );
         let paper = if rests { "at rest" } else { "moves" };
-        v.push(or_failed(&id, &what, "§5.1, Fig. 8", paper, || {
+        v.push(Said::new(&id, "§5.1, Fig. 8", paper, &what).judged(|| {
             let m = rear_motion(&read(dir, Run::Rear(37, c))?);
             Ok((
                 format!("{} by t = 0.5 s", fmt_rear(m)),
@@ -123,13 +118,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             ))
         }));
     }
-    let (id, what, src, paper) = (
-        "T1.rear-30",
-        "δ0 = 30°: both rears climb, RP45-NC's further than RP45-J's",
-        "§5.1, Fig. 7",
-        "NC > J > 0",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::REAR_30.judged(|| {
         let j = rear_motion(&read(dir, Run::Rear(30, J))?).0;
         let nc = rear_motion(&read(dir, Run::Rear(30, NC))?).0;
         Ok((
@@ -149,7 +138,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             }
         );
         let paper = if c == NC { "moves" } else { "at rest" };
-        v.push(or_failed(&id, &what, "§5.1, Fig. 9", paper, || {
+        v.push(Said::new(&id, "§5.1, Fig. 9", paper, &what).judged(|| {
             let m = rear_motion(&read(dir, Run::D52(c))?);
             let mut measured = format!("{} by t = 0.5 s", fmt_rear(m));
             if c == Correction::JB {
@@ -158,13 +147,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             Ok((measured, Verdict::of(m.1 == (c != NC))))
         }));
     }
-    let (id, what, src, paper) = (
-        "T1.front-52-J",
-        "δ0 = 52°: the front of RP45-J goes furthest; Slope, Velocity, Mixed fronts close to NC's",
-        "§5.1, Fig. 9",
-        "J ahead of all",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::FRONT_52_J.judged(|| {
         let mut fronts = Vec::new();
         for c in Correction::ALL {
             let r = read(dir, Run::D52(c))?;
@@ -193,41 +176,14 @@ fn figures(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
     let mut files = Vec::new();
     let init = read(dir, Run::Initial)?.final_cells()?;
     let mut s = vec![series("initial".into(), 5, true, profile(&init, 0))];
-    for (n, c) in [J, NC].into_iter().enumerate() {
-        let r = read(dir, Run::Rear(37, c))?.final_cells()?;
-        s.push(series(
-            format!("RP45-{}, t = 0.5 s", c.label()),
-            n,
-            false,
-            profile(&r, 0),
-        ));
-    }
-    let mut ch = chart(
-        "Test 1, δ0 = 37°: the rear (cf. Fig. 8)",
-        "X (m)",
-        "H (m)",
-        s,
-    );
-    ch.x_range = Some((59.6, 62.4));
+    let rear = [J, NC].map(|c| (Run::Rear(37, c), format!("RP45-{}, t = 0.5 s", c.label())));
+    s.extend(final_profiles(dir, rear)?);
+    let mut ch = profiles_chart("Test 1, δ0 = 37°: the rear (cf. Fig. 8)", s, (59.6, 62.4));
     ch.y_range = Some((0.0, 5.2));
     files.extend(write_chart(&fig.join("test1-rear-d37"), &ch)?);
-    let mut s = Vec::new();
-    for (n, c) in Correction::ALL.into_iter().enumerate() {
-        let r = read(dir, Run::D52(c))?.final_cells()?;
-        s.push(series(
-            format!("RP45-{}", c.label()),
-            n,
-            false,
-            profile(&r, 0),
-        ));
-    }
-    let mut ch = chart(
-        "Test 1, δ0 = 52°, t = 0.5 s: every correction (cf. Fig. 9)",
-        "X (m)",
-        "H (m)",
-        s,
-    );
-    ch.x_range = Some((54.0, 62.0));
+    let every = Correction::ALL.map(|c| (Run::D52(c), format!("RP45-{}", c.label())));
+    let title = "Test 1, δ0 = 52°, t = 0.5 s: every correction (cf. Fig. 9)";
+    let ch = profiles_chart(title, final_profiles(dir, every)?, (54.0, 62.0));
     files.extend(write_chart(&fig.join("test1-corrections-d52"), &ch)?);
     Ok(files)
 }

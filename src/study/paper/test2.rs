@@ -5,7 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use super::draw::{chart, series};
-use super::{RunName, Spec, Test, or_failed, plane45, read, set_correction, tag};
+use super::said::test2 as said;
+use super::{RunName, Spec, Test, plane45, read, set_correction, tag};
 use crate::physics::correction::Correction::{self, J, NC};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::figures::write_chart;
@@ -130,13 +131,7 @@ fn deposit_front(dir: &Path, c: Correction) -> Result<f64, String> {
 fn judge(dir: &Path) -> Vec<Claim> {
     let mut v = Vec::new();
     let a3 = atan3();
-    let (id, what, src, paper) = (
-        "T2.angle",
-        "Steepest Cartesian slope of the initial free surface, arctan 3 (the initial state only)",
-        "§5.2",
-        "71.57°",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::ANGLE.judged(|| {
         let c = read(dir, Run::Initial)?.final_cells()?;
         let steepest = steepest_chord(&c, plane45());
         Ok((
@@ -144,13 +139,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             Verdict::of((steepest - a3).abs() < 0.05),
         ))
     }));
-    let (id, what, src, paper) = (
-        "T2.threshold-J",
-        "RP45-J: at rest for δ0 ≥ arctan 3, moves slightly below",
-        "§5.2 (i)",
-        "rest at 71.575°, moves at 71.515°",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::THRESHOLD_J.judged(|| {
         let [(_, d_below), (_, d_above), _] = onsets();
         let below = moved(&read(dir, Run::Onset(J, d_below))?);
         let above = moved(&read(dir, Run::Onset(J, d_above))?);
@@ -163,13 +152,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             Verdict::of(below && !above),
         ))
     }));
-    let (id, what, src, paper) = (
-        "T2.threshold-NC",
-        "RP45-NC stays at rest down to a δ0 about 20 % below arctan 3",
-        "§5.2",
-        "about 20 % lower",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::THRESHOLD_NC.judged(|| {
         // The scan brackets the threshold: NC rests at d and moves at the δ0 below it. The
         // bracket must hold NC's own threshold for this wedge, tan δ = tan 45° + tan(α − 45°)
         // with α = arctan 3 the surface's Cartesian angle (the classical model compares the
@@ -199,13 +182,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             Verdict::of(!above && bracketed && (15.0..25.0).contains(&pct)),
         ))
     }));
-    let (id, what, src, paper) = (
-        "T2.deposit",
-        "δ0 = 30°: the RP45-J deposit almost coincides with the general model's (𝓗 = 0, SHALTOP's reference); RP45-NC runs far beyond",
-        "§5.2, Fig. 13",
-        "J ≈ reference, NC far",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::DEPOSIT.judged(|| {
         let fr = measure::cartesian_front(&read(dir, Run::Reference)?.final_cells()?, None, 1e-3);
         let (fj, fnc) = (deposit_front(dir, J)?, deposit_front(dir, NC)?);
         Ok((
@@ -217,13 +194,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             Verdict::of((fj - fr).abs() < 0.5 && fr - fnc > 5.0),
         ))
     }));
-    let (id, what, src, paper) = (
-        "T2.families",
-        "δ0 = 30°: two families of deposits, the starred corrections (C = J_B̃ where the criterion fails) near RP45-J, the others (C = 1 there) near RP45-NC",
-        "§5.2, Fig. 14",
-        "J_B, Velocity*, Slope*, Mixed* ≈ J; Velocity, Slope, Mixed ≈ NC",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::FAMILIES.judged(|| {
         let (fj, fnc) = (deposit_front(dir, J)?, deposit_front(dir, NC)?);
         let mut parts = vec![format!("J {fj:.2}"), format!("NC {fnc:.2}")];
         let mut ok = true;

@@ -4,8 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use super::draw::{chart, profile, series};
-use super::{RunName, Spec, Test, cells_at, or_failed, pick, read, set_correction};
+use super::draw::{chart, final_profiles, profiles_chart, series};
+use super::said::test3 as said;
+use super::{RunName, Spec, Test, cells_at, pick, read, set_correction};
 use crate::physics::correction::Correction::{self, J, Mixed, NC, Slope, Velocity};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::figures::write_chart;
@@ -100,13 +101,7 @@ fn front(dir: &Path, run: Run, t: f64) -> Result<f64, String> {
 
 fn judge(dir: &Path) -> Vec<Claim> {
     let mut v = Vec::new();
-    let (id, what, src, paper) = (
-        "T3.rear",
-        "CURV: the rear of the uncorrected model spreads upward at first, CURV-J's does not (H > 1 mm)",
-        "§5.3, Fig. 19",
-        "NC climbs, J stays",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::REAR.judged(|| {
         let j = highest_rear(&read(dir, Run::Curv(J))?, 1e-3)?;
         let nc = highest_rear(&read(dir, Run::Curv(NC))?, 1e-3)?;
         Ok((
@@ -114,13 +109,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             Verdict::of(j - 61.0 < 0.5 && nc - 61.0 > 1.5),
         ))
     }));
-    let (id, what, src, paper) = (
-        "T3.front",
-        "CURV-J's front moves faster than the uncorrected one",
-        "§5.3, Figs. 17, 19",
-        "J ahead",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::FRONT.judged(|| {
         let j = front(dir, Run::Curv(J), 6.0)?;
         let nc = front(dir, Run::Curv(NC), 6.0)?;
         Ok((
@@ -128,13 +117,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             Verdict::of(j < nc - 2.0),
         ))
     }));
-    let (id, what, src, paper) = (
-        "T3.partial",
-        "CURV with corrections restricted to regimes (Velocity, Slope, Mixed): rears do not spread upward; fronts close to NC's, behind J's, Slope's the fastest and Mixed's the closest to NC",
-        "§5.3, Fig. 19",
-        "rears stay; NC ≤ Mixed < … < Slope < J in speed",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::PARTIAL.judged(|| {
         let j = front(dir, Run::Curv(J), 6.0)?;
         let nc = front(dir, Run::Curv(NC), 6.0)?;
         let mut parts = vec![format!("fronts at t = 6 s: J {j:.2}, NC {nc:.2}")];
@@ -155,13 +138,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             Verdict::of(rears_stay && near_nc && slope_fastest && mixed_closest),
         ))
     }));
-    let (id, what, src, paper) = (
-        "T3.curvature",
-        "With 𝓗 = 0 the friction is smaller here (∂²B > 0): the mass spreads further",
-        "§5.3, Fig. 17",
-        "𝓗 = 0 further",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::CURVATURE.judged(|| {
         let with = front(dir, Run::Curv(J), 4.0)?;
         let without = front(dir, Run::FlatJ, 4.0)?;
         Ok((
@@ -209,23 +186,11 @@ fn figures(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
             s,
         ),
     )?);
-    let mut s = Vec::new();
-    for (n, run) in runs[..3].iter().enumerate() {
-        let r = read(dir, *run)?.final_cells()?;
-        s.push(series(
-            format!("{}, t = 6 s", run.label()),
-            n,
-            false,
-            profile(&r, 0),
-        ));
-    }
-    let mut ch = chart(
-        "Test 3, δ0 = 30°: thickness at t = 6 s (cf. Fig. 17)",
-        "X (m)",
-        "H (m)",
-        s,
-    );
-    ch.x_range = Some((5.0, 65.0));
+    let at_6 = runs[..3]
+        .iter()
+        .map(|&r| (r, format!("{}, t = 6 s", r.label())));
+    let title = "Test 3, δ0 = 30°: thickness at t = 6 s (cf. Fig. 17)";
+    let ch = profiles_chart(title, final_profiles(dir, at_6)?, (5.0, 65.0));
     files.extend(write_chart(&fig.join("test3-thickness"), &ch)?);
     Ok(files)
 }

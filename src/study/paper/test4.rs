@@ -4,8 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use super::ByCorrection as Run;
-use super::draw::{chart, profiles_at};
-use super::{Spec, Test, no_data, or_failed, read, set_correction, stop};
+use super::draw::{profiles_at, profiles_chart};
+use super::said::test4 as said;
+use super::{Spec, Test, read, set_correction, stop};
 use crate::physics::correction::Correction::{self, J, MixedStar, NC};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::figures::write_chart;
@@ -33,13 +34,7 @@ pub fn test() -> Test {
 }
 
 fn judge(dir: &Path) -> Vec<Claim> {
-    let (id, what, src, paper) = (
-        "T4.runout",
-        "RP35: the deposit of RP35-NC runs out further than those of the corrected models",
-        "§5.4, Fig. 22",
-        "NC furthest",
-    );
-    let mut v = vec![or_failed(id, what, src, paper, || {
+    let mut v = vec![said::RUNOUT.judged(|| {
         let mut parts = Vec::new();
         let mut fronts = Vec::new();
         for c in RUNS {
@@ -73,13 +68,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
         );
         Ok((measured, Verdict::NoData))
     })];
-    let (id, what, src, paper) = (
-        "T4.j-ahead",
-        "In the first stages RP35-J extends further down the slope than RP35-NC and RP35-Mixed*",
-        "§5.4, Fig. 21",
-        "J furthest",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::J_AHEAD.judged(|| {
         let front = |c| -> Result<f64, String> {
             Ok(measure::wet_extent(&read(dir, Run(c))?.snapshot(0.4)?, 1e-3).0)
         };
@@ -89,13 +78,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             Verdict::of(j < nc.min(ms)),
         ))
     }));
-    let (id, what, src, paper) = (
-        "T4.nc-mixedstar",
-        "In the first stages RP35-NC is identical to RP35-Mixed*",
-        "§5.4, Fig. 21",
-        "identical",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::NC_MIXEDSTAR.judged(|| {
         let nc = read(dir, Run(NC))?.snapshot(0.4)?;
         let ms = read(dir, Run(MixedStar))?.snapshot(0.4)?;
         let j = read(dir, Run(J))?.snapshot(0.4)?;
@@ -115,24 +98,13 @@ fn judge(dir: &Path) -> Vec<Claim> {
             Verdict::of(d <= 1e-3 * hmax),
         ))
     }));
-    v.push(no_data(
-        "T4.experiment",
-        "Deposit and profiles against Viroulet's experiment",
-        "§5.4, Figs. 21, 22",
-        "measured profiles",
-        "experimental data not available here",
-    ));
+    v.push(said::EXPERIMENT.no_data("experimental data not available here"));
     v
 }
 
 fn figures(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
     let s = profiles_at(dir, &RUNS, [0.1, 0.2, 0.4], "RP35")?;
-    let mut ch = chart(
-        "Test 4: first stages, dashed t = 0.2 s (cf. Fig. 21; no experimental data)",
-        "X (m)",
-        "H (m)",
-        s,
-    );
-    ch.x_range = Some((-0.6, 0.37));
+    let title = "Test 4: first stages, dashed t = 0.2 s (cf. Fig. 21; no experimental data)";
+    let ch = profiles_chart(title, s, (-0.6, 0.37));
     write_chart(&out.join("figures").join("test4-first-stages"), &ch)
 }

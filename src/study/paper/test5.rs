@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use super::ByCorrection as Run;
 use super::RunName;
 use super::draw::{Field, Maps};
-use super::{Spec, Test, cells_at, or_failed, pick, read, set_correction};
+use super::said::test5 as said;
+use super::{Spec, Test, cells_at, pick, read, set_correction};
 use crate::physics::correction::Correction::{J, NC};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::folder::RunFolder;
@@ -44,13 +45,7 @@ fn centre_rear(r: &RunFolder, t: f64) -> Result<f64, String> {
 }
 
 fn judge(dir: &Path) -> Vec<Claim> {
-    let (id, what, src, paper) = (
-        "T5.rear",
-        "δ0 = 37°: only RP45-J keeps the rear at rest; RP45-NC's rear climbs (centre line)",
-        "§5.5, Fig. 24",
-        "J rests, NC climbs",
-    );
-    vec![or_failed(id, what, src, paper, || {
+    vec![said::REAR.judged(|| {
         let times = [0.1, 0.2, 0.3, 0.5];
         let rears = |c| -> Result<Vec<f64>, String> {
             let r = read(dir, Run(c))?;

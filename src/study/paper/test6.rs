@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use super::draw::{Field, Maps};
-use super::{RunName, Spec, Test, or_failed, pick, read, set_correction};
+use super::{RunName, Said, Spec, Test, pick, read, set_correction};
 use crate::physics::correction::Correction::{self, J, NC};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::measure::{self, Plane};
@@ -72,7 +72,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             false,
         ),
     ] {
-        v.push(or_failed(id, what, "§5.6", paper, || {
+        v.push(Said::new(id, "§5.6", paper, what).judged(|| {
             let c = read(dir, Run::Initial)?.final_cells()?;
             let (f, r) = measure::edge_slopes(&c, plane, c.centre_row());
             let m = if front { f } else { r };
@@ -94,7 +94,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
         } else {
             "rear only"
         };
-        v.push(or_failed(&id, &what, "§5.6, Fig. 26", paper, || {
+        v.push(Said::new(&id, "§5.6, Fig. 26", paper, &what).judged(|| {
             let cells = read(dir, Run::Flow(c))?.final_cells()?;
             let (front, rear) = measure::moving_ahead_and_behind(&cells, 0.3);
             let ok = if front_moves {

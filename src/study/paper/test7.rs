@@ -5,8 +5,9 @@ use std::path::{Path, PathBuf};
 
 use super::ByCorrection as Run;
 use super::RunName;
-use super::draw::{chart, profiles_at};
-use super::{Spec, Test, cells_at, no_data, or_failed, pick, read, set_correction};
+use super::draw::{profiles_at, profiles_chart};
+use super::said::test7 as said;
+use super::{Spec, Test, cells_at, pick, read, set_correction};
 use crate::physics::correction::Correction::{self, J, Mixed, NC};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::figures::write_chart;
@@ -35,13 +36,7 @@ pub fn test(quick: bool) -> Test {
 
 fn judge(dir: &Path) -> Vec<Claim> {
     let mut v = Vec::new();
-    let (id, what, src, paper) = (
-        "T7.front",
-        "During the flow the front of RP23-J is ahead of RP23-NC's; RP23-Mixed behaves like NC",
-        "§5.7, Figs. 28, 29",
-        "J ahead; Mixed ≈ NC",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::FRONT.judged(|| {
         let mut rows = Vec::new();
         for t in [0.5, 1.0, 1.5] {
             let mut f = Vec::new();
@@ -63,24 +58,13 @@ fn judge(dir: &Path) -> Vec<Claim> {
             Verdict::of(ok),
         ))
     }));
-    v.push(no_data(
-        "T7.experiment",
-        "Thickness contours against Pouliquen & Forterre's experiment",
-        "§5.7, Fig. 28",
-        "measured contours",
-        "experimental data not available here",
-    ));
+    v.push(said::EXPERIMENT.no_data("experimental data not available here"));
     v
 }
 
 fn figures(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
     let s = profiles_at(dir, &RUNS, [0.5, 1.0, 1.5], "RP23")?;
-    let mut ch = chart(
-        "Test 7: centre-line profiles, dashed t = 1 s (cf. Fig. 29; no experimental data)",
-        "X (m)",
-        "H (m)",
-        s,
-    );
-    ch.x_range = Some((-0.92, 0.05));
+    let title = "Test 7: centre-line profiles, dashed t = 1 s (cf. Fig. 29; no experimental data)";
+    let ch = profiles_chart(title, s, (-0.92, 0.05));
     write_chart(&out.join("figures").join("test7-profiles"), &ch)
 }

@@ -5,7 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use super::draw::{Field, Maps};
-use super::{RunName, Spec, Test, no_data, or_failed, read, set_correction, stop, tag};
+use super::said::test8 as said;
+use super::{RunName, Said, Spec, Test, read, set_correction, stop, tag};
 use crate::physics::correction::Correction::{self, J, Mixed, MixedStar, NC, Slope, Velocity};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::measure;
@@ -103,7 +104,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             "§5.8, Fig. 33",
         ),
     ] {
-        v.push(or_failed(id, what, src, "1.79 s", || {
+        v.push(Said::new(id, src, "1.79 s", what).judged(|| {
             let r = read(dir, run)?;
             let t = r.record.stop_time;
             Ok((
@@ -115,13 +116,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             ))
         }));
     }
-    let (id, what, src, paper) = (
-        "T8.out-of-domain",
-        "RP40-Velocity, RP40-Slope and RP40-Mixed spread out of the domain; RP40-J and RP40-Mixed* stay in it",
-        "§5.8",
-        "out: Velocity, Slope, Mixed",
-    );
-    v.push(or_failed(id, what, src, paper, || {
+    v.push(said::OUT_OF_DOMAIN.judged(|| {
         let mut parts = Vec::new();
         let mut ok = true;
         for (c, out) in [
@@ -145,24 +140,12 @@ fn judge(dir: &Path) -> Vec<Claim> {
         ))
     }));
     if dir.join(Run::General.folder()).is_dir() {
-        let (id, what, src, paper) = (
-            "T8.general-moving",
-            "The general model (SHALTOP-like, C = 1) is still moving at t = 1.79 s",
-            "§5.8, Figs. 32, 33",
-            "moving at 1.79 s",
-        );
-        v.push(or_failed(id, what, src, paper, || {
+        v.push(said::GENERAL_MOVING.judged(|| {
             let r = read(dir, Run::General)?;
             let t = r.record.stop_time;
             Ok((stop(&r), Verdict::of(t.is_nan() || t > 1.79)))
         }));
-        let (id, what, src, paper) = (
-            "T8.curvature",
-            "At t = 1 s the general model with 𝓗 = 0 moves faster than with curvature",
-            "§5.8, Fig. 32",
-            "𝓗 = 0 ahead",
-        );
-        v.push(or_failed(id, what, src, paper, || {
+        v.push(said::CURVATURE.judged(|| {
             let front = |run| -> Result<f64, String> {
                 Ok(measure::wet_extent(&read(dir, run)?.snapshot(1.0)?, 1e-3).1)
             };
@@ -173,13 +156,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
             ))
         }));
     }
-    v.push(no_data(
-        "T8.experiment",
-        "Thickness contours against Gray, Wieland & Hutter's experiment",
-        "§5.8, Figs. 31–33",
-        "measured contours",
-        "experimental data not available here",
-    ));
+    v.push(said::EXPERIMENT.no_data("experimental data not available here"));
     v
 }
 
