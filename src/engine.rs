@@ -10,7 +10,7 @@
 use crate::solver::{Solver, SolverError};
 
 /// The solver asked for.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum SolverKind {
     #[default]
     Cpu,

@@ -66,36 +66,7 @@ enum Command {
     },
     /// Run a scene many times: the Cartesian product of the --vary values, in parallel,
     /// each into its own folder (or, with --emit, one command line per run).
-    Sweep {
-        /// The scene file (RON).
-        scene: PathBuf,
-        /// A varied key: KEY=V1,V2,… or KEY=A:B:STEP (repeatable; any --set key).
-        #[arg(long, value_name = "KEY=VALUES")]
-        vary: Vec<String>,
-        /// Fix a scene value for every run, as for `run`.
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Run until this time instead of the scene's end time.
-        #[arg(long, value_name = "T", allow_negative_numbers = true)]
-        until: Option<f64>,
-        /// The sweep folder (default out/sweep-<scene name>).
-        #[arg(long, value_name = "DIR")]
-        out: Option<PathBuf>,
-        /// Runs at once (default: one per core, each with one thread).
-        #[arg(long, value_name = "N")]
-        jobs: Option<usize>,
-        /// Write one `repose run` command line per unfinished run to this file (for GNU
-        /// parallel) and a Slurm array script beside it (.sbatch), instead of running.
-        #[arg(long, value_name = "FILE")]
-        emit: Option<PathBuf>,
-        /// No progress bar and no summary.
-        #[arg(long)]
-        quiet: bool,
-        /// The solver: cpu (the f64 reference, default) or gpu (the RPθ scheme in f32 on
-        /// the Vulkan GPU; where it cannot run the scene, a message and the CPU).
-        #[arg(long, value_name = "cpu|gpu", default_value = "cpu", value_parser = ["cpu", "gpu"])]
-        solver: String,
-    },
+    Sweep(cli::sweep::SweepOptions),
     /// Gather the finished runs under a folder into DIR/summary.csv (and maps for 2D runs).
     Collect {
         /// The sweep folder.
@@ -106,20 +77,7 @@ enum Command {
     },
     /// Run the eight tests of the paper's section 5 and the exact solutions as a sweep,
     /// print the claims table and write DIR/report.md with the figures (PNG and SVG).
-    Reproduce {
-        /// Coarser grids that give the same verdicts (for CI).
-        #[arg(long)]
-        quick: bool,
-        /// Only this test: 1 to 8, or exact.
-        #[arg(long, value_name = "TEST")]
-        only: Option<String>,
-        /// Output folder (default out/reproduce, out/reproduce-quick with --quick).
-        #[arg(long, value_name = "DIR")]
-        out: Option<PathBuf>,
-        /// Runs at once (default: one per core).
-        #[arg(long, value_name = "N")]
-        jobs: Option<usize>,
-    },
+    Reproduce(cli::reproduce::ReproduceOptions),
     /// Run a scene to a time and render it to a PNG without a window (CPU rendering works
     /// through Mesa's lavapipe).
     Screenshot(ShotArgs),
@@ -552,58 +510,25 @@ fn main() -> ExitCode {
             })
             .map(|_| ())
         })(),
-        Some(Command::Sweep {
-            scene,
-            vary,
-            set,
-            until,
-            out,
-            jobs,
-            emit,
-            quiet,
-            solver,
-        }) => repose::engine::SolverKind::parse(&solver)
-            .map_err(CliError::input)
-            .and_then(|solver| {
-                cli::sweep::sweep(&cli::sweep::SweepOptions {
-                    scene,
-                    vary,
-                    set,
-                    until,
-                    out,
-                    jobs,
-                    emit,
-                    quiet,
-                    solver,
-                })
+        Some(Command::Sweep(o)) => cli::sweep::sweep(&o).and_then(|r| match r.failed.len() {
+            0 => Ok(()),
+            n => Err(CliError::failure(format!(
+                "{n} of {} runs failed: {}",
+                r.cases,
+                r.failed
+                    .iter()
+                    .map(|(c, _)| c.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))),
+        }),
+        Some(Command::Reproduce(o)) => {
+            cli::reproduce::reproduce(&cli::reproduce::ReproduceOptions {
+                views: reproduce_views(),
+                ..o
             })
-            .and_then(|r| match r.failed.len() {
-                0 => Ok(()),
-                n => Err(CliError::failure(format!(
-                    "{n} of {} runs failed: {}",
-                    r.cases,
-                    r.failed
-                        .iter()
-                        .map(|(c, _)| c.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ))),
-            }),
-        Some(Command::Reproduce {
-            quick,
-            only,
-            out,
-            jobs,
-        }) => cli::reproduce::reproduce(&cli::reproduce::ReproduceOptions {
-            quick,
-            only,
-            out,
-            jobs,
-            quiet: false,
-            views: reproduce_views(),
-            alter: None,
-        })
-        .map(|_| ()),
+            .map(|_| ())
+        }
         Some(Command::Collect { dir, quiet }) => cli::collect::collect(&dir, quiet).map(|_| ()),
         Some(Command::Bench {
             quick,

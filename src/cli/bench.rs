@@ -135,26 +135,24 @@ pub fn measure_with(
             .map_err(|e| CliError::failure(e.to_string()))
     };
     // A batch is a fixed number of steps from the flowing state, so that every batch does
-    // the same work; the number of batches fills the time budget. Its first step is not
-    // timed: a cloned solver rebuilds its buffers there.
-    let mut probe = flowing.clone();
-    step(&mut probe)?;
-    let t0 = Instant::now();
-    for _ in 0..batch_steps {
-        step(&mut probe)?;
-    }
-    let per_batch = t0.elapsed().as_secs_f64();
-    let repeats = ((batches as f64 * batch_s / per_batch).ceil() as usize).clamp(batches, 200);
-    let mut rates = Vec::new();
-    let (mut steps, mut wall) = (0u64, 0.0);
-    for _ in 0..repeats {
+    // the same work; the number of batches fills the time budget (a first batch, not
+    // counted, says how long one takes). Its first step is not timed: a cloned solver
+    // rebuilds its buffers there.
+    let batch = || -> Result<f64, CliError> {
         let mut s = flowing.clone();
         step(&mut s)?;
         let t = Instant::now();
         for _ in 0..batch_steps {
             step(&mut s)?;
         }
-        let w = t.elapsed().as_secs_f64();
+        Ok(t.elapsed().as_secs_f64())
+    };
+    let per_batch = batch()?;
+    let repeats = ((batches as f64 * batch_s / per_batch).ceil() as usize).clamp(batches, 200);
+    let mut rates = Vec::new();
+    let (mut steps, mut wall) = (0u64, 0.0);
+    for _ in 0..repeats {
+        let w = batch()?;
         rates.push(cells as f64 * batch_steps as f64 / w);
         steps += batch_steps;
         wall += w;

@@ -44,3 +44,24 @@ impl std::fmt::Display for CliError {
         f.write_str(&self.message)
     }
 }
+
+/// The folder a command writes into: `given`, or `out/` and `name` of the scene's file stem
+/// (`out/tilt-pile`, `out/sweep-tilt-pile`); made if missing. `what` names it in the error.
+fn out_folder(
+    given: &Option<std::path::PathBuf>,
+    scene: &std::path::Path,
+    name: impl FnOnce(&str) -> String,
+    what: &str,
+) -> Result<std::path::PathBuf, CliError> {
+    let out = given.clone().unwrap_or_else(|| {
+        let stem = scene
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("scene");
+        std::path::PathBuf::from("out").join(name(stem))
+    });
+    std::fs::create_dir_all(&out).map_err(|e| {
+        CliError::input(format!("{}: cannot create the {what}: {e}", out.display()))
+    })?;
+    Ok(out)
+}

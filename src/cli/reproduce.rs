@@ -16,22 +16,33 @@ use crate::study::claims::{self, Claim, Verdict};
 use crate::study::paper::{self, Test};
 use crate::study::report;
 
-/// What `repose reproduce` was asked to do.
-#[derive(Clone, Debug, Default)]
+/// What `repose reproduce` was asked to do: its command line's arguments (their docs are
+/// its `--help`) and what only a caller in code sets.
+#[derive(Clone, Debug, Default, clap::Args)]
 pub struct ReproduceOptions {
+    /// Coarser grids that give the same verdicts (for CI).
+    #[arg(long)]
     pub quick: bool,
-    /// `1` … `8`, `test1` … `test8` or `exact`.
+    /// Only this test: 1 to 8, or exact.
+    #[arg(long, value_name = "TEST")]
     pub only: Option<String>,
-    /// Default `out/reproduce` (`out/reproduce-quick` with `--quick`).
+    /// Output folder (default out/reproduce, out/reproduce-quick with --quick).
+    #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Runs at once (default: one per core).
+    #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
+    /// No progress and no table on standard output.
+    #[arg(skip)]
     pub quiet: bool,
     /// Renders a 3D view of `scene` with overrides `set` at time `at` into the PNG `out`
     /// (the headless capture of the `gui` build); None: no 3D views.
+    #[arg(skip)]
     pub views: Option<ViewRenderer>,
     /// Changes every run's `--set` list before it runs: the claim judge's own tests feed it
     /// deliberately wrong physics this way (`tests/reproduce.rs`); None: the runs as the
     /// paper's tests declare them.
+    #[arg(skip)]
     pub alter: Option<fn(&mut Vec<String>)>,
 }
 

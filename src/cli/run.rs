@@ -572,20 +572,7 @@ fn run_from(
         .check_runnable(&solver, t_end)
         .map_err(|e| CliError::input(e.to_string()))?;
     solver.dt_floor = dt_floor;
-    let out = opts.out.clone().unwrap_or_else(|| {
-        let stem = opts
-            .scene
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("scene");
-        PathBuf::from("out").join(stem)
-    });
-    std::fs::create_dir_all(&out).map_err(|e| {
-        CliError::input(format!(
-            "{}: cannot create the output folder: {e}",
-            out.display()
-        ))
-    })?;
+    let out = super::out_folder(&opts.out, &opts.scene, str::to_owned, "output folder")?;
     // A folder run again is complete only once this run has finished.
     match std::fs::remove_file(out.join(record::DONE)) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {

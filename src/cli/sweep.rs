@@ -20,21 +20,37 @@ use crate::output::record;
 use crate::output::write_atomic;
 use crate::study::plan::{self, Vary};
 
-/// What `repose sweep` was asked to do.
-#[derive(Clone, Debug, Default)]
+/// What `repose sweep` was asked to do: its command line's arguments (their docs are its
+/// `--help`).
+#[derive(Clone, Debug, Default, clap::Args)]
 pub struct SweepOptions {
+    /// The scene file (RON).
     pub scene: PathBuf,
+    /// A varied key: KEY=V1,V2,… or KEY=A:B:STEP (repeatable; any --set key).
+    #[arg(long, value_name = "KEY=VALUES")]
     pub vary: Vec<String>,
+    /// Fix a scene value for every run, as for `run`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// Run until this time instead of the scene's end time.
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub until: Option<f64>,
-    /// Default `out/sweep-<scene>`.
+    /// The sweep folder (default out/sweep-<scene name>).
+    #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Runs at once (default: the cores, see [`default_jobs`]).
+    /// Runs at once (default: one per core, each with one thread).
+    #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
-    /// Write command lines to this file instead of running.
+    /// Write one `repose run` command line per unfinished run to this file (for GNU
+    /// parallel) and a Slurm array script beside it (.sbatch), instead of running.
+    #[arg(long, value_name = "FILE")]
     pub emit: Option<PathBuf>,
+    /// No progress bar and no summary.
+    #[arg(long)]
     pub quiet: bool,
-    /// The solver of every run (`--solver`); with the GPU, one run at a time by default.
+    /// The solver: cpu (the f64 reference, default) or gpu (the RPθ scheme in f32 on
+    /// the Vulkan GPU; where it cannot run the scene, a message and the CPU).
+    #[arg(long, value_name = "cpu|gpu", default_value = "cpu")]
     pub solver: SolverKind,
 }
 
@@ -91,20 +107,8 @@ pub fn sweep(opts: &SweepOptions) -> Result<SweepReport, CliError> {
     // The scene and the fixed overrides must load: a mistake there is every case's.
     load_with_overrides(&opts.scene, &opts.set)?;
     let cases = plan::cases(&opts.set, &varies).map_err(CliError::input)?;
-    let out = opts.out.clone().unwrap_or_else(|| {
-        let stem = opts
-            .scene
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("scene");
-        PathBuf::from("out").join(format!("sweep-{stem}"))
-    });
-    std::fs::create_dir_all(&out).map_err(|e| {
-        CliError::input(format!(
-            "{}: cannot create the sweep folder: {e}",
-            out.display()
-        ))
-    })?;
+    let sweep = |stem: &str| format!("sweep-{stem}");
+    let out = super::out_folder(&opts.out, &opts.scene, sweep, "sweep folder")?;
     write_plan(&out, &varies, &cases)?;
     let runs: Vec<CaseRun> = cases
         .iter()
