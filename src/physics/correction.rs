@@ -253,53 +253,20 @@ mod tests {
                         };
                         let slow = speed <= 1.0;
                         let path = (j < 1.0 && slope < 0.7) || (j > 1.0 && slope > 0.7);
-                        let expect = match c {
-                            Correction::NC => 1.0,
-                            Correction::J => j.abs(),
-                            Correction::JB => 2.0,
-                            Correction::Velocity => {
-                                if slow {
-                                    j.abs()
-                                } else {
-                                    1.0
-                                }
-                            }
-                            Correction::VelocityStar => {
-                                if slow {
-                                    j.abs()
-                                } else {
-                                    2.0
-                                }
-                            }
-                            Correction::Slope => {
-                                if path {
-                                    j.abs()
-                                } else {
-                                    1.0
-                                }
-                            }
-                            Correction::SlopeStar => {
-                                if path {
-                                    j.abs()
-                                } else {
-                                    2.0
-                                }
-                            }
-                            Correction::Mixed => {
-                                if slow && path {
-                                    j.abs()
-                                } else {
-                                    1.0
-                                }
-                            }
-                            Correction::MixedStar => {
-                                if slow && path {
-                                    j.abs()
-                                } else {
-                                    2.0
-                                }
-                            }
+                        // Table 1, read again: where |J| applies, and what applies
+                        // elsewhere (1, or 2 for the starred corrections and J_B).
+                        let (applies, elsewhere) = match c {
+                            Correction::NC => (false, 1.0),
+                            Correction::J => (true, 1.0),
+                            Correction::JB => (false, 2.0),
+                            Correction::Velocity => (slow, 1.0),
+                            Correction::VelocityStar => (slow, 2.0),
+                            Correction::Slope => (path, 1.0),
+                            Correction::SlopeStar => (path, 2.0),
+                            Correction::Mixed => (slow && path, 1.0),
+                            Correction::MixedStar => (slow && path, 2.0),
                         };
+                        let expect = if applies { j.abs() } else { elsewhere };
                         assert_eq!(c.factor(&l), expect, "{c} {l:?}");
                     }
                 }

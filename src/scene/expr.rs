@@ -270,30 +270,22 @@ impl Parser<'_> {
         Ok(Node::Bin(op, Box::new(lhs), Box::new(rhs)))
     }
     fn sum(&mut self) -> Result<Node, ExprError> {
-        let mut lhs = self.prod()?;
-        loop {
-            let op = if self.eat("+") {
-                Op::Add
-            } else if self.eat("-") {
-                Op::Sub
-            } else {
-                return Ok(lhs);
-            };
-            lhs = Node::Bin(op, Box::new(lhs), Box::new(self.prod()?));
-        }
+        self.chain([("+", Op::Add), ("-", Op::Sub)], Self::prod)
     }
     fn prod(&mut self) -> Result<Node, ExprError> {
-        let mut lhs = self.unary()?;
-        loop {
-            let op = if self.eat("*") {
-                Op::Mul
-            } else if self.eat("/") {
-                Op::Div
-            } else {
-                return Ok(lhs);
-            };
-            lhs = Node::Bin(op, Box::new(lhs), Box::new(self.unary()?));
+        self.chain([("*", Op::Mul), ("/", Op::Div)], Self::unary)
+    }
+    /// `next (op next)*`, left-associative, for the two operators `ops` of one precedence.
+    fn chain(
+        &mut self,
+        ops: [(&str, Op); 2],
+        next: fn(&mut Self) -> Result<Node, ExprError>,
+    ) -> Result<Node, ExprError> {
+        let mut lhs = next(self)?;
+        while let Some(op) = ops.iter().find(|(s, _)| self.eat(s)).map(|&(_, op)| op) {
+            lhs = Node::Bin(op, Box::new(lhs), Box::new(next(self)?));
         }
+        Ok(lhs)
     }
     fn unary(&mut self) -> Result<Node, ExprError> {
         if self.depth >= MAX_DEPTH {
