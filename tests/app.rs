@@ -11,7 +11,7 @@ use std::time::Duration;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use common::{load, rear_of_row};
-use repose::app::sim::{Announce, Shown, ShownRuns, Simulation, SimulationPlugin};
+use repose::app::sim::{Announce, Playback, Shown, ShownRuns, Simulation, SimulationPlugin};
 use repose::physics::correction::Correction;
 use repose::physics::friction::FrictionLaw;
 use repose::scene::Friction;
@@ -41,6 +41,10 @@ fn sim(app: &mut App) -> Mut<'_, Simulation> {
     app.world_mut().resource_mut::<Simulation>()
 }
 
+fn play(app: &mut App) -> Mut<'_, Playback> {
+    app.world_mut().resource_mut::<Playback>()
+}
+
 fn updates(app: &mut App, n: usize) {
     for _ in 0..n {
         app.update();
@@ -51,13 +55,13 @@ fn updates(app: &mut App, n: usize) {
 fn stepping_advances_time_at_the_chosen_speed_and_pause_stops_it() {
     let mut app = app(None);
     assert_eq!(sim(&mut app).time(), 0.0);
-    sim(&mut app).playing = true;
-    sim(&mut app).speed = 0.1;
+    play(&mut app).playing = true;
+    play(&mut app).speed = 0.1;
     updates(&mut app, 10);
     let t = sim(&mut app).time();
     // 10 updates of 50 ms at 0.1 simulated s per real s: 0.05 s, give or take a fixed tick.
     assert!(t > 0.03 && t <= 0.05 + 1e-9, "t = {t}");
-    sim(&mut app).playing = false;
+    play(&mut app).playing = false;
     updates(&mut app, 5);
     assert_eq!(sim(&mut app).time(), t, "time moved while paused");
     // A single step advances by exactly one solver step.
@@ -69,8 +73,8 @@ fn stepping_advances_time_at_the_chosen_speed_and_pause_stops_it() {
 #[test]
 fn switching_the_correction_live_changes_the_next_step() {
     let mut app = app(None);
-    sim(&mut app).playing = true;
-    sim(&mut app).speed = 0.5;
+    play(&mut app).playing = true;
+    play(&mut app).speed = 0.5;
     updates(&mut app, 4);
     let rear0 = rear_of_row(&sim(&mut app).runs[0].solver, 0);
     assert_eq!(rear0, 60.9975, "with J the rear rests");
@@ -144,7 +148,7 @@ fn live_changes_go_to_the_scene_and_the_solver_takes_them_from_it() {
 fn reset_restores_the_initial_state() {
     let mut app = app(None);
     let h0 = sim(&mut app).runs[0].solver.state.h.clone();
-    sim(&mut app).playing = true;
+    play(&mut app).playing = true;
     updates(&mut app, 5);
     assert!(sim(&mut app).time() > 0.0);
     assert_ne!(sim(&mut app).runs[0].solver.state.h, h0);
@@ -159,8 +163,8 @@ fn reset_restores_the_initial_state() {
 fn compare_mode_steps_both_runs_in_lockstep() {
     let mut app = app(Some(&["correction=NC".to_string()]));
     assert_eq!(sim(&mut app).runs.len(), 2);
-    sim(&mut app).playing = true;
-    sim(&mut app).speed = 0.5;
+    play(&mut app).playing = true;
+    play(&mut app).speed = 0.5;
     updates(&mut app, 6);
     let s = sim(&mut app);
     let (a, b) = (&s.runs[0].solver, &s.runs[1].solver);
@@ -176,8 +180,8 @@ fn compare_mode_steps_both_runs_in_lockstep() {
 fn background_stepping_advances_and_takes_live_changes() {
     let mut app = app(None);
     sim(&mut app).background = true;
-    sim(&mut app).playing = true;
-    sim(&mut app).speed = 0.5;
+    play(&mut app).playing = true;
+    play(&mut app).speed = 0.5;
     // The runs on screen change only when a batch comes back from the stepping thread.
     for _ in 0..200 {
         app.update();
@@ -219,8 +223,8 @@ fn background_stepping_advances_and_takes_live_changes() {
 fn the_stepping_thread_follows_the_wall_clock_between_frames() {
     let mut app = app(None);
     sim(&mut app).background = true;
-    sim(&mut app).speed = 0.5;
-    sim(&mut app).playing = true;
+    play(&mut app).speed = 0.5;
+    play(&mut app).playing = true;
     let start = std::time::Instant::now();
     app.update();
     std::thread::sleep(Duration::from_millis(300));
@@ -258,8 +262,8 @@ fn a_dry_domain_follows_the_clock_instead_of_jumping_to_the_end() {
             v.iter_mut().for_each(|x| *x = 0.0);
         }
         s.background = true;
-        s.playing = true;
     }
+    play(&mut app).playing = true;
     let start = std::time::Instant::now();
     for _ in 0..20 {
         app.update();
@@ -267,8 +271,12 @@ fn a_dry_domain_follows_the_clock_instead_of_jumping_to_the_end() {
     }
     app.update();
     let wall = start.elapsed().as_secs_f64();
+    assert!(
+        play(&mut app).playing,
+        "stopped at t = {}",
+        sim(&mut app).time()
+    );
     let s = sim(&mut app);
-    assert!(s.playing, "stopped at t = {}", s.time());
     // It advanced (a run that stood still would pass the bound below), and by at most the
     // look-ahead (50 ms of real time) ahead of the clock.
     assert!(s.time() > 0.0, "still at t = 0 after {wall} s");
@@ -285,16 +293,20 @@ fn background_playing_stops_exactly_at_the_end_time() {
     let sim0 = Simulation::new(load("teaching-rear-threshold.ron", &["t_end=0.04"]), None);
     let mut app = app_with(sim0.unwrap(), 50);
     sim(&mut app).background = true;
-    sim(&mut app).playing = true;
+    play(&mut app).playing = true;
     for _ in 0..500 {
         app.update();
-        if !sim(&mut app).playing {
+        if !play(&mut app).playing {
             break;
         }
         std::thread::sleep(Duration::from_millis(2));
     }
+    assert!(
+        !play(&mut app).playing,
+        "still playing at t = {}",
+        sim(&mut app).time()
+    );
     let s = sim(&mut app);
-    assert!(!s.playing, "still playing at t = {}", s.time());
     assert_eq!(s.time(), 0.04);
     assert!(s.error.is_none(), "{:?}", s.error);
 }
@@ -339,8 +351,8 @@ fn the_curvature_switch_changes_a_general_topography_run() {
 fn slow_frames_are_caught_up_in_full() {
     let sim0 = Simulation::new(load("teaching-rear-threshold.ron", &[]), None);
     let mut app = app_with(sim0.unwrap(), 700);
-    sim(&mut app).playing = true;
-    sim(&mut app).speed = 0.01;
+    play(&mut app).playing = true;
+    play(&mut app).speed = 0.01;
     updates(&mut app, 4);
     let t = sim(&mut app).time();
     // Four frames of 0.7 s at 0.01 simulated s per real s: 0.028 s, give or take one fixed
@@ -370,8 +382,10 @@ mod sandbox {
         let mut app = app_with(scene(PILE), 50);
         let m0 = sim(&mut app).runs[0].solver.mass();
         sim(&mut app).sandbox.pour_rate = 0.002;
-        sim(&mut app).start_pour((0.5, 0.0));
-        assert!(sim(&mut app).playing, "pouring plays");
+        let mut p = *play(&mut app);
+        sim(&mut app).start_pour(&mut p, (0.5, 0.0));
+        *play(&mut app) = p;
+        assert!(play(&mut app).playing, "pouring plays");
         let t0 = sim(&mut app).time();
         updates(&mut app, 10);
         sim(&mut app).stop_pour();
@@ -410,8 +424,8 @@ mod sandbox {
             for _ in 0..5 {
                 s.brush((0.5, 0.0), 0.1);
             }
-            s.playing = true;
         }
+        play(&mut app).playing = true;
         updates(&mut app, 10);
         let s = sim(&mut app);
         let r = &s.runs[0].solver;
@@ -450,7 +464,7 @@ mod sandbox {
         // steepest Cartesian slope is below 20°, δ0 = 30°.
         let mut app = app_with(scene(PILE), 50);
         let h0 = sim(&mut app).runs[0].solver.state.h.clone();
-        sim(&mut app).playing = true;
+        play(&mut app).playing = true;
         for theta in [12.0, 15.0, 18.0] {
             sim(&mut app).tilt(theta);
             updates(&mut app, 4);
@@ -504,8 +518,8 @@ fn the_gpu_solver_steps_the_window_and_takes_live_changes() {
     let mut app = app(None);
     sim(&mut app).background = true;
     sim(&mut app).set_solver(SolverKind::Gpu);
-    sim(&mut app).playing = true;
-    sim(&mut app).speed = 0.5;
+    play(&mut app).playing = true;
+    play(&mut app).speed = 0.5;
     let until = |app: &mut App, t: f64| {
         let deadline = std::time::Instant::now() + Duration::from_secs(120);
         while sim(app).time() <= t && std::time::Instant::now() < deadline {
@@ -540,8 +554,8 @@ fn the_gpu_solver_steps_the_window_and_takes_live_changes() {
     let mut app = app_with(both.unwrap(), 50);
     sim(&mut app).background = true;
     sim(&mut app).set_solver(SolverKind::Gpu);
-    sim(&mut app).playing = true;
-    sim(&mut app).speed = 0.5;
+    play(&mut app).playing = true;
+    play(&mut app).speed = 0.5;
     until(&mut app, 0.05);
     let s = sim(&mut app);
     assert_eq!(s.running_on.len(), 2);
@@ -562,7 +576,7 @@ fn the_gpu_solver_steps_the_window_and_takes_live_changes() {
     let mut app = app_with(general.unwrap(), 50);
     sim(&mut app).background = true;
     sim(&mut app).set_solver(SolverKind::Gpu);
-    sim(&mut app).playing = true;
+    play(&mut app).playing = true;
     until(&mut app, 0.0);
     let s = sim(&mut app);
     assert_eq!(s.running_on, ["cpu"]);
@@ -603,7 +617,7 @@ fn the_view_redraws_when_the_state_changes_and_only_then() {
     // The first frame draws everything.
     assert_eq!(counted(&mut app), (1, 1));
     for _ in 0..5 {
-        sim(&mut app).speed = 0.1;
+        play(&mut app).speed = 0.1;
         app.update();
     }
     assert_eq!(counted(&mut app), (1, 1), "redrawn while paused");
@@ -614,14 +628,14 @@ fn the_view_redraws_when_the_state_changes_and_only_then() {
         (2, 1),
         "one step, one redraw of the state"
     );
-    sim(&mut app).playing = true;
+    play(&mut app).playing = true;
     updates(&mut app, 4);
     assert_eq!(
         counted(&mut app),
         (6, 1),
         "playing: the state each frame, the bed never"
     );
-    sim(&mut app).playing = false;
+    play(&mut app).playing = false;
     sim(&mut app).reset();
     updates(&mut app, 2);
     assert_eq!(counted(&mut app), (7, 2), "a reset makes the meshes again");

@@ -547,7 +547,7 @@ fn sandbox_tools() {
     use repose::app::capture::{CaptureOptions, capture};
     use repose::app::meshes::Field;
     use repose::app::sandbox::Tool;
-    use repose::app::sim::Simulation;
+    use repose::app::sim::{Playback, Simulation};
     if !can_render() {
         return;
     }
@@ -577,7 +577,7 @@ fn sandbox_tools() {
     let mut sim = load("lessons/tilt-pile.ron", None);
     sim.sandbox.tool = Tool::Pour;
     sim.sandbox.pour_rate = 0.002;
-    sim.start_pour((-0.8, 0.2));
+    sim.start_pour(&mut Playback::default(), (-0.8, 0.2));
     sim.run_to(2.0).unwrap();
     sim.stop_pour();
     sim.run_to(3.0).unwrap();

@@ -13,7 +13,7 @@ use bevy_egui::input::EguiWantsInput;
 
 use super::camera::Orbit;
 use super::controls::{Controls, PendingRequests};
-use super::sim::{Announce, Simulation};
+use super::sim::{Announce, Playback, Simulation};
 use super::view::{self, ViewSync};
 use crate::output::{self, write_atomic};
 
@@ -36,20 +36,21 @@ fn keyboard(
     keys: Res<ButtonInput<KeyCode>>,
     egui: Option<Res<EguiWantsInput>>,
     mut sim: ResMut<Simulation>,
+    mut play: ResMut<Playback>,
     mut pending: ResMut<PendingRequests>,
 ) {
     if egui.is_some_and(|e| e.wants_any_keyboard_input()) {
         return;
     }
     if keys.just_pressed(KeyCode::Space) {
-        sim.playing = !sim.playing;
+        play.playing = !play.playing;
     }
     if keys.just_pressed(KeyCode::KeyS) {
-        sim.playing = false;
+        play.playing = false;
         sim.single_step();
     }
     if keys.just_pressed(KeyCode::KeyR) {
-        sim.playing = false;
+        play.playing = false;
         sim.reset();
     }
     pending.0.fit_view |= keys.just_pressed(KeyCode::KeyF);

@@ -6,6 +6,7 @@
 //! ReposePlugin (here)  SimulationPlugin + ViewPlugin + InteractionPlugin + UiPlugin
 //!                      + RecordPlugin
 //!   sim.rs             SimulationPlugin   Simulation: the runs, stepped in FixedUpdate;
+//!                                         Playback: playing and speed; Rates (rates.rs);
 //!                                         Shown, ShownRuns: what changed (Announce)
 //!   view.rs            ViewPlugin         camera, lights, mesh entities (ViewSync);
 //!                                         Controls, Orbit, Drawn, CaptureTarget
@@ -22,13 +23,14 @@
 //! Beside them, plain data and functions: [`controls`] (what the user chose and asked
 //! for), [`camera`] (the orbit and the named views), [`meshes`] and [`colormap`] (mesh data
 //! and colours, tested on their own), [`sandbox`] (the sandbox's tools, picking and the
-//! protractor, held by the simulation). Files use each other one way only, downwards:
+//! protractor, held by the simulation), [`rates`] (the measured rates). Files use each
+//! other one way only, downwards:
 //!
 //! ```text
 //! window → ReposePlugin (this file), stats      capture → ui, view
 //! ui → view, record, tools   interaction → view   tools → view, sim   view → sim   stats, record → sim
 //! any of them → controls, camera, meshes, colormap (which use no plugin's file)
-//! sim → sandbox (plain data), no other file of the app
+//! sim → sandbox, rates (plain data), no other file of the app
 //! ```
 //!
 //! The parameters that the panels change live (correction, friction, 𝓗, CFL) belong to each
@@ -43,6 +45,7 @@ pub mod colormap;
 pub mod controls;
 pub mod interaction;
 pub mod meshes;
+pub mod rates;
 pub mod record;
 pub mod sandbox;
 pub mod sim;

@@ -19,7 +19,7 @@ use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
 use bevy_egui::egui;
 use image::RgbImage;
 
-use super::sim::Simulation;
+use super::sim::{Playback, Simulation};
 use crate::output::clip::{ClipSummary, ClipWriter};
 
 /// The Record button's recordings.
@@ -139,7 +139,12 @@ fn start(rec: &Recorder, t: f64) -> Result<Active, String> {
 
 /// Starts and stops recordings as the panel asks, and asks for the window's image whenever
 /// frames are due. Runs after the view has drawn the state (`PostUpdate`).
-fn record_frames(mut commands: Commands, mut rec: ResMut<Recorder>, mut sim: ResMut<Simulation>) {
+fn record_frames(
+    mut commands: Commands,
+    mut rec: ResMut<Recorder>,
+    sim: Res<Simulation>,
+    mut play: ResMut<Playback>,
+) {
     let t = sim.time();
     if rec.wanted && rec.active.is_none() && rec.warm_up > 0 {
         rec.warm_up -= 1;
@@ -152,7 +157,7 @@ fn record_frames(mut commands: Commands, mut rec: ResMut<Recorder>, mut sim: Res
                 rec.active = Some(a);
                 rec.status = "recording".into();
                 if std::mem::take(&mut rec.play_on_start) && sim.error.is_none() {
-                    sim.playing = true;
+                    play.playing = true;
                 }
             }
             Err(e) => {

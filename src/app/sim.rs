@@ -42,6 +42,7 @@ use std::time::{Duration, Instant};
 
 use bevy::prelude::*;
 
+use super::rates::Rates;
 use super::sandbox::{Before, Sandbox, Tool};
 use crate::engine::{Engine, SolverKind};
 use crate::scene::{LoadedScene, Scene, SceneError, overrides};
@@ -88,19 +89,38 @@ impl Run {
     }
 }
 
-/// The simulations, the playback state and the measured rates.
-#[derive(Resource)]
-pub struct Simulation {
-    pub runs: Vec<Run>,
+/// Whether the runs play, and how fast: what the play controls set (the panel's buttons,
+/// Space, S and R, `repose gui --play`, a pour, the Record button). The simulation stops it
+/// when a run reaches the scene's end time or fails ([`Simulation::tick`]).
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct Playback {
     pub playing: bool,
     /// Simulated seconds per real second.
     pub speed: f64,
-    /// Wall-clock budget for stepping in one fixed tick.
+}
+
+impl Default for Playback {
+    fn default() -> Self {
+        Playback {
+            playing: false,
+            speed: 1.0,
+        }
+    }
+}
+
+/// The runs on screen, their stepping (inline or on the stepping thread) and what edits
+/// them: the sandbox's strokes and pours, the live parameters, loads and resets.
+#[derive(Resource)]
+pub struct Simulation {
+    pub runs: Vec<Run>,
+    /// Wall-clock budget for stepping in one fixed tick (inline mode).
     pub budget: Duration,
-    /// Solver steps per real second over the last second.
-    pub steps_per_s: f64,
-    /// Simulated time per real time over the last second.
-    pub real_time_factor: f64,
+    /// A run reached the end time or failed since the last tick: the tick stops the
+    /// [`Playback`].
+    halt: bool,
+    /// Solver steps taken and simulated seconds advanced since [`Self::take_progress`]
+    /// last took them (for `super::rates`).
+    progress: (u64, f64),
     /// The last error (a scene that failed to load, a run that failed).
     pub error: Option<String>,
     /// Step on a background thread while playing (the GUI); otherwise inline (tests).
@@ -118,7 +138,6 @@ pub struct Simulation {
     changed: Changed,
     /// The stepping thread, while playing in background mode.
     worker: Option<Worker>,
-    window: (Instant, u64, f64),
 }
 
 /// The stepping thread of the GUI, which owns a copy of the runs while it plays.
@@ -324,12 +343,10 @@ impl Default for Simulation {
     fn default() -> Self {
         Simulation {
             runs: Vec::new(),
-            playing: false,
-            speed: 1.0,
             budget: Duration::from_millis(12),
+            halt: false,
+            progress: (0, 0.0),
             changed: Changed::default(),
-            steps_per_s: 0.0,
-            real_time_factor: 0.0,
             error: None,
             background: false,
             sandbox: Sandbox::default(),
@@ -337,7 +354,6 @@ impl Default for Simulation {
             running_on: Vec::new(),
             solver_note: None,
             worker: None,
-            window: (Instant::now(), 0, 0.0),
         }
     }
 }
@@ -411,7 +427,7 @@ impl Simulation {
         let mut cpu: Vec<Engine> = self.runs.iter().map(|_| Engine::Cpu).collect();
         self.running_on = cpu.iter().map(Engine::describe).collect();
         let (steps, error) = advance(&mut self.runs, &mut cpu, target, deadline);
-        self.window.1 += steps;
+        self.progress.0 += steps;
         if let Some(e) = error {
             self.fail(e);
         }
@@ -434,8 +450,8 @@ impl Simulation {
         self.runs = snap.runs;
         self.running_on = snap.engines;
         self.solver_note = (!snap.notes.is_empty()).then(|| snap.notes.join("; "));
-        self.window.1 += snap.steps;
-        self.window.2 += self.time() - t_shown;
+        self.progress.0 += snap.steps;
+        self.progress.1 += self.time() - t_shown;
         if let Some(e) = snap.error {
             self.fail(e);
         }
@@ -444,13 +460,18 @@ impl Simulation {
             && r.loaded.scene.t_end > t_shown
             && self.time() >= r.loaded.scene.t_end
         {
-            self.playing = false;
+            self.halt = true;
         }
     }
 
     fn fail(&mut self, msg: String) {
         self.error = Some(msg);
-        self.playing = false;
+        self.halt = true;
+    }
+
+    /// The solver steps taken and the simulated seconds advanced since the last call.
+    pub fn take_progress(&mut self) -> (u64, f64) {
+        std::mem::take(&mut self.progress)
     }
 
     fn record(&mut self) {
@@ -464,10 +485,14 @@ impl Simulation {
         self.changed.state = true;
     }
 
-    /// One fixed tick of `real_dt` seconds: advances by `speed × real_dt` when playing.
+    /// One fixed tick of `real_dt` seconds: advances by `speed × real_dt` when `play` plays.
     /// In background mode the tick only starts or stops the stepping thread, shows the
-    /// snapshot it sent, if any, and asks for the next one.
-    pub fn tick(&mut self, real_dt: f64) {
+    /// snapshot it sent, if any, and asks for the next one. Stops `play` where a run
+    /// reached the end time or failed, in this tick or since the last.
+    pub fn tick(&mut self, play: &mut Playback, real_dt: f64) {
+        if std::mem::take(&mut self.halt) {
+            play.playing = false;
+        }
         let end = self.runs.first().map_or(f64::INFINITY, |r| {
             let end = r.loaded.scene.t_end;
             if end > r.solver.time() {
@@ -477,34 +502,31 @@ impl Simulation {
             }
         });
         if self.background {
-            self.tick_background(end);
-        } else if self.playing && !self.runs.is_empty() {
+            self.tick_background(play, end);
+        } else if play.playing && !self.runs.is_empty() {
             let t0 = self.time();
             self.advance_runs(
-                (t0 + self.speed * real_dt).min(end),
+                (t0 + play.speed * real_dt).min(end),
                 Instant::now() + self.budget,
             );
-            self.window.2 += self.time() - t0;
+            self.progress.1 += self.time() - t0;
             if self.time() >= end {
-                self.playing = false;
+                self.halt = true;
             }
         }
-        let elapsed = self.window.0.elapsed().as_secs_f64();
-        if elapsed >= 1.0 {
-            self.steps_per_s = self.window.1 as f64 / elapsed;
-            self.real_time_factor = self.window.2 / elapsed;
-            self.window = (Instant::now(), 0, 0.0);
+        if std::mem::take(&mut self.halt) {
+            play.playing = false;
         }
     }
 
-    fn tick_background(&mut self, end: f64) {
-        if !self.playing || self.runs.is_empty() {
+    fn tick_background(&mut self, play: &Playback, end: f64) {
+        if !play.playing || self.runs.is_empty() {
             self.settle();
             return;
         }
         let Some(w) = &mut self.worker else {
             let runs = self.runs.clone();
-            self.worker = Some(Worker::start(runs, self.speed, end, self.solver));
+            self.worker = Some(Worker::start(runs, play.speed, end, self.solver));
             if let Some(w) = &self.worker {
                 w.shared.want.store(true, Ordering::Relaxed);
             }
@@ -512,7 +534,7 @@ impl Simulation {
         };
         w.shared
             .speed
-            .store(self.speed.to_bits(), Ordering::Relaxed);
+            .store(play.speed.to_bits(), Ordering::Relaxed);
         let received = match w.snapshots.lock() {
             Ok(rx) => rx.try_recv(),
             Err(_) => Err(mpsc::TryRecvError::Disconnected),
@@ -530,7 +552,7 @@ impl Simulation {
             Err(mpsc::TryRecvError::Disconnected) => {
                 // The thread ended (end time or error): its last runs come with the join.
                 self.settle();
-                self.playing = false;
+                self.halt = true;
             }
         }
     }
@@ -588,8 +610,8 @@ impl Simulation {
     }
 
     /// Starts pouring at model point `at` (X, Y) in every run, at the sandbox's rate and
-    /// radius, from now until [`Self::stop_pour`]; starts playing (time must pass to pour).
-    pub fn start_pour(&mut self, at: (f64, f64)) {
+    /// radius, from now until [`Self::stop_pour`]; and `play` (time must pass to pour).
+    pub fn start_pour(&mut self, play: &mut Playback, at: (f64, f64)) {
         self.settle();
         let t = self.time();
         let (rate, radius) = (self.sandbox.pour_rate, self.sandbox.pour_radius);
@@ -606,7 +628,7 @@ impl Simulation {
             });
         }
         self.sandbox.pouring = true;
-        self.playing = true;
+        play.playing = true;
     }
 
     /// Stops the live pours (the scene's own sources go on as declared).
@@ -791,10 +813,12 @@ pub struct SimulationPlugin;
 impl Plugin for SimulationPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<Simulation>()
+            .init_resource::<Playback>()
+            .init_resource::<Rates>()
             .init_resource::<Shown>()
             .init_resource::<ShownRuns>()
             .add_systems(Startup, catch_up_slow_frames)
-            .add_systems(FixedUpdate, step_simulation)
+            .add_systems(FixedUpdate, (step_simulation, measure_rates).chain())
             .add_systems(Update, announce_changes.in_set(Announce));
     }
 }
@@ -825,6 +849,16 @@ fn catch_up_slow_frames(mut time: ResMut<Time<Virtual>>) {
     time.set_max_delta(Duration::from_secs(2));
 }
 
-fn step_simulation(time: Res<Time<Fixed>>, mut sim: ResMut<Simulation>) {
-    sim.tick(time.delta_secs_f64());
+fn step_simulation(
+    time: Res<Time<Fixed>>,
+    mut sim: ResMut<Simulation>,
+    mut play: ResMut<Playback>,
+) {
+    sim.tick(&mut play, time.delta_secs_f64());
+}
+
+/// After each fixed tick's stepping: what the simulation did, into the rates.
+fn measure_rates(mut sim: ResMut<Simulation>, mut rates: ResMut<Rates>) {
+    let progress = sim.bypass_change_detection().take_progress();
+    rates.add(progress);
 }

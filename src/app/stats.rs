@@ -5,6 +5,7 @@
 
 use bevy::prelude::*;
 
+use super::rates::Rates;
 use super::record::Recorder;
 use super::sim::Simulation;
 
@@ -45,6 +46,7 @@ impl Plugin for StatsPlugin {
 fn log_stats(
     mut log: ResMut<StatsLog>,
     sim: Res<Simulation>,
+    rates: Res<Rates>,
     recorder: Option<ResMut<Recorder>>,
     mut exit: MessageWriter<AppExit>,
 ) {
@@ -56,8 +58,8 @@ fn log_stats(
                 "{:.2},{:.4},{:.3},{:.0},{:.1}",
                 log.start.elapsed().as_secs_f64(),
                 sim.time(),
-                sim.real_time_factor,
-                sim.steps_per_s,
+                rates.real_time_factor,
+                rates.steps_per_s,
                 elapsed * 1e3 / log.window.1 as f64
             );
         }

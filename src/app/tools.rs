@@ -15,7 +15,7 @@ use bevy_egui::input::EguiWantsInput;
 
 use super::camera::MainCamera;
 use super::sandbox::{self, Tool};
-use super::sim::{Announce, Shown, Simulation};
+use super::sim::{Announce, Playback, Shown, Simulation};
 use super::view::run_offset;
 
 /// The mouse and keys of the sandbox's tools.
@@ -113,6 +113,7 @@ fn tool_input(
     cameras: Query<(&Camera, &GlobalTransform), With<MainCamera>>,
     time: Res<Time<Real>>,
     mut sim: ResMut<Simulation>,
+    mut play: ResMut<Playback>,
 ) {
     let over_panels = egui.as_ref().is_some_and(|e| e.wants_any_pointer_input());
     let typing = egui.as_ref().is_some_and(|e| e.wants_any_keyboard_input());
@@ -151,10 +152,10 @@ fn tool_input(
                     (s.centre.0 - at.0).hypot(s.centre.1 - at.1) > sim.sandbox.pour_radius
                 });
             if first || !sim.sandbox.pouring {
-                sim.start_pour(at);
+                sim.start_pour(&mut play, at);
             } else if moved {
                 sim.stop_pour();
-                sim.start_pour(at);
+                sim.start_pour(&mut play, at);
             }
         }
         Tool::Raise | Tool::Lower | Tool::Remove => {

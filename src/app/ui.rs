@@ -20,8 +20,9 @@ use super::camera::MainCamera;
 use super::colormap::{self, Map};
 use super::controls::{Controls, PendingRequests, Requests};
 use super::meshes::{self, Field, Range, auto_range, threshold_counts};
+use super::rates::Rates;
 use super::record::{Recorder, record_ui};
-use super::sim::Simulation;
+use super::sim::{Playback, Simulation};
 use super::view::CaptureTarget;
 use crate::engine::SolverKind;
 use crate::physics::correction::Correction;
@@ -117,6 +118,7 @@ pub fn ui_system(
     mut contexts: EguiContexts,
     mut camera: Query<&mut Camera, With<MainCamera>>,
     mut sim: ResMut<Simulation>,
+    (mut play, rates): (ResMut<Playback>, Res<Rates>),
     mut shown_controls: ResMut<Controls>,
     mut pending: ResMut<PendingRequests>,
     mut frame: ResMut<FrameTime>,
@@ -152,7 +154,7 @@ pub fn ui_system(
                 super::tools::lesson_ui(ui, &sim);
                 ui.collapsing("Scene", |ui| scene_ui(ui, &mut controls, &sim, requests));
                 ui.separator();
-                playback_ui(ui, &mut sim, frame.ms);
+                playback_ui(ui, &mut sim, &mut play, &rates, frame.ms);
                 ui.separator();
                 egui::CollapsingHeader::new("Model and friction")
                     .default_open(true)
@@ -382,23 +384,33 @@ pub fn friction_ui(ui: &mut egui::Ui, f: &mut Friction) -> bool {
 }
 
 /// Play, pause, step, reset and speed, with the measured rates.
-pub fn playback_ui(ui: &mut egui::Ui, sim: &mut Simulation, frame_ms: f64) {
+pub fn playback_ui(
+    ui: &mut egui::Ui,
+    sim: &mut Simulation,
+    play: &mut Playback,
+    rates: &Rates,
+    frame_ms: f64,
+) {
     ui.horizontal(|ui| {
-        let label = if sim.playing { "⏸ Pause" } else { "▶ Play" };
+        let label = if play.playing {
+            "⏸ Pause"
+        } else {
+            "▶ Play"
+        };
         if ui.button(label).clicked() {
-            sim.playing = !sim.playing;
+            play.playing = !play.playing;
         }
         if ui.button("Step").clicked() {
-            sim.playing = false;
+            play.playing = false;
             sim.single_step();
         }
         if ui.button("Reset").clicked() {
-            sim.playing = false;
+            play.playing = false;
             sim.reset();
         }
     });
     ui.add(
-        egui::Slider::new(&mut sim.speed, 0.01..=10.0)
+        egui::Slider::new(&mut play.speed, 0.01..=10.0)
             .logarithmic(true)
             .text("speed [sim s / s]"),
     );
@@ -410,10 +422,10 @@ pub fn playback_ui(ui: &mut egui::Ui, sim: &mut Simulation, frame_ms: f64) {
         ui.label(format!("{:.3e} s", sim.last_dt()));
         ui.end_row();
         ui.label("steps per second");
-        ui.label(format!("{:.0}", sim.steps_per_s));
+        ui.label(format!("{:.0}", rates.steps_per_s));
         ui.end_row();
         ui.label("real-time factor");
-        ui.label(format!("{:.3}", sim.real_time_factor));
+        ui.label(format!("{:.3}", rates.real_time_factor));
         ui.end_row();
         ui.label("frame time");
         ui.label(format!("{frame_ms:.1} ms"));

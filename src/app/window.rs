@@ -11,7 +11,7 @@ use bevy_egui::EguiPlugin;
 use super::ReposePlugin;
 use super::controls::Controls;
 use super::record::Recorder;
-use super::sim::Simulation;
+use super::sim::{Playback, Simulation};
 use super::stats::StatsPlugin;
 use crate::engine::{Engine, SolverKind};
 
@@ -67,7 +67,10 @@ pub fn run_gui(scene: &Path, opts: GuiOptions) -> ExitCode {
         eprintln!("error: {e}");
     }
     // With --record, playing starts with the recording (after the window's first frames).
-    sim.playing = opts.play && opts.record.is_none() && sim.error.is_none();
+    let play = Playback {
+        playing: opts.play && opts.record.is_none() && sim.error.is_none(),
+        ..Playback::default()
+    };
     let mut app = App::new();
     app.add_plugins(DefaultPlugins.set(WindowPlugin {
         primary_window: Some(Window {
@@ -80,6 +83,7 @@ pub fn run_gui(scene: &Path, opts: GuiOptions) -> ExitCode {
     .add_plugins(EguiPlugin::default())
     .insert_resource(ClearColor(Color::srgb(0.93, 0.94, 0.96)))
     .insert_resource(sim)
+    .insert_resource(play)
     .insert_resource(controls)
     .add_plugins(ReposePlugin);
     if let Some(path) = opts.record {
