@@ -390,6 +390,11 @@ pub fn bounds(s: &Solver) -> ([f32; 3], [f32; 3]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The surface mesh of `field` over [0, `hi`], wet above `wet`, at the largest size.
+    fn mesh(s: &Solver, field: Field, hi: f64, wet: f64) -> MeshData {
+        surface_mesh(s, field, Range { lo: 0.0, hi }, wet, MAX_VERTS_PER_SIDE)
+    }
     use crate::scene::LoadedScene;
 
     fn solver(domain: &str) -> Solver {
@@ -412,13 +417,7 @@ mod tests {
         let bed = bed_mesh(&s, MAX_VERTS_PER_SIDE);
         assert_eq!(bed.positions.len(), 50 * 20);
         assert_eq!(bed.indices.len(), 49 * 19 * 6);
-        let surf = surface_mesh(
-            &s,
-            Field::Thickness,
-            Range { lo: 0.0, hi: 1.0 },
-            1e-6,
-            MAX_VERTS_PER_SIDE,
-        );
+        let surf = mesh(&s, Field::Thickness, 1.0, 1e-6);
         assert_eq!(surf.positions.len(), 1000);
         // Only quads touching the pile (radius 1, cells of 0.2) are drawn.
         let quads = surf.indices.len() / 6;
@@ -467,13 +466,7 @@ mod tests {
         let p = bed.positions[50];
         assert!((p[0] - 5.05).abs() < 1e-5 && (p[1] - 5.05 * t.tan()).abs() < 1e-5);
         // Its surface point lies H along the normal.
-        let surf = surface_mesh(
-            &s,
-            Field::Thickness,
-            Range { lo: 0.0, hi: 1.0 },
-            0.0,
-            MAX_VERTS_PER_SIDE,
-        );
+        let surf = mesh(&s, Field::Thickness, 1.0, 0.0);
         // The strip's two rows and the side wall (bed row and surface row).
         assert_eq!(surf.positions.len(), 400);
         assert_eq!(surf.colors.len(), 400);
@@ -504,13 +497,7 @@ mod tests {
             colormap::to_linear(colormap::color(Map::Sequential, 1.0))
         );
         // J near the top is close to 1: near the neutral middle of the diverging map.
-        let m = surface_mesh(
-            &s,
-            Field::Jacobian,
-            Range { lo: 0.0, hi: 2.0 },
-            1e-6,
-            MAX_VERTS_PER_SIDE,
-        );
+        let m = mesh(&s, Field::Jacobian, 2.0, 1e-6);
         assert!((s.jacobian[k] - 1.0).abs() < 0.1, "{}", s.jacobian[k]);
         let t = (s.jacobian[k] / 2.0) as f32;
         assert_eq!(

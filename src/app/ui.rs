@@ -324,11 +324,7 @@ pub fn friction_ui(ui: &mut egui::Ui, f: &mut Friction) -> bool {
     }
     match f {
         Friction::Coulomb { delta0 } => {
-            ui.add(
-                egui::Slider::new(delta0, 0.0..=89.0)
-                    .text("δ0 [°]")
-                    .max_decimals(2),
-            );
+            angle_slider(ui, delta0, 89.0, "δ0");
         }
         Friction::Pouliquen(p) => {
             let PouliquenParameters {
@@ -339,21 +335,9 @@ pub fn friction_ui(ui: &mut egui::Ui, f: &mut Friction) -> bool {
                 delta2,
                 delta3,
             } = p;
-            ui.add(
-                egui::Slider::new(delta1, 0.0..=60.0)
-                    .text("δ1 [°]")
-                    .max_decimals(2),
-            );
-            ui.add(
-                egui::Slider::new(delta2, 0.0..=60.0)
-                    .text("δ2 [°]")
-                    .max_decimals(2),
-            );
-            ui.add(
-                egui::Slider::new(delta3, 0.0..=60.0)
-                    .text("δ3 [°]")
-                    .max_decimals(2),
-            );
+            angle_slider(ui, delta1, 60.0, "δ1");
+            angle_slider(ui, delta2, 60.0, "δ2");
+            angle_slider(ui, delta3, 60.0, "δ3");
             ui.add(
                 egui::Slider::new(beta, 0.01..=1.0)
                     .text("β")
@@ -381,6 +365,15 @@ pub fn friction_ui(ui: &mut egui::Ui, f: &mut Friction) -> bool {
         }
     }
     *f != before
+}
+
+/// A friction angle in degrees, from 0 to `max`, to two decimals.
+fn angle_slider(ui: &mut egui::Ui, degrees: &mut f64, max: f64, name: &str) {
+    ui.add(
+        egui::Slider::new(degrees, 0.0..=max)
+            .text(format!("{name} [°]"))
+            .max_decimals(2),
+    );
 }
 
 /// Play, pause, step, reset and speed, with the measured rates.

@@ -22,11 +22,7 @@ const PIXEL_IS_POINT: u16 = 2;
 /// Reads a GeoTIFF raster; errors name the file and what is missing or unsupported.
 pub fn load(path: &Path) -> Result<Raster, RasterError> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| RasterError {
-        file: file.clone(),
-        line: 0,
-        message: format!("cannot read the raster: {e}"),
-    })?;
+    let bytes = std::fs::read(path).map_err(|e| RasterError::unread(&file, &e))?;
     parse(&bytes, &file)
 }
 

@@ -47,6 +47,17 @@ impl fmt::Display for RasterError {
 
 impl std::error::Error for RasterError {}
 
+impl RasterError {
+    /// The file `file` could not be read at all.
+    pub(super) fn unread(file: &str, e: &std::io::Error) -> RasterError {
+        RasterError {
+            file: file.into(),
+            line: 0,
+            message: format!("cannot read the raster: {e}"),
+        }
+    }
+}
+
 impl Raster {
     /// Reads a raster file: ESRI ASCII, or GeoTIFF for `.tif`/`.tiff` ([`super::geotiff`]).
     pub fn load(path: &Path) -> Result<Raster, RasterError> {
@@ -58,11 +69,7 @@ impl Raster {
             return super::geotiff::load(path);
         }
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| RasterError {
-            file: file.clone(),
-            line: 0,
-            message: format!("cannot read the raster: {e}"),
-        })?;
+        let text = std::fs::read_to_string(path).map_err(|e| RasterError::unread(&file, &e))?;
         let mut r = Self::parse(&text, &file)?;
         // A `.prj` beside the grid (GDAL's and ArcGIS's convention) gives its CRS.
         if let Ok(prj) = std::fs::read_to_string(path.with_extension("prj")) {

@@ -17,42 +17,30 @@
 //! Other codes have no `.prj` (said where the outputs are written); their GeoTIFFs still
 //! carry the code.
 
-/// A geodetic datum as ESRI's WKT names it.
+/// A geodetic datum as ESRI's WKT names it: `GCS_` and `D_` before its name.
 struct Datum {
-    /// `GCS_…`.
-    gcs: &'static str,
-    /// `D_…`.
-    datum: &'static str,
+    name: &'static str,
     /// Spheroid name, semi-major axis (m), inverse flattening.
     spheroid: (&'static str, &'static str, &'static str),
 }
 
-const WGS84: Datum = Datum {
-    gcs: "GCS_WGS_1984",
-    datum: "D_WGS_1984",
-    spheroid: ("WGS_1984", "6378137.0", "298.257223563"),
-};
-const ETRS89: Datum = Datum {
-    gcs: "GCS_ETRS_1989",
-    datum: "D_ETRS_1989",
-    spheroid: ("GRS_1980", "6378137.0", "298.257222101"),
-};
-const NAD83: Datum = Datum {
-    gcs: "GCS_North_American_1983",
-    datum: "D_North_American_1983",
-    spheroid: ("GRS_1980", "6378137.0", "298.257222101"),
-};
-const CH1903_PLUS: Datum = Datum {
-    gcs: "GCS_CH1903+",
-    datum: "D_CH1903+",
-    spheroid: ("Bessel_1841", "6377397.155", "299.1528128"),
-};
+const fn datum(name: &'static str, spheroid: (&'static str, &'static str, &'static str)) -> Datum {
+    Datum { name, spheroid }
+}
+
+const WGS84: Datum = datum("WGS_1984", ("WGS_1984", "6378137.0", "298.257223563"));
+const ETRS89: Datum = datum("ETRS_1989", ("GRS_1980", "6378137.0", "298.257222101"));
+const NAD83: Datum = datum(
+    "North_American_1983",
+    ("GRS_1980", "6378137.0", "298.257222101"),
+);
+const CH1903_PLUS: Datum = datum("CH1903+", ("Bessel_1841", "6377397.155", "299.1528128"));
 
 fn geogcs(d: &Datum) -> String {
     format!(
-        "GEOGCS[\"{}\",DATUM[\"{}\",SPHEROID[\"{}\",{},{}]],PRIMEM[\"Greenwich\",0.0],\
+        "GEOGCS[\"GCS_{}\",DATUM[\"D_{}\",SPHEROID[\"{}\",{},{}]],PRIMEM[\"Greenwich\",0.0],\
          UNIT[\"Degree\",0.0174532925199433]]",
-        d.gcs, d.datum, d.spheroid.0, d.spheroid.1, d.spheroid.2
+        d.name, d.name, d.spheroid.0, d.spheroid.1, d.spheroid.2
     )
 }
 

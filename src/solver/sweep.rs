@@ -721,6 +721,16 @@ mod tests {
     use super::*;
 
     /// A row type that only says where it is: `rows[slot(r)]` holds `r`.
+    /// The (row, padded index) that `s` reads `n` steps along the normal, `t` across.
+    fn cell<const ALONG_X: bool>(
+        s: &Stencil<'_, isize, ALONG_X>,
+        n: isize,
+        t: isize,
+    ) -> (isize, usize) {
+        let (r, p) = s.at(n, t);
+        (*r, p)
+    }
+
     fn ring() -> [isize; RING] {
         let mut rows = [0; RING];
         for r in -2..3 {
@@ -743,10 +753,7 @@ mod tests {
         };
         let near = x.near(&rows);
         let s = x.stencil(&near, 4);
-        let at = |n, t| {
-            let (r, p) = s.at(n, t);
-            (*r, p)
-        };
+        let at = |n, t| cell(&s, n, t);
         // X face 4 lies between columns 3 and 4: padded 5 and 6.
         assert_eq!(
             [at(0, 0), at(1, 0), at(-1, 0), at(2, 0)],
@@ -770,10 +777,7 @@ mod tests {
         };
         let near = y.near(&rows);
         let s = y.stencil(&near, 4);
-        let at = |n, t| {
-            let (r, p) = s.at(n, t);
-            (*r, p)
-        };
+        let at = |n, t| cell(&s, n, t);
         // Y face (0, 4) lies between rows −1 and 0 in column 4: padded 6.
         assert_eq!(
             [at(0, 0), at(1, 0), at(-1, 0), at(2, 0)],

@@ -37,6 +37,17 @@ fn tree(li: u32) {
     }
 }
 
+// The workgroup's largest wave speed and speed and its mass, from each thread's own (every
+// thread of the group calls it: it holds barriers).
+fn reduced(li: u32, wave: f32, speed: f32, mass: f32) -> vec4<f32> {
+    s_wave[li] = wave;
+    s_speed[li] = speed;
+    s_mass[li] = mass;
+    workgroupBarrier();
+    tree(li);
+    return vec4<f32>(s_wave[0], s_speed[0], s_mass[0], 0.0);
+}
+
 @compute @workgroup_size(256)
 fn cells(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) li: u32) {
     let g = wid.y * p.groups_x + wid.x;
@@ -61,13 +72,9 @@ fn cells(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index)
             speed = sqrt(u * u + v * v);
         }
     }
-    s_wave[li] = wave;
-    s_speed[li] = speed;
-    s_mass[li] = mass;
-    workgroupBarrier();
-    tree(li);
+    let r = reduced(li, wave, speed, mass);
     if (li == 0u) {
-        partial[g] = vec4<f32>(s_wave[0], s_speed[0], s_mass[0], 0.0);
+        partial[g] = r;
     }
 }
 
@@ -89,12 +96,8 @@ fn partials(@builtin(local_invocation_index) li: u32) {
         comp = (t - sum) - y;
         sum = t;
     }
-    s_wave[li] = wave;
-    s_speed[li] = speed;
-    s_mass[li] = sum;
-    workgroupBarrier();
-    tree(li);
+    let r = reduced(li, wave, speed, sum);
     if (li == 0u) {
-        partial_out[0] = vec4<f32>(s_wave[0], s_speed[0], s_mass[0], 0.0);
+        partial_out[0] = r;
     }
 }
