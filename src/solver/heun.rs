@@ -58,15 +58,16 @@ pub(crate) fn average<B: CellBound>(
 ) -> (f64, f64) {
     let nx = grid.nx;
     let two_d = grid.is_2d();
+    let cx = Context { grid, ph, model };
     if !two_d {
         return row_any(
-            grid,
-            ph,
-            model,
-            0,
-            [&mut state.h, &mut state.qx, &mut []],
-            [&stage2.h, &stage2.qx, &[], &stage1.qx, &[]],
-            moving,
+            cx,
+            Row {
+                j: 0,
+                out: [&mut state.h, &mut state.qx, &mut []],
+                stages: [&stage2.h, &stage2.qx, &[], &stage1.qx, &[]],
+                m: moving,
+            },
         );
     }
     (
@@ -87,54 +88,70 @@ pub(crate) fn average<B: CellBound>(
         .into_par_iter()
         .enumerate()
         .map(|(j, ((h, qx, qy), (h2, qx2, qy2, qx1, qy1), m))| {
-            row_any(grid, ph, model, j, [h, qx, qy], [h2, qx2, qy2, qx1, qy1], m)
+            let stages = [h2, qx2, qy2, qx1, qy1];
+            row_any(
+                cx,
+                Row {
+                    j,
+                    out: [h, qx, qy],
+                    stages,
+                    m,
+                },
+            )
         })
         .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
 }
 
-/// `row` with AVX2 when the CPU has it (bit-identical results).
-fn row_any<B: CellBound>(
-    grid: &Grid,
-    ph: &Physics,
-    model: &B,
+/// What the average of every row reads: the grid, the physics and the model's bound.
+struct Context<'a, B> {
+    grid: &'a Grid,
+    ph: &'a Physics,
+    model: &'a B,
+}
+
+impl<B> Clone for Context<'_, B> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<B> Copy for Context<'_, B> {}
+
+/// One row of the average: its index j, its H, qx, qy (the initial state, averaged in
+/// place), the stages' values and its moving flags.
+struct Row<'a> {
     j: usize,
-    out: [&mut [f64]; 3],
-    stages: Stages<'_>,
-    m: &mut [u8],
-) -> (f64, f64) {
+    out: [&'a mut [f64]; 3],
+    stages: Stages<'a>,
+    m: &'a mut [u8],
+}
+
+/// `row` with AVX2 when the CPU has it (bit-identical results).
+fn row_any<B: CellBound>(cx: Context<'_, B>, r: Row<'_>) -> (f64, f64) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { row_avx2(grid, ph, model, j, out, stages, m) };
+        return unsafe { row_avx2(cx, r) };
     }
-    row(grid, ph, model, j, out, stages, m)
+    row(cx, r)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn row_avx2<B: CellBound>(
-    grid: &Grid,
-    ph: &Physics,
-    model: &B,
-    j: usize,
-    out: [&mut [f64]; 3],
-    stages: Stages<'_>,
-    m: &mut [u8],
-) -> (f64, f64) {
-    row(grid, ph, model, j, out, stages, m)
+fn row_avx2<B: CellBound>(cx: Context<'_, B>, r: Row<'_>) -> (f64, f64) {
+    row(cx, r)
 }
 
 /// Heun's average of row `j` and its bound, in chunks whose bounds are reduced after each.
 #[inline(always)]
-fn row<B: CellBound>(
-    grid: &Grid,
-    ph: &Physics,
-    model: &B,
-    j: usize,
-    [h, qx, qy]: [&mut [f64]; 3],
-    [h2, qx2, qy2, qx1, qy1]: Stages<'_>,
-    m: &mut [u8],
-) -> (f64, f64) {
+fn row<B: CellBound>(cx: Context<'_, B>, r: Row<'_>) -> (f64, f64) {
+    let Context { grid, ph, model } = cx;
+    let Row {
+        j,
+        out: [h, qx, qy],
+        stages: [h2, qx2, qy2, qx1, qy1],
+        m,
+    } = r;
     const CHUNK: usize = 256;
     let nx = h.len();
     let two_d = !qy.is_empty();
@@ -159,26 +176,11 @@ fn row<B: CellBound>(
         };
         let (wa, ws) = (&mut wa[..n], &mut ws[..n]);
         let k0 = j * grid.nx + lo;
+        let (o, st, w) = ([h, qx, qy], [h2, qx2, qy2, qx1, qy1], [&mut *wa, &mut *ws]);
         if two_d {
-            model.average_chunk::<true>(
-                grid,
-                ph,
-                k0,
-                [h, qx, qy],
-                [h2, qx2, qy2, qx1, qy1],
-                m,
-                [&mut *wa, &mut *ws],
-            );
+            model.average_chunk::<true>(grid, ph, k0, o, st, m, w);
         } else {
-            model.average_chunk::<false>(
-                grid,
-                ph,
-                k0,
-                [h, qx, qy],
-                [h2, qx2, qy2, qx1, qy1],
-                m,
-                [&mut *wa, &mut *ws],
-            );
+            model.average_chunk::<false>(grid, ph, k0, o, st, m, w);
         }
         amax = amax.max(max_of(wa));
         smax = smax.max(max_of(ws));

@@ -81,6 +81,43 @@ pub(crate) struct RowOut<'a> {
 }
 
 impl<'a> RowOut<'a> {
+    /// The whole of a 1D stage's output as one row (qy empty).
+    pub(crate) fn whole_1d(out: Out<'a>) -> RowOut<'a> {
+        RowOut {
+            h: &mut out.state.h,
+            qx: &mut out.state.qx,
+            qy: &mut [],
+            j: out.j,
+            c: out.c,
+            moving: out.moving,
+        }
+    }
+
+    /// A 2D stage's output in pieces of `chunk` cells (whole rows), in parallel.
+    pub(crate) fn par_chunks(
+        out: Out<'a>,
+        chunk: usize,
+    ) -> impl IndexedParallelIterator<Item = RowOut<'a>> {
+        let s = out.state;
+        (
+            s.h.par_chunks_mut(chunk),
+            s.qx.par_chunks_mut(chunk),
+            s.qy.par_chunks_mut(chunk),
+            out.j.par_chunks_mut(chunk),
+            out.c.par_chunks_mut(chunk),
+            out.moving.par_chunks_mut(chunk),
+        )
+            .into_par_iter()
+            .map(|(h, qx, qy, j, c, moving)| RowOut {
+                h,
+                qx,
+                qy,
+                j,
+                c,
+                moving,
+            })
+    }
+
     /// The first `n` cells, and the rest.
     pub(crate) fn split(self, n: usize) -> (RowOut<'a>, RowOut<'a>) {
         let (h, h2) = self.h.split_at_mut(n);
@@ -150,46 +187,18 @@ pub(crate) fn sweep_bands<S: Default + Send>(
     band: impl Fn(bool, usize, RowOut, &mut S) -> Stats + Sync,
 ) -> Stats {
     let (nx, ny) = (grid.nx, grid.ny);
-    let s = out.state;
     if !grid.is_2d() {
         scratch.resize_with(1, Default::default);
-        let o = RowOut {
-            h: &mut s.h,
-            qx: &mut s.qx,
-            qy: &mut [],
-            j: out.j,
-            c: out.c,
-            moving: out.moving,
-        };
-        return band(false, 0, o, &mut scratch[0]);
+        return band(false, 0, RowOut::whole_1d(out), &mut scratch[0]);
     }
     let rows = ny
         .div_ceil(2 * rayon::current_num_threads())
         .max(MIN_BAND_ROWS);
     scratch.resize_with(ny.div_ceil(rows), Default::default);
-    let chunk = rows * nx;
-    (
-        s.h.par_chunks_mut(chunk),
-        s.qx.par_chunks_mut(chunk),
-        s.qy.par_chunks_mut(chunk),
-        out.j.par_chunks_mut(chunk),
-        out.c.par_chunks_mut(chunk),
-        out.moving.par_chunks_mut(chunk),
-        scratch.par_iter_mut(),
-    )
-        .into_par_iter()
+    RowOut::par_chunks(out, rows * nx)
+        .zip(scratch.par_iter_mut())
         .enumerate()
-        .map(|(b, (h, qx, qy, j, c, moving, sc))| {
-            let o = RowOut {
-                h,
-                qx,
-                qy,
-                j,
-                c,
-                moving,
-            };
-            band(true, b * rows, o, sc)
-        })
+        .map(|(b, (o, sc))| band(true, b * rows, o, sc))
         .reduce(Stats::default, Stats::merge)
 }
 

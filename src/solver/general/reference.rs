@@ -18,7 +18,7 @@ use crate::solver::flux::{Side, hydrostatic_hll, minmod};
 use crate::solver::grid::{Boundary, map};
 use crate::solver::hold::{self, Cone, FaceSlope, Wall};
 use crate::solver::stage::{Out, Stats};
-use crate::solver::sweep::{Span, rest_outside, wet_span};
+use crate::solver::sweep::{RowOut, Span, rest_outside, wet_span};
 
 /// What a face gives its cells, per unit horizontal area: [mass flux (L −, R +), normal
 /// momentum to L, to R, tangential flux (L −, R +), isotropic pressure to L, to R].
@@ -553,22 +553,22 @@ impl Kernel<'_> {
     /// Runs the stage over the whole grid; `xf`, `yf` are face buffers kept between stages.
     pub(crate) fn run(&self, out: Out<'_>, xf: &mut Vec<FaceOut>, yf: &mut Vec<FaceOut>) -> Stats {
         let (nx, ny) = (self.stage.grid.nx, self.stage.grid.ny);
-        let s = out.state;
         let active = self.active_cells();
         if !self.stage.grid.is_2d() {
             xf.resize(nx + 1, [0.0; 6]);
             let outflow = self.x_faces::<false>(0, active[0], xf);
+            let o = RowOut::whole_1d(out);
             let st = self.update_row::<false>(
                 0,
                 active[0],
                 xf,
                 &[],
-                &mut s.h,
-                &mut s.qx,
-                &mut [],
-                out.j,
-                out.c,
-                out.moving,
+                o.h,
+                o.qx,
+                o.qy,
+                o.j,
+                o.c,
+                o.moving,
             );
             return Stats {
                 outflow_rate: outflow,
@@ -587,20 +587,20 @@ impl Kernel<'_> {
             .sum();
         let yf: &[FaceOut] = yf;
         // The X faces of a row are computed next to its update, into a buffer per thread.
-        let st = (
-            s.h.par_chunks_mut(nx),
-            s.qx.par_chunks_mut(nx),
-            s.qy.par_chunks_mut(nx),
-            out.j.par_chunks_mut(nx),
-            out.c.par_chunks_mut(nx),
-            out.moving.par_chunks_mut(nx),
-        )
-            .into_par_iter()
+        let st = RowOut::par_chunks(out, nx)
             .enumerate()
             .map_init(
                 || vec![[0.0; 6]; nx + 1],
-                |xrow, (j, (h, qx, qy, jv, cv, mv))| {
+                |xrow, (j, o)| {
                     let x_out = self.x_faces::<true>(j, active[j], xrow);
+                    let RowOut {
+                        h,
+                        qx,
+                        qy,
+                        j: jv,
+                        c: cv,
+                        moving: mv,
+                    } = o;
                     let st = self.update_row::<true>(j, active[j], xrow, yf, h, qx, qy, jv, cv, mv);
                     Stats {
                         outflow_rate: st.outflow_rate + x_out,
