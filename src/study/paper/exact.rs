@@ -100,12 +100,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
     let mut v = Vec::new();
     let dam = DamBreak::default();
     v.push(said::DAM_BREAK.judged(|| {
-        let mut e = Vec::new();
-        for run in DAMS {
-            let c = read(dir, run)?.final_cells()?;
-            e.push(dam.l1(&c.x, &c.h, c.x[1] - c.x[0]));
-        }
-        let (p1, p2) = ((e[0] / e[1]).log2(), (e[1] / e[2]).log2());
+        let (e, (p1, p2)) = errors(dir, DAMS, |c| dam.l1(&c.x, &c.h, c.x[1] - c.x[0]))?;
         Ok((
             format!(
                 "L1 {:.4}, {:.4}, {:.4} on 260, 520, 1040 cells: orders {p1:.2}, {p2:.2}; second order {:.4} on 520",
@@ -133,12 +128,7 @@ fn judge(dir: &Path) -> Vec<Claim> {
     }
     let sim = Similarity::default();
     v.push(said::SIMILARITY.judged(|| {
-        let mut e = Vec::new();
-        for run in SIMILARITY {
-            let c = read(dir, run)?.final_cells()?;
-            e.push(sim.l1(&c.x, &c.h, c.x[1] - c.x[0]));
-        }
-        let (p1, p2) = ((e[0] / e[1]).log2(), (e[1] / e[2]).log2());
+        let (e, (p1, p2)) = errors(dir, SIMILARITY, |c| sim.l1(&c.x, &c.h, c.x[1] - c.x[0]))?;
         let (sc, g) = sim.centre_and_half_length(sim.t);
         Ok((
             format!(
@@ -152,6 +142,21 @@ fn judge(dir: &Path) -> Vec<Claim> {
         ))
     }));
     v
+}
+
+/// The error `l1` of each run's final cells, and the observed orders between the first three
+/// (grids refined by 2: log2 of successive ratios).
+fn errors(
+    dir: &Path,
+    runs: impl IntoIterator<Item = Run>,
+    l1: impl Fn(&Cells) -> f64,
+) -> Result<(Vec<f64>, (f64, f64)), String> {
+    let mut e = Vec::new();
+    for run in runs {
+        e.push(l1(&read(dir, run)?.final_cells()?));
+    }
+    let orders = ((e[0] / e[1]).log2(), (e[1] / e[2]).log2());
+    Ok((e, orders))
 }
 
 /// (s, value) along a profile: s = −X / cosθ, the distance down the plane.
