@@ -287,6 +287,37 @@ fn a_dry_domain_follows_the_clock_instead_of_jumping_to_the_end() {
     );
 }
 
+/// A step that fails stops the playback and says why, inline and on the stepping thread; the
+/// runs stay where they were.
+#[test]
+fn a_failing_step_stops_the_playback_and_says_why() {
+    for background in [false, true] {
+        let mut app = app(None);
+        {
+            let mut s = sim(&mut app);
+            s.background = background;
+            // No stable time step of this scene is a second long: the first step fails.
+            s.runs[0].solver.dt_floor = 1.0;
+        }
+        play(&mut app).playing = true;
+        for _ in 0..500 {
+            app.update();
+            if !play(&mut app).playing {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        assert!(
+            !play(&mut app).playing,
+            "background {background}: still playing"
+        );
+        let s = sim(&mut app);
+        let e = s.error.clone().unwrap_or_default();
+        assert!(e.contains("time step"), "background {background}: {e:?}");
+        assert_eq!(s.time(), 0.0, "background {background}");
+    }
+}
+
 /// Playing stops at the scene's end time, exactly there, in background mode too.
 #[test]
 fn background_playing_stops_exactly_at_the_end_time() {
