@@ -906,8 +906,8 @@ fn geotiff_grids_out_and_beds_in() {
         let a = Raster::load(&out.join(format!("{n}.asc"))).unwrap();
         let t = Raster::load(&out.join(format!("{n}.tif"))).unwrap();
         assert_eq!(
-            (a.values, a.x0, a.y0, a.dx, a.dy),
-            (t.values, t.x0, t.y0, t.dx, t.dy),
+            (&a.values, a.x0, a.y0, a.dx, a.dy),
+            (&t.values, t.x0, t.y0, t.dx, t.dy),
             "{n}"
         );
     }

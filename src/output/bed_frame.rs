@@ -72,6 +72,7 @@ fn bilinear(g: &Grid, values: &[f64], x: f64, y: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::esri::EsriGrid;
 
     /// A bed on a 30° plane raised by z0, sampled on a raster: a field linear in X comes
     /// back at each raster cell as its value at the X that eq. (5) gives for the cell's bed
@@ -89,14 +90,16 @@ mod tests {
         }
         let raster = Raster {
             file: "bed.asc".into(),
-            ncols,
-            nrows,
-            x0: 0.0,
-            y0: -0.6,
-            dx,
-            dy,
-            nodata: None,
-            values,
+            grid: EsriGrid {
+                ncols,
+                nrows,
+                x0: 0.0,
+                y0: -0.6,
+                dx,
+                dy,
+                nodata: None,
+                values,
+            },
             crs: None,
         };
         let g = Grid::plane((-1.0, 2.5), (-0.6, 0.6), 70, 3);

@@ -13,6 +13,7 @@ use tiff::encoder::{TiffEncoder, colortype::Gray64Float};
 use tiff::tags::Tag;
 
 use super::crs::{Crs, MODEL_TYPE_KEY};
+use super::esri::EsriGrid;
 use super::raster::{Raster, RasterError};
 
 /// GTRasterTypeGeoKey and its value for "pixel is point".
@@ -179,14 +180,16 @@ fn parse_unchecked(bytes: &[u8], file: &str) -> Result<Raster, RasterError> {
     }
     Ok(Raster {
         file: file.to_string(),
-        ncols,
-        nrows,
-        x0,
-        y0,
-        dx: sx,
-        dy: sy,
-        nodata,
-        values,
+        grid: EsriGrid {
+            ncols,
+            nrows,
+            x0,
+            y0,
+            dx: sx,
+            dy: sy,
+            nodata,
+            values,
+        },
         crs,
     })
 }

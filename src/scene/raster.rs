@@ -6,24 +6,26 @@
 use std::fmt;
 use std::path::Path;
 
-/// A raster read from a file.
+use super::esri::EsriGrid;
+
+/// A raster read from a file: its grid of values (`EsriGrid`, whatever the file's format:
+/// the size, the lower-left corner, the cell sizes, the values row-major from the southern
+/// row, `None` where there is no data), which it reads as its own fields (`r.ncols`,
+/// `r.values`), the file it came from and its CRS.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Raster {
     pub file: String,
-    pub ncols: usize,
-    pub nrows: usize,
-    /// Lower-left corner of the lower-left cell.
-    pub x0: f64,
-    pub y0: f64,
-    /// Cell sizes along x and y (equal for a `cellsize` grid).
-    pub dx: f64,
-    pub dy: f64,
-    pub nodata: Option<f64>,
-    /// Row-major from the *southern* row: value(i, j) = values[j * ncols + i], j = 0 at the
-    /// smallest y. No-data cells are `None`.
-    pub values: Vec<Option<f64>>,
+    pub grid: EsriGrid,
     /// Its CRS: a GeoTIFF's EPSG GeoKeys, or the `.prj` beside an ESRI grid (`scene::crs`).
     pub crs: Option<super::crs::Crs>,
+}
+
+impl std::ops::Deref for Raster {
+    type Target = EsriGrid;
+
+    fn deref(&self) -> &EsriGrid {
+        &self.grid
+    }
 }
 
 /// An error in a raster file.
@@ -86,16 +88,9 @@ impl Raster {
             message: e.message,
         })?;
         Ok(Raster {
-            crs: None,
             file: file.to_string(),
-            ncols: g.ncols,
-            nrows: g.nrows,
-            x0: g.x0,
-            y0: g.y0,
-            dx: g.dx,
-            dy: g.dy,
-            nodata: g.nodata,
-            values: g.values,
+            grid: g,
+            crs: None,
         })
     }
 
