@@ -45,6 +45,19 @@ fn play(app: &mut App) -> Mut<'_, Playback> {
     app.world_mut().resource_mut::<Playback>()
 }
 
+/// Plays, and updates (2 ms apart, for the stepping thread) until the playback stops, for at
+/// most 500 frames.
+fn play_until_it_stops(app: &mut App) {
+    play(app).playing = true;
+    for _ in 0..500 {
+        app.update();
+        if !play(app).playing {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
 fn updates(app: &mut App, n: usize) {
     for _ in 0..n {
         app.update();
@@ -299,14 +312,7 @@ fn a_failing_step_stops_the_playback_and_says_why() {
             // No stable time step of this scene is a second long: the first step fails.
             s.runs[0].solver.dt_floor = 1.0;
         }
-        play(&mut app).playing = true;
-        for _ in 0..500 {
-            app.update();
-            if !play(&mut app).playing {
-                break;
-            }
-            std::thread::sleep(Duration::from_millis(2));
-        }
+        play_until_it_stops(&mut app);
         assert!(
             !play(&mut app).playing,
             "background {background}: still playing"
@@ -324,14 +330,7 @@ fn background_playing_stops_exactly_at_the_end_time() {
     let sim0 = Simulation::new(load("teaching-rear-threshold.ron", &["t_end=0.04"]), None);
     let mut app = app_with(sim0.unwrap(), 50);
     sim(&mut app).background = true;
-    play(&mut app).playing = true;
-    for _ in 0..500 {
-        app.update();
-        if !play(&mut app).playing {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(2));
-    }
+    play_until_it_stops(&mut app);
     assert!(
         !play(&mut app).playing,
         "still playing at t = {}",

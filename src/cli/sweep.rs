@@ -50,6 +50,7 @@ pub struct SweepOptions {
     pub quiet: bool,
     /// The solver: cpu (the f64 reference, default) or gpu (the RPθ scheme in f32 on
     /// the Vulkan GPU; where it cannot run the scene, a message and the CPU).
+    // With the GPU, one run at a time unless --jobs says otherwise (`sweep`).
     #[arg(long, value_name = "cpu|gpu", default_value = "cpu")]
     pub solver: SolverKind,
 }

@@ -109,6 +109,7 @@ struct Context<'a, B> {
     model: &'a B,
 }
 
+// By hand: a derive would ask `B: Copy` of the model, which only the references need.
 impl<B> Clone for Context<'_, B> {
     fn clone(&self) -> Self {
         *self
