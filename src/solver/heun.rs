@@ -24,25 +24,26 @@ use super::state::State;
 /// A model's part of Heun's average: the average of a chunk of a row with the model's
 /// wave-speed bound, through [`average_cells`].
 pub(crate) trait CellBound: Sync {
-    /// Averages `n` cells of a row from linear index `k0` (`out = (out + stage2)/2`, cells
-    /// at rest after both stages at rest), sets their moving flags `m`, and writes their
-    /// wave bound and speed (0 when dry) to `w`.
-    #[allow(clippy::too_many_arguments)]
-    fn average_chunk<const TWO_D: bool>(
-        &self,
-        grid: &Grid,
-        ph: &Physics,
-        k0: usize,
-        out: [&mut [f64]; 3],
-        stages: Stages<'_>,
-        m: &mut [u8],
-        w: [&mut [f64]; 2],
-    );
+    /// Averages the cells of `chunk` (`out = (out + stage2)/2`, cells at rest after both
+    /// stages at rest), sets their moving flags, and writes their wave bound and speed (0
+    /// when dry).
+    fn average_chunk<const TWO_D: bool>(&self, grid: &Grid, ph: &Physics, chunk: Chunk<'_>);
 }
 
 /// What the average reads of the two stages: H, qx, qy of the second, qx, qy of the first
 /// (qy empty in 1D).
 pub(crate) type Stages<'a> = [&'a [f64]; 5];
+
+/// A piece of a row that a model averages: its first cell's linear index `k0`, the initial
+/// state's H, qx, qy (`out`, averaged in place), the stages' values, the moving flags `m`
+/// and, per cell, the wave bound and speed `w` the average writes.
+pub(crate) struct Chunk<'a> {
+    pub k0: usize,
+    pub out: [&'a mut [f64]; 3],
+    pub stages: Stages<'a>,
+    pub m: &'a mut [u8],
+    pub w: [&'a mut [f64]; 2],
+}
 
 /// Heun's average `state = (state + stage2) / 2` (cells that friction held at both stages at
 /// rest, module docs), with the moving flags and the wave-speed bound of the result (rows in
@@ -71,23 +72,15 @@ pub(crate) fn average<B: CellBound>(
         );
     }
     (
-        (
-            state.h.par_chunks_mut(nx),
-            state.qx.par_chunks_mut(nx),
-            state.qy.par_chunks_mut(nx),
-        ),
-        (
-            stage2.h.par_chunks(nx),
-            stage2.qx.par_chunks(nx),
-            stage2.qy.par_chunks(nx),
-            stage1.qx.par_chunks(nx),
-            stage1.qy.par_chunks(nx),
-        ),
+        state.par_rows_mut(nx),
+        stage2.par_rows(nx),
+        stage1.qx.par_chunks(nx),
+        stage1.qy.par_chunks(nx),
         moving.par_chunks_mut(nx),
     )
         .into_par_iter()
         .enumerate()
-        .map(|(j, ((h, qx, qy), (h2, qx2, qy2, qx1, qy1), m))| {
+        .map(|(j, ((h, qx, qy), (h2, qx2, qy2), qx1, qy1, m))| {
             let stages = [h2, qx2, qy2, qx1, qy1];
             row_any(
                 cx,
@@ -176,12 +169,17 @@ fn row<B: CellBound>(cx: Context<'_, B>, r: Row<'_>) -> (f64, f64) {
             (&mut [][..], &[][..], &[][..])
         };
         let (wa, ws) = (&mut wa[..n], &mut ws[..n]);
-        let k0 = j * grid.nx + lo;
-        let (o, st, w) = ([h, qx, qy], [h2, qx2, qy2, qx1, qy1], [&mut *wa, &mut *ws]);
+        let chunk = Chunk {
+            k0: j * grid.nx + lo,
+            out: [h, qx, qy],
+            stages: [h2, qx2, qy2, qx1, qy1],
+            m,
+            w: [&mut *wa, &mut *ws],
+        };
         if two_d {
-            model.average_chunk::<true>(grid, ph, k0, o, st, m, w);
+            model.average_chunk::<true>(grid, ph, chunk);
         } else {
-            model.average_chunk::<false>(grid, ph, k0, o, st, m, w);
+            model.average_chunk::<false>(grid, ph, chunk);
         }
         amax = amax.max(max_of(wa));
         smax = smax.max(max_of(ws));
@@ -193,12 +191,16 @@ fn row<B: CellBound>(cx: Context<'_, B>, r: Row<'_>) -> (f64, f64) {
 /// The averaging loop; `bound(i, h, qx, qy)` gives (wave bound, speed) of a wet cell.
 #[inline(always)]
 pub(crate) fn average_cells<const TWO_D: bool, B: Fn(usize, f64, f64, f64) -> (f64, f64)>(
-    [h, qx, qy]: [&mut [f64]; 3],
-    [h2, qx2, qy2, qx1, qy1]: Stages<'_>,
-    m: &mut [u8],
-    [wa, ws]: [&mut [f64]; 2],
+    chunk: Chunk<'_>,
     bound: B,
 ) {
+    let Chunk {
+        out: [h, qx, qy],
+        stages: [h2, qx2, qy2, qx1, qy1],
+        m,
+        w: [wa, ws],
+        ..
+    } = chunk;
     let n = h.len();
     let (qx, h2, qx2, qx1, m, wa, ws) = (
         &mut qx[..n],

@@ -58,24 +58,6 @@ impl Model {
         each!(self, m => m.stage(stage, out))
     }
 
-    /// Heun's average `state = (state + stage2)/2` (cells held by friction at both stages at
-    /// rest) with its moving flags, and the wave bound and largest speed of the result, with
-    /// the model's bound (`heun::CellBound`).
-    pub(crate) fn heun_average(
-        &self,
-        grid: &Grid,
-        ph: &Physics,
-        state: &mut State,
-        stage1: &State,
-        stage2: &State,
-        moving: &mut [u8],
-    ) -> (f64, f64) {
-        match self {
-            Model::ReferencePlane(m) => heun::average(grid, ph, m, state, stage1, stage2, moving),
-            Model::General(m) => heun::average(grid, ph, m.as_ref(), state, stage1, stage2, moving),
-        }
-    }
-
     pub(crate) fn set_reference_kernel(&mut self, on: bool) {
         each!(self, m => m.set_reference_kernel(on))
     }
@@ -124,5 +106,13 @@ impl Model {
     #[inline]
     pub(crate) fn speed(&self, k: usize, u: f64, v: f64) -> f64 {
         each!(self, m => m.speed(k, u, v))
+    }
+}
+
+/// Heun's average (`heun::average`) of a run, with its model's wave-speed bound.
+impl heun::CellBound for Model {
+    #[inline(always)]
+    fn average_chunk<const TWO_D: bool>(&self, grid: &Grid, ph: &Physics, chunk: heun::Chunk<'_>) {
+        each!(self, m => m.average_chunk::<TWO_D>(grid, ph, chunk))
     }
 }

@@ -8,6 +8,7 @@
 mod edit;
 
 use super::grid::{Boundaries, Boundary, Grid};
+use super::heun;
 use super::model::Model;
 use super::params::{Numerics, Order, Physics, RestCriterion};
 use super::source::{self, Source};
@@ -545,9 +546,10 @@ impl Solver {
                     }
                     // Heun: average of the initial state and the second stage, cells that
                     // friction held at both stages at rest.
-                    let (a, s) = self.model.heun_average(
+                    let (a, s) = heun::average(
                         &self.grid,
                         &self.physics,
+                        &self.model,
                         &mut self.state,
                         &self.stage1,
                         &self.stage2,

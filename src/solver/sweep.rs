@@ -98,17 +98,14 @@ impl<'a> RowOut<'a> {
         out: Out<'a>,
         chunk: usize,
     ) -> impl IndexedParallelIterator<Item = RowOut<'a>> {
-        let s = out.state;
         (
-            s.h.par_chunks_mut(chunk),
-            s.qx.par_chunks_mut(chunk),
-            s.qy.par_chunks_mut(chunk),
+            out.state.par_rows_mut(chunk),
             out.j.par_chunks_mut(chunk),
             out.c.par_chunks_mut(chunk),
             out.moving.par_chunks_mut(chunk),
         )
             .into_par_iter()
-            .map(|(h, qx, qy, j, c, moving)| RowOut {
+            .map(|((h, qx, qy), j, c, moving)| RowOut {
                 h,
                 qx,
                 qy,

@@ -277,18 +277,9 @@ impl Family for GeneralModel {
 
 impl CellBound for GeneralModel {
     #[inline(always)]
-    fn average_chunk<const TWO_D: bool>(
-        &self,
-        grid: &Grid,
-        ph: &Physics,
-        k0: usize,
-        out: [&mut [f64]; 3],
-        stages: heun::Stages<'_>,
-        m: &mut [u8],
-        w: [&mut [f64]; 2],
-    ) {
+    fn average_chunk<const TWO_D: bool>(&self, grid: &Grid, ph: &Physics, chunk: heun::Chunk<'_>) {
         let t = &self.topography;
-        let n = out[0].len();
+        let (k0, n) = (chunk.k0, chunk.out[0].len());
         let (c, sx, sy, bx, by) = (
             &t.c[k0..k0 + n],
             &t.sx[k0..k0 + n],
@@ -297,7 +288,7 @@ impl CellBound for GeneralModel {
             &t.by[k0..k0 + n],
         );
         let (g, inv_dx, inv_dy) = (ph.g, 1.0 / grid.dx, 1.0 / grid.dy);
-        heun::average_cells::<TWO_D, _>(out, stages, m, w, |i, h, qx, qy| {
+        heun::average_cells::<TWO_D, _>(chunk, |i, h, qx, qy| {
             let geo = if TWO_D {
                 [c[i], sx[i], sy[i], bx[i], by[i]]
             } else {

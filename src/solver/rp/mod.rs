@@ -318,20 +318,11 @@ impl Family for ReferencePlaneModel {
 
 impl CellBound for ReferencePlaneModel {
     #[inline(always)]
-    fn average_chunk<const TWO_D: bool>(
-        &self,
-        grid: &Grid,
-        ph: &Physics,
-        _k0: usize,
-        out: [&mut [f64]; 3],
-        stages: heun::Stages<'_>,
-        m: &mut [u8],
-        w: [&mut [f64]; 2],
-    ) {
+    fn average_chunk<const TWO_D: bool>(&self, grid: &Grid, ph: &Physics, chunk: heun::Chunk<'_>) {
         let gn = ph.g * ph.plane.cos;
         let dxh = grid.dx / ph.plane.cos;
         let dy = grid.dy;
-        heun::average_cells::<TWO_D, _>(out, stages, m, w, |_, h, qx, qy| {
+        heun::average_cells::<TWO_D, _>(chunk, |_, h, qx, qy| {
             wet_bound::<TWO_D>(gn, dxh, dy, h, qx, qy)
         });
     }
