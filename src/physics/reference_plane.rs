@@ -14,8 +14,6 @@
 //! Tests 2 and 6) are converted by geometry: B̃ is where the normal through (X, B̄(X)) meets
 //! the bed, H the length of that normal inside the material.
 
-use std::fmt;
-
 /// A reference plane of slope θ: B̄(X) = z0 + X tanθ (eq. 34 with x̄ = 0).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReferencePlane {
@@ -28,16 +26,11 @@ pub struct ReferencePlane {
 }
 
 /// A conversion from Cartesian terms that has no answer.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("at X = {x}: {what}")]
 pub struct GeometryError {
     pub x: f64,
     pub what: String,
-}
-
-impl fmt::Display for GeometryError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "at X = {}: {}", self.x, self.what)
-    }
 }
 
 impl ReferencePlane {

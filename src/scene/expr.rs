@@ -15,8 +15,6 @@
 //! floor ceil if(cond, a, b) clamp(v, lo, hi)`. Constants: `pi`, `e`. Trigonometric
 //! functions take radians; `rad(45)` converts degrees.
 
-use std::fmt;
-
 /// A compiled formula.
 #[derive(Clone, Debug)]
 pub struct Expr {
@@ -101,16 +99,11 @@ impl Func {
 }
 
 /// A formula that does not parse: `column` counts characters from 1.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("column {column} of the formula: {message}")]
 pub struct ExprError {
     pub column: usize,
     pub message: String,
-}
-
-impl fmt::Display for ExprError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "column {} of the formula: {}", self.column, self.message)
-    }
 }
 
 #[derive(Clone, Debug, PartialEq)]

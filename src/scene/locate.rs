@@ -3,12 +3,12 @@
 //! ([`locate_name`]), the plain search for paths and formulas ([`locate`]), and the words
 //! for the RON parser's own errors, which come with their spans.
 
-use std::fmt;
-
 use super::LoadedScene;
 
-/// An error in a scene, located in its file.
-#[derive(Clone, Debug, PartialEq)]
+/// An error in a scene, located in its file: `file:line:column: message`, or `file: message`
+/// where it has no place in the file.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{file}{}: {message}", place(*.line, Some(*.column)))]
 pub struct SceneError {
     pub file: String,
     /// 1-based; 0 when the error is not tied to a place in the file.
@@ -17,21 +17,15 @@ pub struct SceneError {
     pub message: String,
 }
 
-impl fmt::Display for SceneError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.line > 0 {
-            write!(
-                f,
-                "{}:{}:{}: {}",
-                self.file, self.line, self.column, self.message
-            )
-        } else {
-            write!(f, "{}: {}", self.file, self.message)
-        }
+/// Where an error stands after its file's name, as compilers write it: `:line:column`,
+/// `:line` (no column), or nothing where `line` is 0 (not tied to a place in the file).
+pub(crate) fn place(line: usize, column: Option<usize>) -> String {
+    match (line, column) {
+        (0, _) => String::new(),
+        (l, Some(c)) => format!(":{l}:{c}"),
+        (l, None) => format!(":{l}"),
     }
 }
-
-impl std::error::Error for SceneError {}
 
 impl LoadedScene {
     /// An error at the first place `needle` appears in the file: a name (a field such as

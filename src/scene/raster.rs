@@ -3,7 +3,6 @@
 //! inputs) or GeoTIFF (`scene::geotiff`), with their CRS. Every error names the file and the
 //! line.
 
-use std::fmt;
 use std::path::Path;
 
 use super::esri::EsriGrid;
@@ -28,26 +27,15 @@ impl std::ops::Deref for Raster {
     }
 }
 
-/// An error in a raster file.
-#[derive(Clone, Debug, PartialEq)]
+/// An error in a raster file: `file:line: message`, or `file: message`.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{file}{}: {message}", super::locate::place(*.line, None))]
 pub struct RasterError {
     pub file: String,
     /// 1-based; 0 when not tied to a line.
     pub line: usize,
     pub message: String,
 }
-
-impl fmt::Display for RasterError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.line > 0 {
-            write!(f, "{}:{}: {}", self.file, self.line, self.message)
-        } else {
-            write!(f, "{}: {}", self.file, self.message)
-        }
-    }
-}
-
-impl std::error::Error for RasterError {}
 
 impl RasterError {
     /// The file `file` could not be read at all.
