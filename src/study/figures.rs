@@ -8,7 +8,9 @@
 use std::error::Error;
 use std::path::{Path, PathBuf};
 
+use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 /// One curve of a line chart.
@@ -145,18 +147,8 @@ where
                 .map(|p| p.1)
         }))
     });
-    let mut chart = ChartBuilder::on(&root)
-        .caption(&c.title, ("sans-serif", 22))
-        .margin(14)
-        .x_label_area_size(48)
-        .y_label_area_size(70)
-        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)?;
-    chart
-        .configure_mesh()
-        .x_desc(&c.x_label)
-        .y_desc(&c.y_label)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
+    let mut chart = axes(&root, &c.title, xr, yr)?;
+    labelled(&mut chart, &c.x_label, &c.y_label)
         .light_line_style(WHITE.mix(0.0))
         .draw()?;
     for s in &c.series {
@@ -192,6 +184,39 @@ where
         .draw()?;
     root.present()?;
     Ok(())
+}
+
+/// The axes of a chart or a map over the ranges `x`, `y`, under its title, in the figures'
+/// margins.
+fn axes<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> Result<Axes<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 22))
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+}
+
+type Axes<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The mesh of `chart` with its axis labels in the figures' type sizes; the caller chooses
+/// its lines and draws it.
+fn labelled<'a, 'b, DB: DrawingBackend>(
+    chart: &'b mut Axes<'a, DB>,
+    x_label: &str,
+    y_label: &str,
+) -> MeshStyle<'a, 'b, RangedCoordf64, RangedCoordf64, DB> {
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17));
+    mesh
 }
 
 /// The colour of `f` in [0, 1] on the sequential map the visualiser draws thickness and
@@ -235,18 +260,8 @@ where
         .filter(|v| v.is_finite())
         .fold(0.0, f64::max);
     let (areas, bar) = root.split_horizontally(790);
-    let mut chart = ChartBuilder::on(&areas)
-        .caption(&m.title, ("sans-serif", 22))
-        .margin(14)
-        .x_label_area_size(48)
-        .y_label_area_size(70)
-        .build_cartesian_2d(wx0..wx1, wy0..wy1)?;
-    chart
-        .configure_mesh()
-        .x_desc(&m.x_label)
-        .y_desc(&m.y_label)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
+    let mut chart = axes(&areas, &m.title, (wx0, wx1), (wy0, wy1))?;
+    labelled(&mut chart, &m.x_label, &m.y_label)
         .disable_mesh()
         .draw()?;
     let mut rects = Vec::new();

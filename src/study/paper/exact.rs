@@ -10,7 +10,7 @@ use super::said::exact as said;
 use super::{RunName, Said, Spec, Test, read};
 use crate::study::claims::{Claim, Verdict};
 use crate::study::exact::{DamBreak, Similarity, SlidingLayer};
-use crate::study::figures::write_chart;
+use crate::study::figures::{Series, write_chart};
 use crate::study::folder::Cells;
 
 #[derive(Clone, Copy)]
@@ -164,66 +164,66 @@ fn along(c: &Cells, cos: f64, value: impl Fn(usize) -> f64) -> Vec<(f64, f64)> {
     (0..c.len()).map(|k| (-c.x[k] / cos, value(k))).collect()
 }
 
+/// The axis of the exact solutions' figures.
+const DOWNSLOPE: &str = "s, downslope along the plane (m)";
+
 fn figures(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
     let fig = out.join("figures");
     let mut files = Vec::new();
     let dam = DamBreak::default();
     let c = read(dir, Run::Dam(1040, 1))?.final_cells()?;
     let c2 = read(dir, Run::Dam(520, 2))?.final_cells()?;
-    let cos = dam.theta.to_radians().cos();
-    let s = vec![
-        series(
-            "exact (Mangeney et al. 2000)".into(),
-            5,
-            false,
-            along(&c, cos, |k| dam.h(c.x[k])),
-        ),
-        series(
-            "RP35-NC, first order, 1040 cells".into(),
-            0,
-            false,
-            along(&c, cos, |k| c.h[k]),
-        ),
-        series(
-            "RP35-NC, second order, 520 cells".into(),
-            1,
-            true,
-            along(&c2, cos, |k| c2.h[k]),
-        ),
-    ];
-    files.extend(write_chart(
-        &fig.join("exact-dam-break"),
-        &chart(
-            "Dam break on 35°, δ = 20°, t = 1 s",
-            "s, downslope along the plane (m)",
-            "H (m)",
-            s,
-        ),
-    )?);
+    let s = against_exact(
+        dam.theta,
+        ("exact (Mangeney et al. 2000)", |x| dam.h(x)),
+        &[
+            ("RP35-NC, first order, 1040 cells", 0, false, &c),
+            ("RP35-NC, second order, 520 cells", 1, true, &c2),
+        ],
+    );
+    let ch = chart("Dam break on 35°, δ = 20°, t = 1 s", DOWNSLOPE, "H (m)", s);
+    files.extend(write_chart(&fig.join("exact-dam-break"), &ch)?);
     let sim = Similarity::default();
     let c = read(dir, Run::Similarity(900))?.final_cells()?;
-    let cos = sim.theta.to_radians().cos();
-    let s = vec![
-        series(
-            "exact (Savage–Hutter similarity solution)".into(),
-            5,
-            false,
-            along(&c, cos, |k| sim.h(c.x[k])),
-        ),
-        series(
-            "RP35-NC, first order, 900 cells".into(),
-            0,
-            true,
-            along(&c, cos, |k| c.h[k]),
-        ),
-    ];
+    let s = against_exact(
+        sim.theta,
+        ("exact (Savage–Hutter similarity solution)", |x| sim.h(x)),
+        &[("RP35-NC, first order, 900 cells", 0, true, &c)],
+    );
     let mut ch = chart(
         "Parabolic cap on 35°, δ = 20°, t = 1 s",
-        "s, downslope along the plane (m)",
+        DOWNSLOPE,
         "H (m)",
         s,
     );
     ch.x_range = Some((-1.5, 4.5));
     files.extend(write_chart(&fig.join("exact-similarity"), &ch)?);
     Ok(files)
+}
+
+/// The curves of an exact solution's figure on a plane of slope `theta` (degrees): the exact
+/// H (`exact`: its label and H(X)) on the cells of the first run, then the final H of each
+/// run (label, colour, dashed, cells), all along s.
+fn against_exact(
+    theta: f64,
+    (label, h): (&str, impl Fn(f64) -> f64),
+    runs: &[(&str, usize, bool, &Cells)],
+) -> Vec<Series> {
+    let cos = theta.to_radians().cos();
+    let on = runs[0].3;
+    let mut s = vec![series(
+        label.into(),
+        5,
+        false,
+        along(on, cos, |k| h(on.x[k])),
+    )];
+    for &(label, colour, dashed, c) in runs {
+        s.push(series(
+            label.into(),
+            colour,
+            dashed,
+            along(c, cos, |k| c.h[k]),
+        ));
+    }
+    s
 }
