@@ -1632,6 +1632,53 @@ mod off_rest {
         }
     }
 
+    /// The edges of a sliding film (`docs/film-edges.md`). Seen from a frame that moves with
+    /// its interior, a film on a plane is a shallow-water layer at rest between two dam
+    /// breaks into dry bed: its edges are rarefactions, so it never thickens and every speed
+    /// lies within 2c = 2√(g_n h0) of the interior's, −a t. Ignored while the scheme breaks
+    /// both (its rear cells run into the interior and build a bulge, its front cells lag):
+    /// the weight of an edge cell is taken with H^n and its friction with H^{n+1}, measured
+    /// in that page, a change of the scheme left for an issue of its own.
+    #[test]
+    #[ignore = "a known defect of the scheme at a film's edges: docs/film-edges.md"]
+    fn a_sliding_films_edges_are_rarefactions() {
+        let (h0, t_end) = (0.0005, 0.3);
+        let th = 30f64.to_radians();
+        let gn = 9.81 * th.cos();
+        let c = (gn * h0).sqrt();
+        let mut wrong = Vec::new();
+        for delta0 in [0.0, 20.0] {
+            let u_in = -gn * (th.tan() - f64::to_radians(delta0).tan()) * t_end;
+            for order in [1, 2] {
+                let mut s = film(30.0, 0.0, delta0, h0, 200, order);
+                s.advance_to(t_end).unwrap();
+                let h = &s.state.h;
+                let h_max = h.iter().copied().fold(0.0, f64::max);
+                // Beyond the fan, in the cells thicker than 5 % of h0 (q/H of the thinnest
+                // is round-off's); 0.01 m/s (8 % of 2c) for the fan's edges smeared over a
+                // few cells. A rarefaction never thickens, and neither does a monotone
+                // scheme's smeared one: 1 %.
+                let beyond = (0..h.len())
+                    .filter(|&k| h[k] > 0.05 * h0)
+                    .map(|k| (s.state.qx[k] / h[k] - u_in).abs() - 2.0 * c)
+                    .fold(0.0, f64::max);
+                println!(
+                    "δ0 {delta0}° order {order}: max H / h0 {:.4}, speed beyond the fan \
+                     {beyond:.4} m/s",
+                    h_max / h0
+                );
+                if h_max > 1.01 * h0 || beyond > 0.01 {
+                    wrong.push(format!(
+                        "δ0 {delta0}° order {order}: max H / h0 = {:.4}, {beyond:.3} m/s \
+                         beyond the fan",
+                        h_max / h0
+                    ));
+                }
+            }
+        }
+        assert!(wrong.is_empty(), "{}", wrong.join("; "));
+    }
+
     #[test]
     fn a_layer_against_an_upslope_y_wall_feels_its_whole_weight() {
         // The same across the slope: RP10 over B̃ = tan 30° Y with a wall at y_max, a layer
