@@ -482,7 +482,6 @@ mod sandbox {
         // The pile at X = −0.5 was at rest and stays bit for bit.
         assert!(r.time() > 0.1);
         assert!(common::changed_bits(&r.state.h, &h0) == 0);
-        drop(s);
         sim(&mut app).undo();
         let s = &sim(&mut app).runs[0].solver;
         assert!(common::changed_bits(s.bed(), &b0) == 0);
@@ -574,7 +573,6 @@ fn the_gpu_solver_steps_the_window_and_takes_live_changes() {
         "NC climbs on the GPU after the switch: rear {}",
         rear_of_row(&s.runs[0].solver, 0)
     );
-    drop(s);
 
     // Compare mode: each run on its own GPU run, in lockstep; J's rear rests, NC's climbs.
     let both = Simulation::new(
@@ -600,7 +598,6 @@ fn the_gpu_solver_steps_the_window_and_takes_live_changes() {
         rear_of_row(&s.runs[1].solver, 0) > 60.9975 + 0.02,
         "NC climbs"
     );
-    drop(s);
 
     let general = Simulation::new(load("test2-wedge-shaltop.ron", &["cells=200"]), None);
     let mut app = app_with(general.unwrap(), 50);

@@ -109,7 +109,7 @@ impl Sandbox {
 pub fn pick(s: &Solver, origin: [f64; 3], dir: [f64; 3]) -> Option<(f64, f64)> {
     let g = &s.grid;
     let len = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
-    if !(len > 0.0) {
+    if len.is_nan() || len <= 0.0 {
         return None;
     }
     let d = [dir[0] / len, dir[1] / len, dir[2] / len];
@@ -193,7 +193,7 @@ pub fn protractor(s: &Solver, a: (f64, f64), b: (f64, f64), wet: f64) -> Option<
     let pa = s.point(ia, ja, s.state.h[g.idx(ia, ja)]);
     let pb = s.point(ib, jb, s.state.h[g.idx(ib, jb)]);
     let run = ((pb.0 - pa.0).powi(2) + (pb.2 - pa.2).powi(2)).sqrt();
-    if !(run > 0.0) {
+    if run.is_nan() || run <= 0.0 {
         return None;
     }
     let angle = ((pb.1 - pa.1).abs() / run).atan().to_degrees();

@@ -114,6 +114,8 @@ fn fit_viewport(camera: &mut Camera, free: egui::Rect, ppp: f32) {
 }
 
 /// Lays out the panels, and gives the 3D camera the part of the window they leave free.
+// A system's parameters are the resources it reads and writes: one each.
+#[allow(clippy::too_many_arguments)]
 pub fn ui_system(
     mut contexts: EguiContexts,
     mut camera: Query<&mut Camera, With<MainCamera>>,
@@ -813,7 +815,7 @@ fn fig3_lines(s: &crate::solver::Solver, at: (f64, f64)) -> Vec<(String, PlotPoi
     };
     let (x0, z0) = surface(i);
     let (a, b) = (surface(i.saturating_sub(1)), surface((i + 1).min(g.nx - 1)));
-    if !(b.0 > a.0) {
+    if b.0.is_nan() || a.0.is_nan() || b.0 <= a.0 {
         return Vec::new();
     }
     let slope = (b.1 - a.1) / (b.0 - a.0);

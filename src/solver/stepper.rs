@@ -474,7 +474,7 @@ impl Solver {
         let mut poured = false;
         for s in &self.sources {
             let v = s.rate * s.overlap(t0, t1);
-            if !(v > 0.0) {
+            if v.is_nan() || v <= 0.0 {
                 continue;
             }
             let cells = s.cells(&self.grid);

@@ -97,7 +97,7 @@ impl Solver {
     /// volume removed (the model's cell volume, as the mass).
     pub fn remove_material(&mut self, centre: (f64, f64), radius: f64, depth: f64) -> f64 {
         let cells = brush_cells(&self.grid, centre, radius);
-        if !(depth > 0.0) {
+        if depth.is_nan() || depth <= 0.0 {
             return 0.0;
         }
         let before = self.mass();
