@@ -187,6 +187,30 @@ pub(super) fn describe_ron(e: &ron::Error) -> String {
 mod tests {
     use super::*;
 
+    /// An error reads as a compiler's: `file:line:column: what` for a scene, `file:line: what`
+    /// for a raster (no column), `file: what` where it has no place in the file.
+    #[test]
+    fn errors_name_the_file_then_the_line_and_column() {
+        let scene = |line, column| SceneError {
+            file: "scenes/a.ron".into(),
+            line,
+            column,
+            message: "expected a number".into(),
+        };
+        assert_eq!(
+            scene(12, 7).to_string(),
+            "scenes/a.ron:12:7: expected a number"
+        );
+        assert_eq!(scene(0, 0).to_string(), "scenes/a.ron: expected a number");
+        let raster = |line| crate::scene::raster::RasterError {
+            file: "bed.asc".into(),
+            line,
+            message: "expected 4 values".into(),
+        };
+        assert_eq!(raster(5).to_string(), "bed.asc:5: expected 4 values");
+        assert_eq!(raster(0).to_string(), "bed.asc: expected 4 values");
+    }
+
     /// A name is found where it stands as a name of the RON: not in a lesson's prose, a
     /// raw string, a formula or a comment, nor as part of a longer name.
     #[test]
