@@ -81,13 +81,12 @@ pub(crate) fn average<B: CellBound>(
         .into_par_iter()
         .enumerate()
         .map(|(j, ((h, qx, qy), (h2, qx2, qy2), qx1, qy1, m))| {
-            let stages = [h2, qx2, qy2, qx1, qy1];
             row_any(
                 cx,
                 Row {
                     j,
                     out: [h, qx, qy],
-                    stages,
+                    stages: [h2, qx2, qy2, qx1, qy1],
                     m,
                 },
             )

@@ -202,8 +202,8 @@ fn figures(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
 }
 
 /// The curves of an exact solution's figure on a plane of slope `theta` (degrees): the exact
-/// H (`exact`: its label and H(X)) on the cells of the first run, then the final H of each
-/// run (label, colour, dashed, cells), all along s.
+/// H (its label and H(X)) on the cells of the first run, the finest, then the final H of
+/// each run (label, colour, dashed, cells), all along s.
 fn against_exact(
     theta: f64,
     (label, h): (&str, impl Fn(f64) -> f64),
